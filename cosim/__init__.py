@@ -1,0 +1,1 @@
+"""Running the quadrotor components: reference runs, results, plots and the ``quadfmu`` command."""

@@ -1,0 +1,142 @@
+"""The ``quadfmu`` command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from fmus.core.closed_loop import ClosedLoop
+from fmus.core.fields import with_changes
+from fmus.core.params import ControllerParams, MissionParams, PlantParams
+from fmus.core.trajectory import Mission, WaypointTrajectory
+
+from .reference import IVP_METHODS, run_reference
+
+__all__ = ["main", "parse_settings"]
+
+COMPONENTS = {"plant": PlantParams, "controller": ControllerParams, "trajectory": MissionParams}
+
+EXIT_OK, EXIT_RUN_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+class UsageError(Exception):
+    """Bad input on the command line; the message says what and where."""
+
+
+def parse_settings(items: Sequence[str]) -> dict[str, dict[str, str]]:
+    """Split ``comp.param=value`` settings by component, checking the component names."""
+    out: dict[str, dict[str, str]] = {name: {} for name in COMPONENTS}
+    for item in items:
+        name, sep, value = item.partition("=")
+        comp, dot, par = name.strip().partition(".")
+        if not sep or not dot or not par:
+            raise UsageError(f"--set {item!r}: expected component.parameter=value")
+        if comp not in COMPONENTS:
+            raise UsageError(f"--set {item!r}: unknown component {comp!r}; known: {', '.join(COMPONENTS)}")
+        out[comp][par] = value.strip()
+    return out
+
+
+def build_loop(settings: Sequence[str], waypoints: Path | None) -> ClosedLoop:
+    """The closed loop from the defaults, ``--set`` items and an optional waypoint table."""
+    groups = parse_settings(settings)
+    try:
+        plant = with_changes(PlantParams(), groups["plant"])
+        ctrl = with_changes(ControllerParams(), groups["controller"])
+        if waypoints is not None:
+            if groups["trajectory"]:
+                raise UsageError("--waypoints replaces the mission: trajectory.* settings do not apply")
+            try:
+                text = Path(waypoints).read_text(encoding="utf-8")
+            except OSError as exc:
+                raise UsageError(f"--waypoints {waypoints}: cannot read the file ({exc.strerror})") from None
+            trajectory = WaypointTrajectory.from_table(text)
+        else:
+            trajectory = Mission(with_changes(MissionParams(), groups["trajectory"]))
+    except (KeyError, ValueError) as exc:
+        raise UsageError(exc.args[0] if exc.args else str(exc)) from None
+    return ClosedLoop(plant, ctrl, trajectory)
+
+
+def _cmd_reference(args: argparse.Namespace) -> int:
+    loop = build_loop(args.set, args.waypoints)
+    try:
+        summary = run_reference(loop, args.out, method=args.method, step=args.step, stop=args.stop,
+                                output_interval=args.output_interval, progress=not args.quiet)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    plots: list[Path] = []
+    if not args.no_plots:
+        from .plots import plot_run
+
+        plots = plot_run(Path(args.out) / "results.csv", Path(args.out))
+    _report(summary, Path(args.out), plots)
+    return {"completed": EXIT_OK, "interrupted": EXIT_INTERRUPTED}.get(summary["status"], EXIT_RUN_FAILED)
+
+
+def _report(summary: dict, out: Path, plots: Sequence[Path]) -> None:
+    err = summary.get("max_abs_error") or {}
+    print(f"status: {summary['status']}" + (f" ({summary['message']})" if summary["message"] else ""))
+    print(f"t_end: {summary['t_end']:g} s   wall time: {summary['wall_time_s']:.2f} s")
+    if err:
+        print("max |error|: " + "  ".join(f"{k} {v:.4g}" for k, v in err.items() if v is not None))
+    if summary.get("max_tilt_deg") is not None:
+        print(f"max tilt: {summary['max_tilt_deg']:.3f} deg   clipped samples: {summary['clipped_samples']}")
+    print(f"results: {out / 'results.csv'}")
+    print(f"summary: {out / 'summary.json'}")
+    for p in plots:
+        print(f"plot: {p}")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="quadfmu",
+        description="Quadrotor with blade flapping and adaptive backstepping control: runs and FMUs.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    ref = sub.add_parser(
+        "reference", help="fly the mission with plant, controller and trajectory as one ODE",
+        description="Monolithic reference run: writes results.csv, summary.json and plots into --out.")
+    ref.add_argument("--out", type=Path, default=Path("results/reference"), help="output folder")
+    ref.add_argument("--method", default="rk4", choices=("rk4", *IVP_METHODS),
+                     help="rk4 (fixed step) or a scipy solve_ivp method (default rk4)")
+    ref.add_argument("--step", type=float, default=1e-3, help="RK4 step and metric sampling [s]")
+    ref.add_argument("--stop", type=float, default=None, help="end time [s] (default: the mission's)")
+    ref.add_argument("--output-interval", type=float, default=0.01, help="interval of results rows [s]")
+    ref.add_argument("--set", action="append", default=[], metavar="COMP.PARAM=VALUE",
+                     help="set a parameter of plant, controller or trajectory (repeatable)")
+    ref.add_argument("--waypoints", type=Path, default=None,
+                     help="fly through a waypoint table (rows: t x y z psi) instead of the mission")
+    ref.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
+    ref.add_argument("--quiet", action="store_true", help="no progress bar")
+    ref.set_defaults(func=_cmd_reference)
+    params = sub.add_parser("params", help="list the parameters of a component with units and defaults")
+    params.add_argument("component", choices=tuple(COMPONENTS))
+    params.set_defaults(func=_cmd_params)
+    return parser
+
+
+def _cmd_params(args: argparse.Namespace) -> int:
+    from fmus.core.fields import describe
+
+    for name, meta in describe(COMPONENTS[args.component]).items():
+        print(f"{args.component}.{name:<22} {json.dumps(meta['default']):<24} {meta['unit']:<10} "
+              f"{meta['description']}")
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``quadfmu``; returns the exit code (0 ok, 1 run failed or diverged, 2 bad input, 130 interrupted)."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except UsageError as exc:
+        print(f"quadfmu {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,148 @@
+"""Streaming results to disk and the mission metrics computed while a run goes.
+
+Rows are written and flushed as the run proceeds, so an interrupted or failed run keeps
+everything computed up to its last step.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import IO
+
+import numpy as np
+
+__all__ = ["CsvRecorder", "MissionMetrics", "read_csv"]
+
+
+class CsvRecorder:
+    """Write ``time`` then one column per signal, one row per call, flushing regularly.
+
+    Parameters
+    ----------
+    path : Path
+        File to write (replaced if it exists).
+    columns : sequence of str
+        Signal names, written after ``time``.
+    flush_every : int
+        Rows between flushes to disk.
+    """
+
+    def __init__(self, path: Path, columns: Sequence[str], flush_every: int = 200) -> None:
+        self.path = Path(path)
+        self.columns = tuple(columns)
+        self.rows = 0
+        self._flush_every = flush_every
+        self._fh: IO[str] | None = open(self.path, "w", encoding="utf-8", newline="\n")
+        self._fh.write(",".join(("time", *self.columns)) + "\n")
+        self._fh.flush()
+
+    def write(self, t: float, values: Sequence[float]) -> None:
+        """Append the row for time ``t`` [s]."""
+        if self._fh is None:
+            raise ValueError(f"recorder for {self.path} is closed")
+        self._fh.write(f"{t:.9g}," + ",".join([f"{v:.12g}" for v in values]) + "\n")
+        self.rows += 1
+        if self.rows % self._flush_every == 0:
+            self._fh.flush()
+
+    def close(self) -> None:
+        """Flush and close the file (idempotent)."""
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+    def __enter__(self) -> CsvRecorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    """Read a results file: ``(column names, 2-D float array)``, ``time`` first."""
+    with open(path, encoding="utf-8") as fh:
+        header = fh.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return header, data
+
+
+class MissionMetrics:
+    """Running extremes of a mission: tracking errors, tilt, squared rotor speeds, clipping.
+
+    Signals are found by name (``controller.e_x``, ``plant.phi``, ...); a metric whose signals
+    are absent is reported as ``None``.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Names of the signals passed to :meth:`update`, in order.
+    ratio_time : float
+        Time [s] at which the ratio of estimated to true flapping angles is taken.
+    """
+
+    _ERRORS = (("x", "controller.e_x"), ("y", "controller.e_y"), ("z", "controller.e_z"),
+               ("psi", "controller.e_psi"))
+
+    def __init__(self, names: Sequence[str], ratio_time: float = 50.0) -> None:
+        ix = {n: i for i, n in enumerate(names)}
+        self._err = [(axis, ix[n]) for axis, n in self._ERRORS if n in ix]
+        self._att = (ix.get("plant.phi"), ix.get("plant.theta"))
+        self._sq = [ix[f"controller.omega_sq{i}"] for i in range(1, 5) if f"controller.omega_sq{i}" in ix]
+        self._clip = [ix[n] for n in ("controller.saturated", "plant.clipped") if n in ix]
+        self._est = [ix.get(n) for n in ("controller.beta_hat", "controller.beta_perp_hat",
+                                         "plant.beta", "plant.beta_perp")]
+        self.ratio_time = ratio_time
+        self.max_err = {axis: 0.0 for axis, _ in self._err}
+        self.max_tilt = 0.0
+        self.sq_min = math.inf
+        self.sq_max = -math.inf
+        self.clipped = 0
+        self.samples = 0
+        self._ratio: dict[str, float | None] | None = None
+
+    @staticmethod
+    def tilt_deg(phi: float, theta: float) -> float:
+        """Angle between the body z axis and the world vertical [deg]."""
+        return math.degrees(math.acos(max(-1.0, min(1.0, math.cos(phi) * math.cos(theta)))))
+
+    def update(self, t: float, s: Sequence[float]) -> float:
+        """Account for one sample at time ``t`` [s]; returns its tilt [deg] (0 if unknown)."""
+        self.samples += 1
+        err = self.max_err
+        for axis, i in self._err:
+            e = abs(s[i])
+            if e > err[axis] or e != e:
+                err[axis] = e
+        tilt = 0.0
+        if self._att[0] is not None and self._att[1] is not None:
+            tilt = self.tilt_deg(s[self._att[0]], s[self._att[1]])
+            if tilt > self.max_tilt:
+                self.max_tilt = tilt
+        if self._sq:
+            lo = min([s[i] for i in self._sq])
+            hi = max([s[i] for i in self._sq])
+            self.sq_min = min(self.sq_min, lo)
+            self.sq_max = max(self.sq_max, hi)
+        if any(s[i] > 0.0 for i in self._clip):
+            self.clipped += 1
+        if self._ratio is None and t >= self.ratio_time - 1e-9 and None not in self._est:
+            bh, bph, b, bp = (s[i] for i in self._est)
+            self._ratio = {"t": t, "beta": bh / b if b else None, "beta_perp": bph / bp if bp else None}
+        return tilt
+
+    def summary(self) -> dict:
+        """The metrics as JSON-ready values."""
+        def num(v: float) -> float | None:
+            return v if math.isfinite(v) else None
+
+        return {
+            "max_abs_error": {axis: num(v) for axis, v in self.max_err.items()} if self._err else None,
+            "max_tilt_deg": self.max_tilt if self._att[0] is not None else None,
+            "rotor_speed_sq_min_rpm2": num(self.sq_min),
+            "rotor_speed_sq_max_rpm2": num(self.sq_max),
+            "clipped_samples": self.clipped,
+            "metric_samples": self.samples,
+            "flapping_estimate_ratio": self._ratio,
+        }

@@ -1,0 +1,190 @@
+"""The monolithic reference run: plant, controller and trajectory integrated as one ODE.
+
+Two integrators: fixed-step RK4 (time ``t0 + k*h``) and any ``scipy.integrate.solve_ivp``
+method with tight tolerances, restarted at every spline knot of the trajectory so that no step
+straddles a jump of the reference jerk. Both sample every signal on the grid ``k*h``; the
+metrics use every sample, the results file every ``output_interval``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from itertools import pairwise
+from collections.abc import Iterator, Sequence
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from fmus.core.closed_loop import ClosedLoop
+from fmus.core.integrators import rk4_step
+
+from .progress import Progress
+from .recording import CsvRecorder, MissionMetrics
+
+__all__ = ["IVP_METHODS", "run_reference"]
+
+IVP_METHODS = ("DOP853", "RK45", "Radau", "BDF", "LSODA")
+
+
+class RunEnded(Exception):  # noqa: N818  (an outcome, not an error)
+    """A run ended before its stop time: ``status`` says why, the message says where."""
+
+    def __init__(self, status: str, message: str) -> None:
+        super().__init__(message)
+        self.status = status
+
+
+def _grid(stop: float, step: float, output_interval: float) -> tuple[int, int]:
+    n = round(stop / step)
+    if n < 1 or abs(n * step - stop) > 1e-9 * max(1.0, stop):
+        raise ValueError(f"reference: stop = {stop!r} s is not a whole number of steps of {step!r} s")
+    every = round(output_interval / step)
+    if every < 1 or abs(every * step - output_interval) > 1e-9 * output_interval:
+        raise ValueError(f"reference: output_interval = {output_interval!r} s is not a whole number "
+                         f"of steps of {step!r} s")
+    return n, every
+
+
+def _rk4(loop: ClosedLoop, z: list[float], n: int, h: float) -> Iterator[tuple[int, list[float], tuple]]:
+    for k in range(n + 1):
+        t = k * h
+        dz, sig = loop.evaluate(t, z)
+        yield k, z, sig
+        if k < n:
+            z = rk4_step(loop.derivatives, t, z, h, dz)
+
+
+def _ivp(loop: ClosedLoop, z0: list[float], n: int, h: float, method: str, rtol: float, atol: float,
+         counters: dict) -> Iterator[tuple[int, list[float], tuple]]:
+    stop = n * h
+    cuts = sorted({0.0, stop, *(t for t in loop.trajectory.knots if 0.0 < t < stop)})
+
+    def fun(t: float, z: np.ndarray) -> list[float]:
+        return loop.derivatives(t, z.tolist())
+
+    k = 0
+    z = np.asarray(z0, dtype=float)
+    for a, b in pairwise(cuts):
+        last = b == stop
+        j_hi = n if last else min(n, math.ceil(b / h - 1e-9) - 1)
+        ks = list(range(k, j_hi + 1))
+        sol = solve_ivp(fun, (a, b), z, method=method, rtol=rtol, atol=atol, dense_output=True)
+        counters["nfev"] += sol.nfev
+        if sol.status != 0:
+            raise RunEnded("failed", f"solve_ivp ({method}) failed on [{a:g}, {b:g}] s: {sol.message}")
+        if ks:
+            states = sol.sol(np.array(ks, dtype=float) * h)
+            for col, j in enumerate(ks):
+                zj = states[:, col].tolist()
+                yield j, zj, loop.evaluate(j * h, zj)[1]
+            k = ks[-1] + 1
+        z = sol.y[:, -1]
+
+
+def run_reference(
+    loop: ClosedLoop,
+    out_dir: Path,
+    *,
+    method: str = "rk4",
+    step: float = 1e-3,
+    stop: float | None = None,
+    output_interval: float = 0.01,
+    rtol: float = 1e-10,
+    atol: float = 1e-10,
+    max_tilt_deg: float = 80.0,
+    progress: bool = False,
+    x0: Sequence[float] | None = None,
+) -> dict:
+    """Integrate the closed loop and write ``results.csv`` and ``summary.json`` into ``out_dir``.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+        The system to integrate.
+    out_dir : Path
+        Output folder, created if needed.
+    method : str
+        ``"rk4"`` (fixed step ``step``) or a ``solve_ivp`` method (:data:`IVP_METHODS`).
+    step : float
+        Integration step for RK4 and sampling interval of the metrics for both [s].
+    stop : float, optional
+        End time [s]; default the trajectory's duration.
+    output_interval : float
+        Interval between rows of ``results.csv`` [s], a whole number of steps.
+    rtol, atol : float
+        Tolerances of ``solve_ivp``.
+    max_tilt_deg : float
+        A tilt beyond this ends the run with status ``diverged`` [deg].
+    progress : bool
+        Show a progress bar on standard error.
+    x0 : sequence of 12 floats, optional
+        Initial plant state; default at rest at the origin.
+
+    Returns
+    -------
+    dict
+        The summary also written to ``summary.json``: ``status`` (``completed``, ``diverged``,
+        ``failed`` or ``interrupted``), ``message``, ``t_end`` and the metrics of
+        :class:`~cosim.recording.MissionMetrics`, with ``wall_time_s``.
+    """
+    if method != "rk4" and method not in IVP_METHODS:
+        raise ValueError(f"reference: method = {method!r} is unknown; use rk4 or one of {', '.join(IVP_METHODS)}")
+    if not step > 0.0:
+        raise ValueError(f"reference: step = {step!r} s is invalid: expected > 0 s")
+    stop = loop.trajectory.duration if stop is None else stop
+    n, every = _grid(stop, step, output_interval)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    metrics = MissionMetrics(loop.signal_names)
+    counters = {"nfev": 0}
+    z0 = loop.initial_state(x0)
+    status, message, t_end = "completed", "", 0.0
+    started = time.perf_counter()
+    samples = (_rk4(loop, z0, n, step) if method == "rk4"
+               else _ivp(loop, z0, n, step, method, rtol, atol, counters))
+    with CsvRecorder(out_dir / "results.csv", loop.signal_names) as rec, \
+            Progress(n, "reference", enabled=progress) as bar:
+        try:
+            for k, z, sig in samples:
+                t = k * step
+                tilt = metrics.update(t, sig)
+                if k % every == 0 or k == n:
+                    rec.write(t, sig)
+                t_end = t
+                bar.update(k)
+                if not math.isfinite(sum(z)):
+                    bad = [name for name, v in zip(loop.state_names, z, strict=True) if not math.isfinite(v)]
+                    raise RunEnded("diverged", f"non-finite state at t = {t:.6g} s: {', '.join(bad)}")
+                if tilt > max_tilt_deg:
+                    raise RunEnded("diverged", f"tilt {tilt:.3g} deg exceeds {max_tilt_deg:g} deg "
+                                                 f"at t = {t:.6g} s")
+        except RunEnded as exc:
+            status, message = exc.status, str(exc)
+        except ZeroDivisionError as exc:
+            status, message = "failed", f"at t = {t_end + step:.6g} s: {exc}"
+        except KeyboardInterrupt:
+            status, message = "interrupted", f"interrupted after t = {t_end:.6g} s"
+    summary = {
+        "status": status,
+        "message": message,
+        "method": method,
+        "step": step,
+        "t_end": t_end,
+        "steps": round(t_end / step),
+        **metrics.summary(),
+        "wall_time_s": time.perf_counter() - started,
+        "rows": rec.rows,
+        "results": "results.csv",
+        "parameters": {
+            "plant": asdict(loop.plant_params),
+            "controller": asdict(loop.controller_params),
+        },
+    }
+    if method != "rk4":
+        summary.update(rtol=rtol, atol=atol, nfev=counters["nfev"])
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    return summary

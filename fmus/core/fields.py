@@ -1,0 +1,139 @@
+"""Declared parameters: unit, description and admissible range on every dataclass field.
+
+The metadata written by :func:`param` is read by :func:`validate` (called by every parameter
+dataclass after construction), by the command line (``--set comp.name=value``) and, later, by
+the FMU builders, which turn it into FMI units, descriptions and ``min``/``max`` attributes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+__all__ = ["coerce", "describe", "param", "validate", "with_changes"]
+
+
+def param(
+    default: Any,
+    unit: str,
+    description: str,
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    le: float | None = None,
+    choices: Iterable[str] | None = None,
+) -> Any:
+    """Declare a parameter field.
+
+    Parameters
+    ----------
+    default
+        Default value (the paper's value where it gives one).
+    unit
+        SI unit as a string (``"kg"``, ``"N/rpm2"``, ``"1"`` for dimensionless).
+    description
+        One line saying what the parameter is.
+    gt, ge, le
+        Admissible range: strictly greater than, greater or equal, less or equal.
+    choices
+        For string parameters, the admissible values.
+    """
+    meta = {"unit": unit, "description": description, "gt": gt, "ge": ge, "le": le,
+            "choices": tuple(choices) if choices is not None else None}
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def describe(obj_or_cls: Any) -> dict[str, dict[str, Any]]:
+    """Return ``{name: metadata}`` for every declared field, with ``type`` and ``default`` added."""
+    out: dict[str, dict[str, Any]] = {}
+    for f in dataclasses.fields(obj_or_cls):
+        meta = dict(f.metadata)
+        meta["type"] = type(f.default)
+        meta["default"] = f.default
+        out[f.name] = meta
+    return out
+
+
+def _range_text(meta: Mapping[str, Any]) -> str:
+    parts = []
+    if meta.get("gt") is not None:
+        parts.append(f"> {meta['gt']:g}")
+    if meta.get("ge") is not None:
+        parts.append(f">= {meta['ge']:g}")
+    if meta.get("le") is not None:
+        parts.append(f"<= {meta['le']:g}")
+    return " and ".join(parts)
+
+
+def validate(obj: Any) -> None:
+    """Check every declared field of a parameter dataclass instance.
+
+    Raises
+    ------
+    ValueError
+        Naming the class, the parameter, the value, its unit and what was expected.
+    """
+    cls = type(obj).__name__
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        meta = f.metadata
+        unit = meta.get("unit", "")
+        where = f"{cls}.{f.name} = {value!r} {unit}".rstrip()
+        kind = type(f.default)
+        if kind is bool:
+            if not isinstance(value, bool):
+                raise ValueError(f"{where} is invalid: expected a boolean")
+            continue
+        if kind is str:
+            choices = meta.get("choices")
+            if not isinstance(value, str) or (choices and value not in choices):
+                raise ValueError(f"{where} is invalid: expected one of {', '.join(choices or ())}")
+            continue
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ValueError(f"{where} is invalid: expected a real number")
+        if not math.isfinite(value):
+            raise ValueError(f"{where} is invalid: expected a finite number")
+        gt, ge, le = meta.get("gt"), meta.get("ge"), meta.get("le")
+        if (gt is not None and not value > gt) or (ge is not None and not value >= ge) or (
+            le is not None and not value <= le
+        ):
+            raise ValueError(f"{where} is invalid: expected {_range_text(meta)} {unit}".rstrip())
+
+
+def coerce(cls: Any, name: str, text: str) -> Any:
+    """Convert the text form of a parameter value (from a command line) to the field's type.
+
+    Raises
+    ------
+    KeyError
+        If ``cls`` has no parameter ``name`` (the message lists the known ones).
+    ValueError
+        If ``text`` cannot be read as the field's type.
+    """
+    fields = describe(cls)
+    if name not in fields:
+        known = ", ".join(sorted(fields))
+        raise KeyError(f"{cls.__name__} has no parameter {name!r}; known parameters: {known}")
+    kind = fields[name]["type"]
+    if kind is bool:
+        low = text.strip().lower()
+        if low in ("1", "true", "yes", "on"):
+            return True
+        if low in ("0", "false", "no", "off"):
+            return False
+        raise ValueError(f"{cls.__name__}.{name}: {text!r} is not a boolean (true/false)")
+    if kind is str:
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        unit = fields[name]["unit"]
+        raise ValueError(f"{cls.__name__}.{name}: {text!r} is not a number (unit {unit})") from None
+
+
+def with_changes(obj: Any, changes: Mapping[str, str]) -> Any:
+    """Return a copy of a parameter dataclass with text-valued ``changes`` applied and validated."""
+    values = {name: coerce(type(obj), name, text) for name, text in changes.items()}
+    return dataclasses.replace(obj, **values)

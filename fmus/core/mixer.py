@@ -1,0 +1,39 @@
+"""Eq 7 (squared rotor speeds to U1..U4) and its exact inverse, the mixer (model notes §4).
+
+Rotor layout (X configuration, body z up): 1 front left and 3 rear right spin clockwise seen
+from above, 2 front right and 4 rear left counter-clockwise.
+"""
+
+from __future__ import annotations
+
+from .params import VehicleConstants
+
+__all__ = ["controls_from_speeds_sq", "speeds_sq_from_controls"]
+
+
+def controls_from_speeds_sq(
+    w1: float, w2: float, w3: float, w4: float, p: VehicleConstants
+) -> tuple[float, float, float, float]:
+    """Eq 7: squared rotor speeds [rpm^2] to ``(U1, U2, U3, U4)`` [N, N, N, N m]."""
+    cf, cq = p.Cf, p.Cq
+    return (
+        cf * (w1 + w2 + w3 + w4),
+        cf * (w1 - w2 - w3 + w4),
+        cf * (-w1 - w2 + w3 + w4),
+        cq * (w1 - w2 + w3 - w4),
+    )
+
+
+def speeds_sq_from_controls(
+    U1: float, U2: float, U3: float, U4: float, p: VehicleConstants
+) -> tuple[float, float, float, float]:
+    """Inverse of eq 7: ``(U1, U2, U3, U4)`` to squared rotor speeds [rpm^2], not clipped.
+
+    The rows of the eq 7 matrix are orthogonal, so the inverse is exact. A negative result
+    means the demanded wrench cannot be produced; the caller decides how to clip.
+    """
+    a = 0.25 * U1 / p.Cf
+    b = 0.25 * U2 / p.Cf
+    c = 0.25 * U3 / p.Cf
+    d = 0.25 * U4 / p.Cq
+    return (a + b - c + d, a - b - c - d, a - b + c + d, a + b + c - d)

@@ -1,0 +1,204 @@
+"""Reference trajectories built from C2 cubic splines: the paper's mission and user waypoints.
+
+A trajectory answers ``reference(t)`` with the 12 signals of :data:`~fmus.core.layout.REFERENCE`
+(position, velocity and acceleration of x, y, z and yaw). The splines are built once with
+scipy and evaluated per step in plain floats (bisection and Horner's rule).
+"""
+
+from __future__ import annotations
+
+import math
+from bisect import bisect_right
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from .params import MissionParams
+
+__all__ = ["Mission", "PiecewiseCubic", "WaypointTrajectory", "s_curve"]
+
+
+class PiecewiseCubic:
+    """A cubic spline evaluated in plain floats, held at its end values outside its range.
+
+    Parameters
+    ----------
+    spline : scipy.interpolate.CubicSpline
+        The spline; its breakpoints and coefficients are copied.
+    """
+
+    def __init__(self, spline: CubicSpline) -> None:
+        self.breaks = [float(b) for b in spline.x]
+        self.coeffs = [tuple(float(c) for c in spline.c[:, k]) for k in range(spline.c.shape[1])]
+        self._last = len(self.coeffs) - 1
+        self.start = self._at(0, 0.0)
+        self.end = self._at(self._last, self.breaks[-1] - self.breaks[-2])
+
+    def _at(self, k: int, dt: float) -> tuple[float, float, float]:
+        c3, c2, c1, c0 = self.coeffs[k]
+        return (((c3 * dt + c2) * dt + c1) * dt + c0, (3.0 * c3 * dt + 2.0 * c2) * dt + c1,
+                6.0 * c3 * dt + 2.0 * c2)
+
+    def __call__(self, t: float) -> tuple[float, float, float]:
+        """Value, first and second derivative at ``t``; rest at the end values outside the range."""
+        if t <= self.breaks[0]:
+            return (self.start[0], 0.0, 0.0)
+        if t >= self.breaks[-1]:
+            return (self.end[0], 0.0, 0.0)
+        k = min(bisect_right(self.breaks, t) - 1, self._last)
+        return self._at(k, t - self.breaks[k])
+
+
+def s_curve(duration: float, distance: float, ramp: float) -> PiecewiseCubic:
+    """Rest-to-rest S-curve covering ``distance`` in ``duration`` with ramp time ``ramp``.
+
+    A clamped cubic spline through waypoints chosen so that the acceleration is zero at both
+    ends (model notes §5): piecewise-linear acceleration, piecewise-constant jerk, C2.
+
+    Parameters
+    ----------
+    duration : float
+        Time of the motion T [s].
+    distance : float
+        Distance D covered [unit of the motion].
+    ramp : float
+        Acceleration ramp time Ta, ``0 < Ta <= T/2`` [s].
+    """
+    if not 0.0 < ramp <= duration / 2.0:
+        raise ValueError(f"s_curve: ramp = {ramp!r} s is invalid: expected 0 < ramp <= duration/2")
+    T, D, Ta = duration, distance, ramp
+    W = D / (T - Ta)
+    knots = [0.0, Ta / 2.0, Ta, T - Ta, T - Ta / 2.0, T]
+    vals = [0.0, W * Ta / 12.0, W * Ta / 2.0, D - W * Ta / 2.0, D - W * Ta / 12.0, D]
+    if math.isclose(Ta, T / 2.0):
+        del knots[3], vals[3]
+    return PiecewiseCubic(CubicSpline(knots, vals, bc_type="clamped"))
+
+
+def _rest_to_rest(times: np.ndarray, values: np.ndarray) -> PiecewiseCubic:
+    """Clamped spline through ``values`` with zero velocity and zero acceleration at both ends.
+
+    Two free knots are inserted (in the first and the last interval) and their values solved
+    so that the second derivative vanishes at both ends; the spline is linear in them.
+    """
+    if len(times) == 2:
+        extra = [times[0] + (times[1] - times[0]) / 3.0, times[0] + 2.0 * (times[1] - times[0]) / 3.0]
+    else:
+        extra = [0.5 * (times[0] + times[1]), 0.5 * (times[-2] + times[-1])]
+    knots = np.concatenate(([times[0], extra[0]], times[1:-1], [extra[1], times[-1]]))
+
+    def build(a: float, b: float) -> CubicSpline:
+        vals = np.concatenate(([values[0], a], values[1:-1], [b, values[-1]]))
+        return CubicSpline(knots, vals, bc_type="clamped")
+
+    def end_acc(a: float, b: float) -> np.ndarray:
+        s = build(a, b)
+        return np.array([s(knots[0], 2), s(knots[-1], 2)])
+
+    base = end_acc(0.0, 0.0)
+    jac = np.column_stack([end_acc(1.0, 0.0) - base, end_acc(0.0, 1.0) - base])
+    a, b = np.linalg.solve(jac, -base)
+    return PiecewiseCubic(build(float(a), float(b)))
+
+
+class WaypointTrajectory:
+    """Reference through user waypoints, at rest (zero velocity and acceleration) at both ends.
+
+    Parameters
+    ----------
+    times : sequence of float
+        Strictly increasing waypoint times [s], at least two.
+    x, y, z : sequence of float
+        Waypoint positions [m].
+    psi : sequence of float
+        Waypoint yaw angles [rad].
+    """
+
+    def __init__(self, times: Sequence[float], x: Sequence[float], y: Sequence[float],
+                 z: Sequence[float], psi: Sequence[float]) -> None:
+        t = np.asarray(times, dtype=float)
+        if t.ndim != 1 or len(t) < 2:
+            raise ValueError(f"WaypointTrajectory: times needs at least 2 values, got {len(t)}")
+        if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0.0):
+            raise ValueError(f"WaypointTrajectory: times must be finite and strictly increasing, got {t.tolist()}")
+        axes = {"x": x, "y": y, "z": z, "psi": psi}
+        self._axes = []
+        for name, vals in axes.items():
+            v = np.asarray(vals, dtype=float)
+            if v.shape != t.shape:
+                raise ValueError(f"WaypointTrajectory: {name} has {v.size} values, times has {t.size}")
+            if not np.all(np.isfinite(v)):
+                raise ValueError(f"WaypointTrajectory: {name} has a non-finite value: {v.tolist()}")
+            self._axes.append(_rest_to_rest(t, v))
+        self.times = t.tolist()
+        self.knots = sorted(set(self._axes[0].breaks))
+        self.duration = float(t[-1])
+
+    @classmethod
+    def from_table(cls, text: str) -> WaypointTrajectory:
+        """Read a waypoint table: one row ``t x y z psi`` per line (commas or spaces; ``#`` comments)."""
+        rows = []
+        for n, line in enumerate(text.splitlines(), start=1):
+            line = line.split("#", 1)[0].strip()
+            if not line:
+                continue
+            parts = line.replace(",", " ").split()
+            if len(parts) != 5:
+                raise ValueError(f"waypoint table line {n}: expected 5 values t x y z psi, got {line!r}")
+            try:
+                rows.append([float(v) for v in parts])
+            except ValueError:
+                raise ValueError(f"waypoint table line {n}: not a number in {line!r}") from None
+        if not rows:
+            raise ValueError("waypoint table is empty")
+        cols = list(zip(*rows, strict=True))
+        return cls(*cols)
+
+    def reference(self, t: float) -> tuple[float, ...]:
+        """The 12 reference signals at time ``t`` [s] (see :data:`~fmus.core.layout.REFERENCE`)."""
+        return self._axes[0](t) + self._axes[1](t) + self._axes[2](t) + self._axes[3](t)
+
+
+class Mission:
+    """The paper's mission: vertical climb, circle at constant height, hover; constant yaw.
+
+    Parameters
+    ----------
+    p : MissionParams
+        Dimensions of the mission.
+    """
+
+    def __init__(self, p: MissionParams | None = None) -> None:
+        self.params = p = p if p is not None else MissionParams()
+        self._climb = s_curve(p.climb_time, p.climb_height, p.climb_ramp)
+        self._angle = s_curve(p.circle_time, 2.0 * math.pi, p.circle_ramp)
+        self._t1 = p.climb_time
+        self._t2 = p.climb_time + p.circle_time
+        self._top = (p.x0, p.y0, p.z0 + p.climb_height)
+        self._centre = p.centre
+        self._angle0 = p.circle_centre_bearing + math.pi  # angle of the top seen from the centre
+        self._sense = 1.0 if p.counter_clockwise else -1.0
+        self.duration = p.duration
+        self.knots = sorted(set(self._climb.breaks + [self._t1 + b for b in self._angle.breaks]
+                                + [self.duration]))
+
+    def reference(self, t: float) -> tuple[float, ...]:
+        """The 12 reference signals at time ``t`` [s] (see :data:`~fmus.core.layout.REFERENCE`)."""
+        p = self.params
+        x0, y0, ztop = self._top
+        if t < self._t1:
+            z, zd, zdd = self._climb(t)
+            return (x0, 0.0, 0.0, y0, 0.0, 0.0, p.z0 + z, zd, zdd, p.psi, 0.0, 0.0)
+        if t < self._t2:
+            th, w1, w2 = self._angle(t - self._t1)
+            s = self._sense
+            ang = self._angle0 + s * th
+            w1, w2 = s * w1, s * w2
+            c, sn = math.cos(ang), math.sin(ang)
+            rc = p.circle_radius
+            xc, yc = self._centre
+            return (xc + rc * c, -rc * sn * w1, -rc * (c * w1 * w1 + sn * w2),
+                    yc + rc * sn, rc * c * w1, rc * (-sn * w1 * w1 + c * w2),
+                    ztop, 0.0, 0.0, p.psi, 0.0, 0.0)
+        return (x0, 0.0, 0.0, y0, 0.0, 0.0, ztop, 0.0, 0.0, p.psi, 0.0, 0.0)
