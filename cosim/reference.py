@@ -11,9 +11,9 @@ from __future__ import annotations
 import json
 import math
 import time
-from itertools import pairwise
 from collections.abc import Iterator, Sequence
 from dataclasses import asdict
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np

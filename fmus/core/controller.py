@@ -33,8 +33,11 @@ def initial_state() -> list[float]:
     return [0.0] * len(CONTROLLER_STATE)
 
 
+_SINGULAR = 1e-9  # below this magnitude a divisor of the law is taken as zero
+
+
 def _nonzero(value: float, name: str) -> float:
-    if value == 0.0 or value != value:
+    if not abs(value) > _SINGULAR:  # also catches NaN
         raise ZeroDivisionError(f"controller: {name} = {value!r}; the control law is singular here")
     return value
 

@@ -1,0 +1,39 @@
+"""Shared fixtures: default parameters and a central-difference Jacobian."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fmus.core.params import ControllerParams, MissionParams, PlantParams
+
+HOVER_RPM = 1254.8965  # model notes §10, sqrt(m g / (4 Cf))
+
+
+@pytest.fixture
+def plant_params() -> PlantParams:
+    return PlantParams()
+
+
+@pytest.fixture
+def controller_params() -> ControllerParams:
+    return ControllerParams()
+
+
+@pytest.fixture
+def mission_params() -> MissionParams:
+    return MissionParams()
+
+
+def jacobian(f, x0, rel=1e-6, abs_=1e-6) -> np.ndarray:
+    """Central differences of ``f`` (sequence -> sequence) at ``x0``, step scaled to each entry."""
+    x0 = np.asarray(x0, dtype=float)
+    f0 = np.asarray(f(x0.tolist()), dtype=float)
+    jac = np.zeros((f0.size, x0.size))
+    for j in range(x0.size):
+        h = max(abs_, rel * abs(x0[j]))
+        xp, xm = x0.copy(), x0.copy()
+        xp[j] += h
+        xm[j] -= h
+        jac[:, j] = (np.asarray(f(xp.tolist())) - np.asarray(f(xm.tolist()))) / (2.0 * h)
+    return jac
