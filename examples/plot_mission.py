@@ -16,10 +16,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from fmus.core.trajectory import Mission  # noqa: E402
+from fmus.core.trajectory import Mission
 
 
 def main(out: Path) -> Path:
@@ -58,5 +58,6 @@ def main(out: Path) -> Path:
 
 
 if __name__ == "__main__":
-    target = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parents[1] / "docs/figures/mission.png"
+    default = Path(__file__).resolve().parents[1] / "docs" / "figures" / "mission.png"
+    target = Path(sys.argv[1]) if len(sys.argv) > 1 else default
     print(main(target))
