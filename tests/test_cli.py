@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -108,3 +109,10 @@ def test_params_listing():
     proc = quadfmu("params", "plant")
     assert proc.returncode == 0
     assert "plant.m" in proc.stdout and "kg" in proc.stdout and "vehicle mass" in proc.stdout
+
+
+def test_mission_figure_example(tmp_path):
+    proc = subprocess.run([sys.executable, "examples/plot_mission.py", str(tmp_path / "m.png")],
+                          capture_output=True, text=True, timeout=120, cwd=Path(__file__).resolve().parents[1])
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "m.png").stat().st_size > 20_000
