@@ -1,0 +1,78 @@
+"""Plant FMU: rotor speeds in, the 12 states and the flapping diagnostics out.
+
+The state is integrated with RK4 inside ``do_step``, the rotor speeds held over the
+communication step. The diagnostics (flapping angles, advance ratio, thrust, clipped rotors)
+are those of the end of the last step with the speeds applied during it, so no output depends
+directly on an input.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .core import plant
+from .core.integrators import rk4_step
+from .core.layout import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATE
+from .core.params import PlantParams
+from .slave import ComponentSlave, max_step_spec, parameter_specs, signal_specs, start_specs
+
+__all__ = ["QuadPlant"]
+
+_DEFAULTS = PlantParams()
+HOVER_RPM = math.sqrt(_DEFAULTS.m * _DEFAULTS.g / (4.0 * _DEFAULTS.Cf))
+
+
+class QuadPlant(ComponentSlave):
+    """Quadrotor 6-DOF dynamics with rotor blade flapping (Lin and Xu, 2016)."""
+
+    description = "Quadrotor Newton-Euler dynamics with rotor blade flapping; rotor speeds in rpm"
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self._register(
+            signal_specs(PLANT_INPUTS, "input", starts=[HOVER_RPM] * 4)
+            + signal_specs(PLANT_STATE, "output")
+            + signal_specs(PLANT_OUTPUTS, "output", discrete=("clipped",),
+                           bounds={"mu": (0.0, None), "thrust": (0.0, None), "clipped": (0.0, 4.0)})
+            + parameter_specs(PlantParams, "plant")
+            + start_specs(PLANT_STATE)
+            + [max_step_spec()]
+        )
+        self._u = self.span("input")
+        o0, o1 = self.span("output")
+        self._ox = (o0, o0 + len(PLANT_STATE))
+        self._oy = (o0 + len(PLANT_STATE), o1)
+        self._x: list[float] = [0.0] * len(PLANT_STATE)
+
+    def _configure(self) -> None:
+        self.params = PlantParams(**self.group_values("plant"))
+        self._max_step = self.value("max_step")
+
+    def _start(self) -> None:
+        self._x = self.start_values()
+        self._publish(tuple(self._values[self._u[0]:self._u[1]]))
+
+    def _advance(self, t: float, h: float) -> None:
+        u = tuple(self._values[self._u[0]:self._u[1]])
+        p = self.params
+        n, dt = self.substeps(h, self._max_step)
+
+        def f(tt, x):
+            return plant.derivatives(tt, x, u, p)
+
+        x = self._x
+        for k in range(n):
+            x = rk4_step(f, t + k * dt, x, dt)
+        self._x = x
+        self._publish(u)
+
+    def _publish(self, u: tuple[float, ...]) -> None:
+        v = self._values
+        v[self._ox[0]:self._ox[1]] = self._x
+        v[self._oy[0]:self._oy[1]] = plant.outputs(0.0, self._x, u, self.params)
+
+    def _hidden(self) -> list[float]:
+        return list(self._x)
+
+    def _restore(self, hidden: list[float]) -> None:
+        self._x = [float(v) for v in hidden]

@@ -1,0 +1,377 @@
+"""The common FMI 2.0 co-simulation slave of the three components, on pythonfmu.
+
+A component subclass declares its variables (:class:`VarSpec`, built from the core's layouts
+and parameter metadata) and implements four hooks; this base does the FMI bookkeeping:
+
+* every value lives in one list indexed by value reference, so ``get_real``/``set_real`` are a
+  list comprehension and a loop, not pythonfmu's per-variable getter calls;
+* ``set_*`` refuses outputs, unknown references, wrong types, and fixed parameters after
+  initialisation, logging the variable's name;
+* ``exit_initialization_mode`` builds the parameter dataclasses (which validate themselves) and
+  computes the outputs, so a master reading them at t = 0 gets real values;
+* ``do_step`` checks the communication point and the step size, integrates, checks that the
+  result is finite, and turns any exception into a logged error and a refused step;
+* FMU state: the values *and* the hidden state (plant state, controller integrals, filters,
+  estimates, time) are saved, restored and serialised (JSON, float round trip is exact);
+* log messages are escaped for hosts that treat them as printf formats.
+
+Status mapping (a property of pythonfmu 0.7's C layer, which offers nothing else to Python code):
+a refused or failed step returns ``fmi2Discard`` with an ``fmi2Error`` log message and the
+instance stays usable; an exception (invalid parameter at initialisation, bad ``set_*`` call)
+ends the instance with ``fmi2Fatal`` after the message is logged.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu.enums import Fmi2Status
+
+from .core.fields import describe
+from .core.layout import Layout
+
+__all__ = ["ComponentSlave", "VarSpec", "max_step_spec", "parameter_specs", "signal_specs", "start_specs"]
+
+_KINDS = {float: "Real", int: "Integer", bool: "Boolean", str: "String"}
+_PY = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
+_TIME_TOL = 1e-9  # relative tolerance on the communication point
+
+
+@dataclass(frozen=True)
+class VarSpec:
+    """One FMI variable: what the model description says about it."""
+
+    name: str
+    kind: str  # Real, Integer, Boolean or String
+    causality: str  # input, output, parameter
+    description: str
+    start: Any = None
+    unit: str = ""
+    min: float | None = None
+    max: float | None = None
+    variability: str = ""  # default from causality and kind
+    group: str = ""  # which dataclass a parameter belongs to, or "start", or "option"
+    gt: bool = False  # min is exclusive
+
+    @property
+    def fmi_variability(self) -> str:
+        if self.variability:
+            return self.variability
+        if self.causality == "parameter":
+            return "fixed"
+        return "continuous" if self.kind == "Real" else "discrete"
+
+
+def signal_specs(layout: Layout, causality: str, *, starts: Sequence[float] | None = None,
+                 bounds: dict[str, tuple[float | None, float | None]] | None = None,
+                 discrete: Sequence[str] = ()) -> list[VarSpec]:
+    """Input or output specs for every signal of a core layout."""
+    bounds = bounds or {}
+    out = []
+    for i, s in enumerate(layout):
+        lo, hi = bounds.get(s.name, (None, None))
+        out.append(VarSpec(
+            s.name, "Real", causality, s.description,
+            start=None if starts is None else float(starts[i]), unit="" if s.unit == "" else s.unit,
+            min=lo, max=hi, variability="discrete" if s.name in discrete else ""))
+    return out
+
+
+def parameter_specs(cls: type, group: str, defaults: Any = None) -> list[VarSpec]:
+    """Parameter specs for every field of a parameter dataclass, with its unit and range."""
+    out = []
+    for name, meta in describe(cls).items():
+        kind = _KINDS[meta["type"]]
+        start = getattr(defaults, name) if defaults is not None else meta["default"]
+        lo = meta["gt"] if meta["gt"] is not None else meta["ge"]
+        desc = meta["description"]
+        if meta["gt"] is not None:
+            desc += f" (> {meta['gt']:g})"
+        if meta["choices"]:
+            desc += f" (one of: {', '.join(meta['choices'])})"
+        out.append(VarSpec(name, kind, "parameter", desc, start=start,
+                           unit=meta["unit"] if kind == "Real" else "", min=lo, max=meta["le"], group=group,
+                           gt=meta["gt"] is not None))
+    return out
+
+
+def start_specs(layout: Layout, starts: Sequence[float] | None = None) -> list[VarSpec]:
+    """``<name>_start`` parameters: the initial value of each state of a layout."""
+    return [VarSpec(f"{s.name}_start", "Real", "parameter", f"initial value of: {s.description}",
+                    start=0.0 if starts is None else float(starts[i]), unit=s.unit, group="start")
+            for i, s in enumerate(layout)]
+
+
+def max_step_spec(default: float = 1e-3) -> VarSpec:
+    """The largest internal RK4 step; communication steps are split into equal sub-steps."""
+    return VarSpec("max_step", "Real", "parameter",
+                   "largest internal integration step; a communication step is split into equal RK4 steps (> 0)",
+                   start=default, unit="s", min=0.0, gt=True, group="option")
+
+
+class ComponentSlave(Fmi2Slave):
+    """Base of the plant, controller and trajectory slaves (see the module docstring).
+
+    Subclasses call :meth:`_register` with their specs in ``__init__`` and implement
+    :meth:`_configure`, :meth:`_start`, :meth:`_advance`, :meth:`_hidden` and :meth:`_restore`; a
+    subclass whose outputs depend directly on its inputs also implements :meth:`_refresh`.
+    """
+
+    specs: list[VarSpec]
+    dependency_aliases: dict[str, tuple[str, ...]] = {}  # noqa: RUF012  (read-only class data)
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self._values: list[Any] = []
+        self._time = 0.0
+        self._phase = "instantiated"  # then "initialization", "initialized", "failed"
+        self._dirty = False  # outputs must be recomputed from the current inputs before a get
+        self._config_key: tuple | None = None
+
+    # ----------------------------------------------------------------------------- variables
+    def _register(self, specs: Sequence[VarSpec]) -> None:
+        self.specs = list(specs)
+        self._values = [s.start if s.start is not None else (0.0 if s.kind == "Real" else 0)
+                        for s in self.specs]
+        self.vr = {s.name: i for i, s in enumerate(self.specs)}
+        kinds: dict[str, set[int]] = {k: set() for k in _PY}
+        settable_run: dict[str, set[int]] = {k: set() for k in _PY}
+        settable_init: dict[str, set[int]] = {k: set() for k in _PY}
+        for i, s in enumerate(self.specs):
+            kinds[s.kind].add(i)
+            if s.causality == "input":
+                settable_run[s.kind].add(i)
+                settable_init[s.kind].add(i)
+            elif s.causality == "parameter":
+                settable_init[s.kind].add(i)
+            self.register_variable(self._pyfmu_variable(i, s))
+        self._kinds = {k: frozenset(v) for k, v in kinds.items()}
+        self._settable_run = {k: frozenset(v) for k, v in settable_run.items()}
+        self._settable_init = {k: frozenset(v) for k, v in settable_init.items()}
+        self.inputs = [i for i, s in enumerate(self.specs) if s.causality == "input"]
+        self.outputs = [i for i, s in enumerate(self.specs) if s.causality == "output"]
+        self._parameters = [i for i, s in enumerate(self.specs) if s.causality == "parameter"]
+
+    def _pyfmu_variable(self, vr: int, s: VarSpec):
+        values = self._values
+        kwargs: dict[str, Any] = {
+            "causality": getattr(Fmi2Causality, s.causality),
+            "variability": getattr(Fmi2Variability, s.fmi_variability),
+            "description": s.description,
+            "getter": lambda: values[vr],
+        }
+        if s.causality != "output":
+            kwargs["setter"] = lambda value: values.__setitem__(vr, value)
+        if s.causality == "parameter":
+            kwargs["initial"] = Fmi2Initial.exact
+        elif s.causality == "output":
+            kwargs["initial"] = Fmi2Initial.calculated
+        return _PY[s.kind](s.name, **kwargs)
+
+    def group_values(self, group: str) -> dict[str, Any]:
+        """Current values of the parameters of one group, by name."""
+        return {s.name: self._values[i] for i, s in enumerate(self.specs) if s.group == group}
+
+    def value(self, name: str) -> Any:
+        """Current value of a variable by name (for tests and hooks)."""
+        return self._values[self.vr[name]]
+
+    # ----------------------------------------------------------------------------- logging
+    def log(self, msg: str, status: Fmi2Status = Fmi2Status.ok, category: str | None = None,
+            debug: Any = None) -> None:
+        """Queue a message for the FMI logger; ``%`` is escaped (hosts use it as a printf format)."""
+        super().log(str(msg).replace("%", "%%"), status, category)
+
+    def _error(self, msg: str) -> None:
+        self.log(f"{self.instance_name}: {msg}", Fmi2Status.error)
+
+    # ----------------------------------------------------------------------------- get / set
+    def _get(self, kind: str, vrs: Sequence[int]) -> list[Any]:
+        if not self._kinds[kind].issuperset(vrs):
+            self._refuse(kind, vrs, self._kinds[kind], "read")
+        if self._dirty:
+            self._dirty = False
+            self._refresh()
+        values = self._values
+        return [values[i] for i in vrs]
+
+    def _set(self, kind: str, vrs: Sequence[int], new: Sequence[Any], convert: Callable) -> None:
+        allowed = self._settable_run if self._phase == "initialized" else self._settable_init
+        if not allowed[kind].issuperset(vrs):
+            self._refuse(kind, vrs, allowed[kind], "set")
+        values = self._values
+        for i, x in zip(vrs, new, strict=True):
+            values[i] = convert(x)
+        self._dirty = True
+
+    def _refuse(self, kind: str, vrs: Sequence[int], allowed: frozenset, action: str) -> None:
+        bad = next(i for i in vrs if i not in allowed)
+        if not 0 <= bad < len(self.specs):
+            msg = f"cannot {action} value reference {bad}: no such variable"
+        else:
+            s = self.specs[bad]
+            if s.kind != kind:
+                msg = f"cannot {action} {s.name} as {kind}: it is a {s.kind} variable"
+            elif s.causality == "output":
+                msg = f"cannot set {s.name}: it is an output"
+            else:
+                msg = f"cannot set parameter {s.name} after initialisation (variability fixed)"
+        self._error(msg)
+        raise ValueError(f"{self.instance_name}: {msg}")
+
+    def get_real(self, vrs):
+        return self._get("Real", vrs)
+
+    def get_integer(self, vrs):
+        return self._get("Integer", vrs)
+
+    def get_boolean(self, vrs):
+        return self._get("Boolean", vrs)
+
+    def get_string(self, vrs):
+        return self._get("String", vrs)
+
+    def set_real(self, vrs, values):
+        self._set("Real", vrs, values, float)
+
+    def set_integer(self, vrs, values):
+        self._set("Integer", vrs, values, int)
+
+    def set_boolean(self, vrs, values):
+        self._set("Boolean", vrs, values, bool)
+
+    def set_string(self, vrs, values):
+        self._set("String", vrs, values, str)
+
+    # ----------------------------------------------------------------------------- life cycle
+    def setup_experiment(self, start_time: float = 0.0, stop_time: float | None = None,
+                         tolerance: float | None = None) -> None:
+        self._time = float(start_time)
+
+    def enter_initialization_mode(self) -> None:
+        self._phase = "initialization"
+
+    def exit_initialization_mode(self) -> None:
+        try:
+            self._ensure_configured()
+            self._start()
+            self._dirty = False
+            self._refresh()
+        except (ValueError, KeyError, ZeroDivisionError) as exc:
+            self._phase = "failed"
+            self._error(f"initialisation failed: {exc}")
+            raise
+        self._phase = "initialized"
+
+    def _ensure_configured(self) -> None:
+        key = tuple(self._values[i] for i in self._parameters)
+        if key != self._config_key:
+            self._check_parameters()
+            self._configure()
+            self._config_key = key
+
+    def _check_parameters(self) -> None:
+        for i in self._parameters:
+            s, v = self.specs[i], self._values[i]
+            if s.kind != "Real":
+                continue
+            where = f"parameter {s.name} = {v!r} {s.unit}".rstrip()
+            if not math.isfinite(v):
+                raise ValueError(f"{where} is invalid: expected a finite number")
+            if s.min is not None and (v <= s.min if s.gt else v < s.min):
+                raise ValueError(f"{where} is invalid: expected {'>' if s.gt else '>='} {s.min:g} {s.unit}".rstrip())
+            if s.max is not None and v > s.max:
+                raise ValueError(f"{where} is invalid: expected <= {s.max:g} {s.unit}".rstrip())
+
+    def start_values(self) -> list[float]:
+        """Values of the ``*_start`` parameters, in layout order."""
+        return [float(self._values[i]) for i, s in enumerate(self.specs) if s.group == "start"]
+
+    def span(self, causality: str) -> tuple[int, int]:
+        """First and one-past-last value reference of a contiguous block of inputs or outputs."""
+        idx = self.inputs if causality == "input" else self.outputs
+        return (idx[0], idx[-1] + 1) if idx else (0, 0)
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        if self._phase != "initialized":
+            self._error(f"do_step called in state {self._phase}; initialise the FMU first")
+            return False
+        expected = self._time
+        if abs(current_time - expected) > _TIME_TOL * max(1.0, abs(expected)):
+            self._error(f"do_step at t = {current_time!r} s, expected the communication point "
+                        f"t = {expected!r} s")
+            return False
+        if not step_size > 0.0:
+            self._error(f"do_step with step size {step_size!r} s at t = {current_time!r} s; expected > 0")
+            return False
+        try:
+            self._advance(current_time, step_size)
+        except Exception as exc:
+            self._error(f"step from t = {current_time!r} s failed: {type(exc).__name__}: {exc}")
+            return False
+        bad = self._non_finite()
+        if bad:
+            self._error(f"non-finite values after the step from t = {current_time!r} s: {', '.join(bad)}")
+            return False
+        self._time = current_time + step_size
+        return True
+
+    # ----------------------------------------------------------------------------- FMU state
+    def _get_fmu_state(self) -> dict[str, Any]:
+        return {"values": list(self._values), "hidden": self._hidden(), "time": self._time,
+                "phase": self._phase, "dirty": self._dirty}
+
+    def _set_fmu_state(self, state: dict[str, Any]) -> None:
+        values = state["values"]
+        if len(values) != len(self._values):
+            msg = f"FMU state has {len(values)} values, this FMU has {len(self._values)}"
+            self._error(msg)
+            raise ValueError(msg)
+        self._values[:] = values
+        self._time = float(state["time"])
+        self._phase = state["phase"]
+        if self._phase == "initialized":
+            self._ensure_configured()
+            self._restore(state["hidden"])
+        self._dirty = bool(state["dirty"])
+
+    # ----------------------------------------------------------------------------- hooks
+    def _configure(self) -> None:
+        """Build the parameter objects from the current values (they validate themselves)."""
+        raise NotImplementedError
+
+    def _start(self) -> None:
+        """Set the hidden state from the start parameters and compute the outputs."""
+        raise NotImplementedError
+
+    def _advance(self, t: float, h: float) -> None:
+        """Integrate the hidden state from ``t`` over ``h`` with the inputs held; set the outputs."""
+        raise NotImplementedError
+
+    def _refresh(self) -> None:
+        """Recompute outputs that depend directly on inputs (default: none do)."""
+
+    def _hidden(self) -> list[float]:
+        """A JSON-ready copy of the hidden state."""
+        return []
+
+    def _restore(self, hidden: list[float]) -> None:
+        """Restore the hidden state saved by :meth:`_hidden`."""
+
+    def _non_finite(self) -> list[str]:
+        """Names of non-finite outputs (a subclass with lazy outputs checks its hidden state)."""
+        return [self.specs[i].name for i in self.outputs if not _finite(self._values[i])]
+
+    @staticmethod
+    def substeps(h: float, max_step: float) -> tuple[int, float]:
+        """Number and size of the internal RK4 steps that cover a communication step ``h``."""
+        n = max(1, math.ceil(h / max_step - 1e-9))
+        return n, h / n
+
+
+def _finite(v: Any) -> bool:
+    return not isinstance(v, float) or math.isfinite(v)
