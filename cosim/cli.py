@@ -112,10 +112,33 @@ def _parser() -> argparse.ArgumentParser:
     ref.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
     ref.add_argument("--quiet", action="store_true", help="no progress bar")
     ref.set_defaults(func=_cmd_reference)
+    build = sub.add_parser(
+        "build", help="build the FMI 2.0 co-simulation FMUs (plant, controller, trajectory)",
+        description="Builds each named component (default all) into DIR/<name>.fmu for linux64 and "
+                    "validates it with fmpy; prints each path.")
+    build.add_argument("names", nargs="*", metavar="NAME", help="plant, controller or trajectory")
+    build.add_argument("--out", type=Path, default=Path("build/fmus"), help="output folder (default build/fmus)")
+    build.set_defaults(func=_cmd_build)
     params = sub.add_parser("params", help="list the parameters of a component with units and defaults")
     params.add_argument("component", choices=tuple(COMPONENTS))
     params.set_defaults(func=_cmd_params)
     return parser
+
+
+def _cmd_build(args: argparse.Namespace) -> int:
+    from builders.fmu import COMPONENTS as BUILDABLE
+    from builders.fmu import BuildError, build
+
+    unknown = [n for n in args.names if n not in BUILDABLE]
+    if unknown:
+        raise UsageError(f"unknown component {unknown[0]!r}; known: {', '.join(BUILDABLE)}")
+    for name in args.names or list(BUILDABLE):
+        try:
+            print(build(name, args.out))
+        except BuildError as exc:
+            print(f"quadfmu build: error: {exc}", file=sys.stderr)
+            return EXIT_RUN_FAILED
+    return EXIT_OK
 
 
 def _cmd_params(args: argparse.Namespace) -> int:

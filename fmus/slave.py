@@ -18,11 +18,17 @@ and parameter metadata) and implements four hooks; this base does the FMI bookke
 Status mapping (a property of pythonfmu 0.7's C layer, which offers nothing else to Python code):
 a refused or failed step returns ``fmi2Discard`` with an ``fmi2Error`` log message and the
 instance stays usable; an exception (invalid parameter at initialisation, bad ``set_*`` call)
-ends the instance with ``fmi2Fatal`` after the message is logged.
+ends the call with ``fmi2Fatal`` after the message is logged.
+
+That C layer also releases the Python instance, its class and its log queue once when a call
+raises and once more when the instance is freed. Before raising, the slave takes one extra
+reference to each (:func:`_survive_raise`), so a host that still calls ``fmi2Terminate`` and
+``fmi2FreeInstance`` afterwards works on live objects instead of crashing.
 """
 
 from __future__ import annotations
 
+import ctypes
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -193,7 +199,10 @@ class ComponentSlave(Fmi2Slave):
     def _get(self, kind: str, vrs: Sequence[int]) -> list[Any]:
         if not self._kinds[kind].issuperset(vrs):
             self._refuse(kind, vrs, self._kinds[kind], "read")
-        if self._dirty:
+        if self._phase != "initialized":
+            if self._phase == "initialization":
+                self._provisional_outputs()
+        elif self._dirty:
             self._dirty = False
             self._refresh()
         values = self._values
@@ -221,6 +230,7 @@ class ComponentSlave(Fmi2Slave):
             else:
                 msg = f"cannot set parameter {s.name} after initialisation (variability fixed)"
         self._error(msg)
+        _survive_raise(self)
         raise ValueError(f"{self.instance_name}: {msg}")
 
     def get_real(self, vrs):
@@ -256,16 +266,21 @@ class ComponentSlave(Fmi2Slave):
         self._phase = "initialization"
 
     def exit_initialization_mode(self) -> None:
+        self._provisional_outputs()
+        self._phase = "initialized"
+        self._dirty = False
+
+    def _provisional_outputs(self) -> None:
+        """Outputs from the current parameters, start values and inputs (initialisation mode)."""
         try:
             self._ensure_configured()
             self._start()
-            self._dirty = False
             self._refresh()
         except (ValueError, KeyError, ZeroDivisionError) as exc:
             self._phase = "failed"
             self._error(f"initialisation failed: {exc}")
+            _survive_raise(self)
             raise
-        self._phase = "initialized"
 
     def _ensure_configured(self) -> None:
         key = tuple(self._values[i] for i in self._parameters)
@@ -330,6 +345,7 @@ class ComponentSlave(Fmi2Slave):
         if len(values) != len(self._values):
             msg = f"FMU state has {len(values)} values, this FMU has {len(self._values)}"
             self._error(msg)
+            _survive_raise(self)
             raise ValueError(msg)
         self._values[:] = values
         self._time = float(state["time"])
@@ -371,6 +387,12 @@ class ComponentSlave(Fmi2Slave):
         """Number and size of the internal RK4 steps that cover a communication step ``h``."""
         n = max(1, math.ceil(h / max_step - 1e-9))
         return n, h / n
+
+
+def _survive_raise(slave: ComponentSlave) -> None:
+    """Take the references that pythonfmu 0.7 releases when a call raises (see the module docstring)."""
+    for obj in (slave, type(slave), slave.log_queue):
+        ctypes.pythonapi.Py_IncRef(ctypes.py_object(obj))
 
 
 def _finite(v: Any) -> bool:

@@ -37,3 +37,12 @@ def jacobian(f, x0, rel=1e-6, abs_=1e-6) -> np.ndarray:
         xm[j] -= h
         jac[:, j] = (np.asarray(f(xp.tolist())) - np.asarray(f(xm.tolist()))) / (2.0 * h)
     return jac
+
+
+@pytest.fixture(scope="session")
+def built_fmus(tmp_path_factory):
+    """The three FMUs, built once per test session into a temporary folder."""
+    from builders.fmu import build_all
+
+    out = tmp_path_factory.mktemp("fmus")
+    return {p.stem: p for p in build_all(None, out)}
