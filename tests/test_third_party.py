@@ -76,3 +76,12 @@ def test_a_host_that_is_not_python_runs_the_plant_with_libpython_preloaded(built
     rows = [tuple(map(float, line.split())) for line in proc.stdout.splitlines()]
     assert len(rows) == 5 and rows[-1][0] == pytest.approx(0.05)
     assert all(v == pytest.approx(0.8 * 9.81, rel=1e-12) for _, v in rows)
+
+
+def test_pythonfmu_deploy_finds_the_requirements(built_fmus):
+    pythonfmu = shutil.which("pythonfmu", path=str(BIN)) or shutil.which("pythonfmu")
+    assert pythonfmu
+    proc = subprocess.run([pythonfmu, "deploy", "-f", str(built_fmus["trajectory"])],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert "numpy" in proc.stdout and "scipy" in proc.stdout
