@@ -244,3 +244,11 @@ def test_a_host_may_terminate_and_free_after_a_failed_initialisation(built_fmus)
             p.set(x=1.0)  # an output
         assert "cannot set x: it is an output" in p.messages()
         p.fmu.doStep(0.0, 0.01)  # the instance survived the refused call
+
+
+def test_build_command_refuses_an_unwritable_folder(tmp_path):
+    (tmp_path / "file").write_text("")
+    proc = subprocess.run([sys.executable, "-m", "cosim", "build", "--out", str(tmp_path / "file" / "x")],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 1
+    assert proc.stderr.strip() == f"quadfmu build: error: plant: cannot write to {tmp_path / 'file' / 'x'}: Not a directory"
