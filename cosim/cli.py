@@ -119,10 +119,116 @@ def _parser() -> argparse.ArgumentParser:
     build.add_argument("names", nargs="*", metavar="NAME", help="plant, controller or trajectory")
     build.add_argument("--out", type=Path, default=Path("build/fmus"), help="output folder (default build/fmus)")
     build.set_defaults(func=_cmd_build)
+    sim = sub.add_parser(
+        "simulate", help="co-simulate a system of FMUs (default: the paper's mission)",
+        description="Co-simulates an SSP system (an .ssp archive or a .ssd file) or, with no SYSTEM, the "
+                    "project's three FMUs flying the paper's mission. Writes results.csv, summary.json and "
+                    "plots into --out.")
+    sim.add_argument("system", nargs="?", type=Path, help="an .ssp archive or .ssd file")
+    sim.add_argument("--stop", type=float, default=None, help="end time [s] (default: the system's)")
+    sim.add_argument("--step", type=float, default=None, help="communication step [s] (default: the system's)")
+    sim.add_argument("--algorithm", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
+    sim.add_argument("--set", action="append", default=[], metavar="COMP.PARAM=VALUE",
+                     help="set a parameter (or input start value) of a component (repeatable)")
+    sim.add_argument("--fmu", action="append", default=[], metavar="COMP=PATH.fmu",
+                     help="run this FMU in place of a component (repeatable)")
+    sim.add_argument("--out", type=Path, default=Path("results/mission"), help="output folder")
+    sim.add_argument("--output-interval", type=float, default=0.01, help="interval of results rows [s]")
+    sim.add_argument("--record", default=None, metavar="COMP.VAR,...",
+                     help="variables to record (default: every Real output)")
+    sim.add_argument("--fmu-dir", type=Path, default=None,
+                     help="where the project's FMUs are built and cached (default: a user cache folder)")
+    sim.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
+    sim.add_argument("--quiet", action="store_true", help="no progress bar")
+    sim.set_defaults(func=_cmd_simulate)
+    exp = sub.add_parser("export-ssp", help="write the default system with its FMUs as an .ssp archive")
+    exp.add_argument("out", type=Path, help="the .ssp file to write")
+    exp.add_argument("--fmu-dir", type=Path, default=None, help="where the project's FMUs are built and cached")
+    exp.set_defaults(func=_cmd_export)
     params = sub.add_parser("params", help="list the parameters of a component with units and defaults")
     params.add_argument("component", choices=tuple(COMPONENTS))
     params.set_defaults(func=_cmd_params)
     return parser
+
+
+def _load_system(args: argparse.Namespace, cleanup: list) -> object:
+    from .defaults import default_fmus, quadrotor_system
+    from .ssp import SspError, read_ssp
+
+    if args.system is None:
+        system = quadrotor_system(default_fmus(args.fmu_dir, report=lambda m: print(m, file=sys.stderr)),
+                                  with_parameters=False)
+    else:
+        try:
+            system, extracted = read_ssp(args.system)
+        except SspError as exc:
+            raise UsageError(str(exc)) from None
+        if extracted is not None:
+            cleanup.append(extracted)
+    for item in args.fmu:
+        comp, sep, path = item.partition("=")
+        if not sep or not comp or not path:
+            raise UsageError(f"--fmu {item!r}: expected component=PATH.fmu")
+        try:
+            system = system.with_fmu(comp.strip(), Path(path.strip()))
+        except KeyError as exc:
+            raise UsageError(exc.args[0]) from None
+    for item in args.set:
+        name, sep, value = item.partition("=")
+        comp, dot, par = name.strip().partition(".")
+        if not sep or not dot or not par:
+            raise UsageError(f"--set {item!r}: expected component.parameter=value")
+        if comp not in system.components:
+            raise UsageError(f"--set {item!r}: unknown component {comp!r}; known: {', '.join(system.components)}")
+        system.components[comp].parameters[par] = value.strip()
+    return system
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    import shutil
+
+    from .fmu import FmuLoadError
+    from .master import RunOptions, SystemCheckError, simulate
+
+    cleanup: list[Path] = []
+    try:
+        system = _load_system(args, cleanup)
+        record = [r.strip() for r in args.record.split(",") if r.strip()] if args.record else None
+        options = RunOptions(stop=args.stop, step=args.step, algorithm=args.algorithm,
+                             output_interval=args.output_interval, record=record,
+                             progress=not args.quiet and sys.stderr.isatty())
+        try:
+            summary = simulate(system, args.out, options)
+        except SystemCheckError as exc:
+            for p in exc.problems:
+                print(f"quadfmu simulate: {p}", file=sys.stderr)
+            return EXIT_USAGE
+        except (FmuLoadError, ValueError) as exc:
+            raise UsageError(str(exc)) from None
+    finally:
+        for folder in cleanup:
+            shutil.rmtree(folder, ignore_errors=True)
+    for w in summary.get("warnings", []):
+        print(f"quadfmu simulate: {w}", file=sys.stderr)
+    plots: list[Path] = []
+    if not args.no_plots and summary.get("rows"):
+        from .plots import plot_run
+
+        plots = plot_run(Path(args.out) / "results.csv", Path(args.out))
+    _report(summary, Path(args.out), plots)
+    return {"completed": EXIT_OK, "interrupted": EXIT_INTERRUPTED}.get(summary["status"], EXIT_RUN_FAILED)
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from .defaults import default_fmus, quadrotor_system
+    from .ssp import write_ssp
+
+    system = quadrotor_system(default_fmus(args.fmu_dir, report=lambda m: print(m, file=sys.stderr)))
+    try:
+        print(write_ssp(system, args.out))
+    except OSError as exc:
+        raise UsageError(f"cannot write {args.out}: {exc.strerror or exc}") from None
+    return EXIT_OK
 
 
 def _cmd_build(args: argparse.Namespace) -> int:

@@ -91,6 +91,7 @@ class MissionMetrics:
         self._att = (ix.get("plant.phi"), ix.get("plant.theta"))
         self._sq = [ix[f"controller.omega_sq{i}"] for i in range(1, 5) if f"controller.omega_sq{i}" in ix]
         self._clip = [ix[n] for n in ("controller.saturated", "plant.clipped") if n in ix]
+        self._pos = [ix[n] for n in ("plant.x", "plant.y", "plant.z") if n in ix]
         self._est = [ix.get(n) for n in ("controller.beta_hat", "controller.beta_perp_hat",
                                          "plant.beta", "plant.beta_perp")]
         self.ratio_time = ratio_time
@@ -131,6 +132,10 @@ class MissionMetrics:
             bh, bph, b, bp = (s[i] for i in self._est)
             self._ratio = {"t": t, "beta": bh / b if b else None, "beta_perp": bph / bp if bp else None}
         return tilt
+
+    def distance(self, s: Sequence[float]) -> float | None:
+        """Largest absolute world coordinate of the vehicle [m], or ``None`` when unknown."""
+        return max(abs(s[i]) for i in self._pos) if self._pos else None
 
     def summary(self) -> dict:
         """The metrics as JSON-ready values."""

@@ -251,4 +251,5 @@ def test_build_command_refuses_an_unwritable_folder(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "cosim", "build", "--out", str(tmp_path / "file" / "x")],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 1
-    assert proc.stderr.strip() == f"quadfmu build: error: plant: cannot write to {tmp_path / 'file' / 'x'}: Not a directory"
+    target = tmp_path / "file" / "x"
+    assert proc.stderr.strip() == f"quadfmu build: error: plant: cannot write to {target}: Not a directory"

@@ -1,0 +1,51 @@
+"""The default system: the project's three FMUs, built on demand into a cache, and their parameters."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from builders.fmu import COMPONENTS, build, source_digest
+from fmus.core.fields import describe
+from fmus.core.params import ControllerParams, MissionParams, PlantParams
+
+from .system import System, default_system
+
+__all__ = ["cache_dir", "default_fmus", "default_parameters", "quadrotor_system"]
+
+_PARAMS = {"plant": PlantParams, "controller": ControllerParams, "trajectory": MissionParams}
+
+
+def cache_dir() -> Path:
+    """Folder of the FMUs built from the current sources (changes when the sources change)."""
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return base / "quadrotor-fmi" / f"fmus-{source_digest()}"
+
+
+def default_fmus(folder: Path | None = None, report=print) -> dict[str, Path]:
+    """Paths of the three FMUs in ``folder`` (default :func:`cache_dir`), building the missing ones."""
+    folder = Path(folder) if folder is not None else cache_dir()
+    paths = {}
+    missing = [n for n in COMPONENTS if not (folder / f"{n}.fmu").is_file()]
+    if missing:
+        report(f"building FMUs ({', '.join(missing)}) into {folder}")
+    for name in COMPONENTS:
+        target = folder / f"{name}.fmu"
+        paths[name] = target if target.is_file() else build(name, folder)
+    if not missing:
+        report(f"using FMUs in {folder}")
+    return paths
+
+
+def default_parameters(component: str) -> dict[str, object]:
+    """The paper's parameter values of one of the project's components, by FMU variable name."""
+    return {name: meta["default"] for name, meta in describe(_PARAMS[component]).items()}
+
+
+def quadrotor_system(fmus: dict[str, Path], with_parameters: bool = True) -> System:
+    """The default system on ``fmus``, with the paper's parameters bound explicitly."""
+    system = default_system(fmus)
+    if with_parameters:
+        for name, comp in system.components.items():
+            comp.parameters.update(default_parameters(name))
+    return system

@@ -1,0 +1,274 @@
+"""An FMI 2.0 co-simulation FMU as one component of a system, on fmpy's ``FMU2Slave``.
+
+* The FMU file is checked before anything is loaded: it exists, is a zip archive, has a
+  ``modelDescription.xml`` that parses, is FMI 2.0 with co-simulation, and has a binary for this
+  platform. Each failure raises :class:`FmuLoadError` naming the component and the file.
+* Each instance has its own extraction folder, removed by :meth:`FmuComponent.close` on every
+  path; ``close`` also terminates (unless the FMU failed fatally) and frees the instance.
+* Value references are resolved once; inputs and outputs move in one batched call per
+  type and direction through preallocated ctypes arrays, calling the FMI functions directly.
+* Every FMI status other than OK (and warning, which is logged) raises :class:`FmiError`, naming
+  the component, the FMI function, the status, the simulation time and the FMU's last message.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import shutil
+import tempfile
+import zipfile
+from collections import deque
+from ctypes import byref
+from pathlib import Path
+from typing import Any
+
+from fmpy import extract, platform, read_model_description, sharedLibraryExtension
+from fmpy.fmi1 import calloc, free
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2Boolean,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    fmi2Integer,
+    fmi2Real,
+    fmi2ValueReference,
+)
+
+__all__ = ["STATUS", "FmiError", "FmuComponent", "FmuLoadError", "inspect_fmu"]
+
+STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
+_CTYPE = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean, "Enumeration": fmi2Integer}
+_SETTER = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Boolean": "fmi2SetBoolean",
+           "Enumeration": "fmi2SetInteger"}
+_GETTER = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Boolean": "fmi2GetBoolean",
+           "Enumeration": "fmi2GetInteger"}
+
+
+class FmuLoadError(Exception):
+    """An FMU file that cannot be used; the message names the component and the file."""
+
+
+class FmiError(Exception):
+    """An FMI call that did not return OK.
+
+    Attributes
+    ----------
+    component, function : str
+    status : str
+        ``discard``, ``error``, ``fatal`` (or ``pending``).
+    time : float
+        Simulation time of the call [s].
+    """
+
+    def __init__(self, component: str, function: str, status: int, time: float, detail: str = "") -> None:
+        self.component, self.function, self.time = component, function, time
+        self.status = STATUS[status] if 0 <= status < len(STATUS) else f"illegal status {status}"
+        text = f"{component}: {function} returned {self.status} at t = {time:.9g} s"
+        super().__init__(text + (f": {detail}" if detail else ""))
+
+
+def inspect_fmu(name: str, path: Path):
+    """Read and check the model description of an FMU file without loading its binary.
+
+    Returns
+    -------
+    fmpy.model_description.ModelDescription
+
+    Raises
+    ------
+    FmuLoadError
+        Missing file, not a zip, no or unreadable ``modelDescription.xml``, not FMI 2.0
+        co-simulation, no binary for this platform.
+    """
+    path = Path(path)
+    where = f"{name}: {path}"
+    if not path.is_file():
+        raise FmuLoadError(f"{where}: no such file")
+    if not zipfile.is_zipfile(path):
+        raise FmuLoadError(f"{where}: not an FMU (not a zip archive)")
+    with zipfile.ZipFile(path) as zf:
+        names = set(zf.namelist())
+    if "modelDescription.xml" not in names:
+        raise FmuLoadError(f"{where}: not an FMU (no modelDescription.xml in the archive)")
+    try:
+        md = read_model_description(str(path), validate=False)
+    except Exception as exc:
+        raise FmuLoadError(f"{where}: modelDescription.xml cannot be read: {exc}") from None
+    if md.fmiVersion != "2.0":
+        raise FmuLoadError(f"{where}: FMI {md.fmiVersion} is not supported; only FMI 2.0 co-simulation FMUs are")
+    if md.coSimulation is None:
+        raise FmuLoadError(f"{where}: a model-exchange FMU; only co-simulation FMUs are supported")
+    binary = f"binaries/{platform}/{md.coSimulation.modelIdentifier}{sharedLibraryExtension}"
+    if binary not in names:
+        raise FmuLoadError(f"{where}: no binary for this platform ({binary} is missing)")
+    return md
+
+
+class FmuComponent:
+    """One instance of an FMU in a system.
+
+    Parameters
+    ----------
+    name : str
+        Instance name in the system (used in every message).
+    path : Path
+        The FMU file.
+    """
+
+    def __init__(self, name: str, path: Path) -> None:
+        self.name = name
+        self.path = Path(path)
+        self.md = inspect_fmu(name, self.path)
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.messages: deque[tuple[str, str]] = deque(maxlen=50)
+        self._fmu: FMU2Slave | None = None
+        self._dir: str | None = None
+        self._fatal = False
+        self._instantiated = False
+        self._initialized = False
+        self.time = 0.0
+
+    # ----------------------------------------------------------------------------- life cycle
+    def instantiate(self) -> None:
+        """Extract into a folder of its own, load the binary and instantiate (logging on)."""
+        self._dir = tempfile.mkdtemp(prefix=f"quadfmu-{self.name}-")
+        try:
+            extract(str(self.path), unzipdir=self._dir)
+            self._fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
+                                  modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
+        except Exception as exc:
+            self.close()
+            raise FmuLoadError(f"{self.name}: {self.path}: cannot load the FMU: {exc}") from None
+        self._functions = self._fmu._functions
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(byref(self._callbacks))  # formats the printf-style messages
+        except Exception:
+            pass
+        try:
+            self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        except Exception:
+            detail = self.last_message()
+            self.close()
+            raise FmuLoadError(f"{self.name}: {self.path}: fmi2Instantiate failed"
+                               + (f": {detail}" if detail else "")) from None
+        self._component = self._fmu.component
+        self._do_step = self._functions["fmi2DoStep"]
+        self._instantiated = True
+
+    def _log(self, env, instance, status, category, message) -> None:
+        text = message.decode("utf-8", "replace") if message else ""
+        self.messages.append((STATUS[status] if 0 <= status < len(STATUS) else str(status), text))
+
+    def last_message(self) -> str:
+        """The FMU's most recent message of status warning or worse, or its most recent message."""
+        for status, text in reversed(self.messages):
+            if status != "ok":
+                return text
+        return self.messages[-1][1] if self.messages else ""
+
+    def _check(self, function: str, status: int) -> None:
+        if status > 1:
+            if status == 4:
+                self._fatal = True
+            raise FmiError(self.name, function, status, self.time, self.last_message())
+
+    def setup(self, start: float, stop: float | None) -> None:
+        """``fmi2SetupExperiment`` and ``fmi2EnterInitializationMode``."""
+        self.time = start
+        f = self._functions
+        self._check("fmi2SetupExperiment", f["fmi2SetupExperiment"](
+            self._component, 0, 0.0, start, stop is not None, stop if stop is not None else 0.0))
+        self._check("fmi2EnterInitializationMode", f["fmi2EnterInitializationMode"](self._component))
+
+    def exit_initialization(self) -> None:
+        """``fmi2ExitInitializationMode``."""
+        self._check("fmi2ExitInitializationMode", self._functions["fmi2ExitInitializationMode"](self._component))
+        self._initialized = True
+
+    def do_step(self, t: float, h: float) -> None:
+        """``fmi2DoStep`` from ``t`` over ``h`` [s]."""
+        self.time = t
+        status = self._do_step(self._component, t, h, 1)
+        if status:
+            self._check("fmi2DoStep", status)
+
+    def set_value(self, name: str, value: Any) -> None:
+        """Set one variable by name (parameters and start values, before the run)."""
+        v = self.variables[name]
+        vr = (fmi2ValueReference * 1)(v.valueReference)
+        if v.type == "String":
+            arr = (ctypes.c_char_p * 1)(str(value).encode("utf-8"))
+            self._check("fmi2SetString", self._functions["fmi2SetString"](self._component, vr, 1, arr))
+            return
+        arr = (_CTYPE[v.type] * 1)(value)
+        self._check(_SETTER[v.type], self._functions[_SETTER[v.type]](self._component, vr, 1, arr))
+
+    def get_value(self, name: str) -> Any:
+        """Get one variable by name."""
+        v = self.variables[name]
+        vr = (fmi2ValueReference * 1)(v.valueReference)
+        if v.type == "String":
+            arr = (ctypes.c_char_p * 1)()
+            self._check("fmi2GetString", self._functions["fmi2GetString"](self._component, vr, 1, arr))
+            return arr[0].decode("utf-8") if arr[0] is not None else ""
+        arr = (_CTYPE[v.type] * 1)()
+        self._check(_GETTER[v.type], self._functions[_GETTER[v.type]](self._component, vr, 1, arr))
+        return bool(arr[0]) if v.type == "Boolean" else arr[0]
+
+    def close(self) -> None:
+        """Terminate (when initialised and not failed fatally), free, remove the extraction folder."""
+        fmu, self._fmu = self._fmu, None
+        try:
+            if fmu is not None and self._instantiated and not self._fatal:
+                if self._initialized:
+                    try:
+                        self._functions["fmi2Terminate"](self._component)
+                    except Exception:
+                        pass
+                fmu.freeInstance()
+            elif fmu is not None and not self._instantiated:
+                fmu.freeLibrary()
+        finally:
+            self._instantiated = False
+            if self._dir is not None:
+                shutil.rmtree(self._dir, ignore_errors=True)
+                self._dir = None
+
+    # ----------------------------------------------------------------------------- batched I/O
+    def port(self, names: list[str], kind: str, direction: str) -> Port:
+        """A batched reader (``"get"``) or writer (``"set"``) of variables of one type."""
+        vrs = [self.variables[n].valueReference for n in names]
+        func = self._functions[(_GETTER if direction == "get" else _SETTER)[kind]]
+        return Port(self, func, vrs, _CTYPE[kind], f"{'fmi2Get' if direction == 'get' else 'fmi2Set'}{kind}")
+
+
+class Port:
+    """Preallocated value references and values for one batched get or set."""
+
+    def __init__(self, owner: FmuComponent, func, vrs: list[int], ctype, function: str) -> None:
+        self.owner, self.func, self.function = owner, func, function
+        self.n = len(vrs)
+        self.vrs = (fmi2ValueReference * self.n)(*vrs)
+        self.values = (ctype * self.n)()
+
+    def get(self) -> None:
+        """Read into :attr:`values`."""
+        if self.n:
+            status = self.func(self.owner._component, self.vrs, self.n, self.values)
+            if status:
+                self.owner._check(self.function, status)
+
+    def set(self) -> None:
+        """Write :attr:`values`."""
+        if self.n:
+            status = self.func(self.owner._component, self.vrs, self.n, self.values)
+            if status:
+                self.owner._check(self.function, status)

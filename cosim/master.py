@@ -1,0 +1,286 @@
+"""The co-simulation master: fixed-step Gauss-Seidel or Jacobi over FMI 2.0 co-simulation FMUs.
+
+Call order (one communication step, time ``t = t0 + k*h`` with an integer ``k``):
+
+* **Gauss-Seidel**: components in :func:`~cosim.checks.step_order` (a component after the sources
+  of its direct-feedthrough inputs); each one gets its inputs from the newest outputs, steps, and
+  its outputs are read at once. With the default system: trajectory, plant, controller.
+* **Jacobi**: every component gets its inputs from the outputs at ``t``, every component steps,
+  then every output is read: the fixed-step algorithm of libcosim.
+
+Initialisation sets the system's parameter values, enters initialisation mode, propagates each
+connection in dependency order (so the outputs at ``t0`` are consistent), and leaves it.
+
+A run ends ``completed``, ``diverged`` (non-finite value, tilt or position beyond the limits),
+``discarded`` or ``error`` (an FMU's status, naming it and the time), or ``interrupted``; the
+rows computed so far are on disk in every case, and every FMU instance is freed.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import time
+from contextlib import ExitStack, contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .checks import Problem, check_system, coerce_value, init_order, step_order
+from .fmu import FmiError, FmuComponent, FmuLoadError
+from .progress import Progress
+from .recording import CsvRecorder, MissionMetrics
+from .system import System
+
+__all__ = ["ALGORITHMS", "FmuLoadError", "RunOptions", "SystemCheckError", "simulate"]
+
+ALGORITHMS = ("gauss-seidel", "jacobi")
+
+
+class SystemCheckError(Exception):
+    """The system cannot run: its problems, each naming the component and the variable."""
+
+    def __init__(self, problems: list[Problem]) -> None:
+        self.problems = problems
+        super().__init__("; ".join(str(p) for p in problems))
+
+
+@dataclass
+class RunOptions:
+    """How to run a system (times in s)."""
+
+    stop: float | None = None
+    step: float | None = None
+    algorithm: str = "gauss-seidel"
+    output_interval: float = 0.01
+    record: list[str] | None = None  # comp.var names; default every output
+    max_tilt_deg: float = 80.0
+    box: float = 1000.0  # half-width of the allowed region around the origin [m]
+    progress: bool = False
+
+
+class _Stop(Exception):  # noqa: N818  (an outcome, not an error)
+    def __init__(self, status: str, message: str, component: str | None = None) -> None:
+        super().__init__(message)
+        self.status, self.component = status, component
+
+
+@contextmanager
+def _sigterm_as_interrupt():
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _grid(start: float, stop: float, step: float, interval: float) -> tuple[int, int]:
+    if not step > 0.0:
+        raise ValueError(f"step = {step!r} s is invalid: expected > 0 s")
+    n = round((stop - start) / step)
+    if n < 1 or abs(start + n * step - stop) > 1e-9 * max(1.0, abs(stop)):
+        raise ValueError(f"stop = {stop!r} s is not a whole number of steps of {step!r} s from {start!r} s")
+    every = round(interval / step)
+    if every < 1 or abs(every * step - interval) > 1e-9 * interval:
+        raise ValueError(f"output interval {interval!r} s is not a whole number of steps of {step!r} s")
+    return n, every
+
+
+class _Plan:
+    """Preallocated ports and the transfers between them."""
+
+    def __init__(self, system: System, comps: dict[str, FmuComponent], record: list[str] | None) -> None:
+        self.comps = comps
+        outputs: dict[str, list[str]] = {n: [] for n in comps}
+        if record is None:
+            for n, c in comps.items():
+                outputs[n] = [v.name for v in c.md.modelVariables if v.causality == "output" and v.type == "Real"]
+        else:
+            for name in record:
+                comp, _, var = name.partition(".")
+                if comp not in comps or var not in comps[comp].variables:
+                    raise SystemCheckError([Problem("error", comp, var, "cannot record: no such variable")])
+                outputs[comp].append(var)
+        inputs: dict[str, list[str]] = {n: [] for n in comps}
+        for c in system.connections:
+            if comps[c.src].variables[c.src_var].type != "Real":
+                continue  # only Real signals are connected here (the checks refused others' mismatches)
+            if c.src_var not in outputs[c.src]:
+                outputs[c.src].append(c.src_var)
+            inputs[c.dst].append(c.dst_var)
+        self.out = {n: comps[n].port(outputs[n], "Real", "get") for n in comps}
+        self.inp = {n: comps[n].port(inputs[n], "Real", "set") for n in comps}
+        self.transfers: dict[str, list[tuple[int, Any, int]]] = {n: [] for n in comps}
+        for c in system.connections:
+            if comps[c.src].variables[c.src_var].type != "Real":
+                continue
+            self.transfers[c.dst].append((inputs[c.dst].index(c.dst_var), self.out[c.src].values,
+                                          outputs[c.src].index(c.src_var)))
+        self.columns = [f"{n}.{v}" for n in comps for v in outputs[n]]
+
+    def pull(self, name: str) -> None:
+        """Copy the connected outputs into ``name``'s input buffer and set them."""
+        values = self.inp[name].values
+        for i, src, j in self.transfers[name]:
+            values[i] = src[j]
+        self.inp[name].set()
+
+    def row(self) -> list[float]:
+        out: list[float] = []
+        for port in self.out.values():
+            out += port.values[:]
+        return out
+
+
+def simulate(system: System, out_dir: Path, options: RunOptions | None = None) -> dict:
+    """Run ``system`` and write ``results.csv`` and ``summary.json`` into ``out_dir``.
+
+    Raises
+    ------
+    FmuLoadError
+        An FMU file that cannot be used (before anything runs).
+    SystemCheckError
+        Problems found by the checks (before anything runs); warnings are returned in the summary.
+    ValueError
+        A step or stop time that does not fit.
+    """
+    options = options or RunOptions()
+    if options.algorithm not in ALGORITHMS:
+        raise ValueError(f"algorithm {options.algorithm!r} is unknown; use {' or '.join(ALGORITHMS)}")
+    start = system.start
+    stop = options.stop if options.stop is not None else system.stop
+    step = options.step if options.step is not None else system.step
+    if stop is None or step is None:
+        raise ValueError("the system gives no stop time or step; pass them")
+    n, every = _grid(start, stop, step, options.output_interval)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    with ExitStack() as stack:
+        comps: dict[str, FmuComponent] = {}
+        for name, comp in system.components.items():
+            comps[name] = FmuComponent(name, comp.source)
+        mds = {name: c.md for name, c in comps.items()}
+        problems = check_system(system, mds)
+        errors = [p for p in problems if p.level == "error"]
+        if errors:
+            raise SystemCheckError(errors)
+        warnings = [str(p) for p in problems if p.level == "warning"]
+        order = step_order(system, mds)
+        for c in comps.values():
+            stack.callback(c.close)
+            c.instantiate()
+        summary = _run(system, comps, order, mds, options, out_dir, start, step, n, every, stack)
+    summary["warnings"] = warnings
+    summary["wall_time_s"] = time.perf_counter() - started
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    return summary
+
+
+def _initialise(system: System, comps: dict[str, FmuComponent], mds, start: float, stop: float) -> None:
+    for name, comp in system.components.items():
+        for pname, value in comp.parameters.items():
+            comps[name].set_value(pname, coerce_value(comps[name].variables[pname], value))
+    for c in comps.values():
+        c.setup(start, stop)
+    for conn in init_order(system, mds):
+        comps[conn.dst].set_value(conn.dst_var, comps[conn.src].get_value(conn.src_var))
+    for c in comps.values():
+        c.exit_initialization()
+
+
+class _Last:
+    """The newest completed sample, so that a failure can still write it."""
+
+    def __init__(self) -> None:
+        self.t: float | None = None
+        self.row: list[float] = []
+        self.written = True
+
+
+def _run(system, comps, order, mds, options, out_dir, start, step, n, every, stack) -> dict:
+    status, message, failed = "completed", "", None
+    k_done = 0
+    plan = rec = metrics = None
+    last = _Last()
+    try:
+        with _sigterm_as_interrupt():
+            try:
+                _initialise(system, comps, mds, start, start + n * step)
+                plan = _Plan(system, comps, options.record)
+                rec = stack.enter_context(CsvRecorder(out_dir / "results.csv", plan.columns))
+                metrics = MissionMetrics(plan.columns)
+                for port in plan.out.values():
+                    port.get()
+                _sample(plan, metrics, rec, last, start, options, record=True)
+                bar = stack.enter_context(Progress(n, "simulate", enabled=options.progress))
+                names = list(comps)
+                jacobi = options.algorithm == "jacobi"
+                for k in range(n):
+                    t = start + k * step
+                    if jacobi:
+                        for name in names:
+                            plan.pull(name)
+                        for name in names:
+                            comps[name].do_step(t, step)
+                        for name in names:
+                            plan.out[name].get()
+                    else:
+                        for name in order:
+                            plan.pull(name)
+                            comps[name].do_step(t, step)
+                            plan.out[name].get()
+                    k_done = k + 1
+                    _sample(plan, metrics, rec, last, start + k_done * step, options,
+                            record=k_done % every == 0 or k_done == n)
+                    bar.update(k_done)
+            except FmiError as exc:
+                status = "discarded" if exc.status == "discard" else "error"
+                message, failed = str(exc), exc.component
+            except _Stop as exc:
+                status, message, failed = exc.status, str(exc), exc.component
+            except KeyboardInterrupt:
+                status = "interrupted"
+                message = f"interrupted after t = {start + k_done * step:.9g} s"
+    finally:
+        if rec is not None and not last.written:
+            rec.write(last.t, last.row)  # keep the newest completed sample
+    summary = {"status": status, "message": message, "failed_component": failed,
+               "algorithm": options.algorithm, "step": step, "steps": k_done,
+               "t_end": start + k_done * step}
+    if metrics is not None:
+        summary.update(metrics.summary())
+    summary["rows"] = rec.rows if rec is not None else 0
+    summary["results"] = "results.csv"
+    summary["fmus"] = {name: str(c.path) for name, c in comps.items()}
+    summary["parameters"] = {name: dict(c.parameters) for name, c in system.components.items()}
+    return summary
+
+
+def _sample(plan: _Plan, metrics: MissionMetrics, rec: CsvRecorder, last: _Last, t: float,
+            options: RunOptions, record: bool) -> None:
+    """Account for the sample at ``t``: metrics, the results file, the divergence guard."""
+    row = plan.row()
+    tilt = metrics.update(t, row)
+    last.t, last.row, last.written = t, row, record
+    if record:
+        rec.write(t, row)
+    if not math.isfinite(sum(row)):
+        bad = [c for c, v in zip(plan.columns, row, strict=True) if not math.isfinite(v)]
+        raise _Stop("diverged", f"non-finite value at t = {t:.9g} s: {', '.join(bad[:6])}", bad[0].split(".")[0])
+    if tilt > options.max_tilt_deg:
+        raise _Stop("diverged", f"tilt {tilt:.3g} deg beyond {options.max_tilt_deg:g} deg at t = {t:.9g} s")
+    distance = metrics.distance(row)
+    if distance is not None and distance > options.box:
+        raise _Stop("diverged", f"position {distance:.4g} m from the origin beyond {options.box:g} m "
+                                f"at t = {t:.9g} s")
+
+

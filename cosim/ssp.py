@@ -1,0 +1,245 @@
+"""SSP 1.0 system structure descriptions: read and write ``SystemStructure.ssd`` and SSV files.
+
+An ``.ssp`` archive holds ``SystemStructure.ssd`` at its root, the FMUs and one parameter set
+(``.ssv``) per component under ``resources/``. The reader also takes a bare ``.ssd`` file, with
+sources relative to its folder. Connectors, units (``ssd:Units``) and a libcosim fixed-step
+annotation are written so that libcosim, OMSimulator and fmpy can read the file as well.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Any
+from xml.etree import ElementTree as ET
+
+from builders.units import si_of
+
+from .fmu import inspect_fmu
+from .system import Component, Connection, System
+
+__all__ = ["SspError", "read_ssp", "write_ssp"]
+
+NS = {
+    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+    "osp": "https://opensimulationplatform.com/SSP/1.0",
+}
+for _prefix, _uri in NS.items():
+    ET.register_namespace(_prefix, _uri)
+
+_FMU_TYPE = "application/x-fmu-sharedlibrary"
+
+
+class SspError(Exception):
+    """A system description that cannot be read; the message names the file and the element."""
+
+
+def _q(prefix: str, tag: str) -> str:
+    return f"{{{NS[prefix]}}}{tag}"
+
+
+def _value_text(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def _parameter_set(name: str, values: dict[str, Any], types: dict[str, str]) -> ET.Element:
+    root = ET.Element(_q("ssv", "ParameterSet"), {"version": "1.0", "name": name})
+    params = ET.SubElement(root, _q("ssv", "Parameters"))
+    for pname, value in values.items():
+        p = ET.SubElement(params, _q("ssv", "Parameter"), {"name": pname})
+        ET.SubElement(p, _q("ssv", types.get(pname, "Real")), {"value": _value_text(value)})
+    return root
+
+
+def _units_element(units: set[str]) -> ET.Element:
+    root = ET.Element(_q("ssd", "Units"))
+    for name in sorted(units):
+        exps, factor = si_of(name)
+        unit = ET.SubElement(root, _q("ssc", "Unit"), {"name": name})
+        attrib = {k: str(v) for k, v in exps.items()}
+        if factor != 1.0:
+            attrib["factor"] = repr(factor)
+        ET.SubElement(unit, _q("ssc", "BaseUnit"), attrib)
+    return root
+
+
+def _ssd(system: System, sources: dict[str, str], ssv: dict[str, str], mds: dict[str, Any]) -> ET.Element:
+    root = ET.Element(_q("ssd", "SystemStructureDescription"), {"version": "1.0", "name": system.name})
+    sys_el = ET.SubElement(root, _q("ssd", "System"), {"name": system.name})
+    elements = ET.SubElement(sys_el, _q("ssd", "Elements"))
+    units: set[str] = set()
+    for name in system.components:
+        el = ET.SubElement(elements, _q("ssd", "Component"),
+                           {"name": name, "type": _FMU_TYPE, "source": sources[name]})
+        connectors = ET.SubElement(el, _q("ssd", "Connectors"))
+        for v in mds[name].modelVariables:
+            if v.causality not in ("input", "output"):
+                continue
+            c = ET.SubElement(connectors, _q("ssd", "Connector"), {"name": v.name, "kind": v.causality})
+            attrib = {}
+            if v.type == "Real" and v.unit:
+                attrib["unit"] = v.unit
+                units.add(v.unit)
+            ET.SubElement(c, _q("ssc", v.type if v.type != "Enumeration" else "Integer"), attrib)
+        if name in ssv:
+            bindings = ET.SubElement(el, _q("ssd", "ParameterBindings"))
+            ET.SubElement(bindings, _q("ssd", "ParameterBinding"), {"source": ssv[name]})
+    conns = ET.SubElement(sys_el, _q("ssd", "Connections"))
+    for c in system.connections:
+        ET.SubElement(conns, _q("ssd", "Connection"), {"startElement": c.src, "startConnector": c.src_var,
+                                                       "endElement": c.dst, "endConnector": c.dst_var})
+    if units:
+        root.append(_units_element(units))
+    exp = {"startTime": repr(float(system.start))}
+    if system.stop is not None:
+        exp["stopTime"] = repr(float(system.stop))
+    de = ET.SubElement(root, _q("ssd", "DefaultExperiment"), exp)
+    if system.step is not None:
+        ann = ET.SubElement(ET.SubElement(de, _q("ssd", "Annotations")), _q("ssc", "Annotation"),
+                            {"type": "com.opensimulationplatform"})
+        ET.SubElement(ET.SubElement(ann, _q("osp", "Algorithm")), _q("osp", "FixedStepAlgorithm"),
+                      {"baseStepSize": repr(float(system.step))})
+    return root
+
+
+def write_ssp(system: System, out: Path) -> Path:
+    """Write ``system`` as a self-contained ``.ssp`` archive (FMUs and parameter sets inside).
+
+    The archive is written to a temporary file and renamed into place when complete.
+    """
+    out = Path(out)
+    mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
+    sources = {n: f"resources/{n}.fmu" for n in system.components}
+    ssv_paths = {n: f"resources/{n}.ssv" for n, c in system.components.items() if c.parameters}
+    out.parent.mkdir(parents=True, exist_ok=True)
+    partial = out.with_name(f".{out.name}.partial")
+    try:
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
+            zf.writestr("SystemStructure.ssd", _xml(_ssd(system, sources, ssv_paths, mds)))
+            for n, comp in system.components.items():
+                zf.write(comp.source, sources[n])
+                if n in ssv_paths:
+                    types = {v.name: v.type for v in mds[n].modelVariables}
+                    zf.writestr(ssv_paths[n], _xml(_parameter_set(n, comp.parameters, types)))
+        partial.replace(out)
+    finally:
+        partial.unlink(missing_ok=True)
+    return out
+
+
+def _xml(root: ET.Element) -> bytes:
+    ET.indent(root)
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+
+
+def _read_parameters(binding: ET.Element, base: Path, where: str) -> dict[str, Any]:
+    source = binding.get("source")
+    if source:
+        path = base / source
+        try:
+            pset = ET.parse(path).getroot()
+        except (OSError, ET.ParseError) as exc:
+            raise SspError(f"{where}: parameter binding {source}: {exc}") from None
+    else:
+        values = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
+        if values is None:
+            return {}
+        pset = values
+    out: dict[str, Any] = {}
+    for p in pset.findall("ssv:Parameters/ssv:Parameter", NS):
+        for kind in ("Real", "Integer", "Boolean", "String"):
+            v = p.find(f"ssv:{kind}", NS)
+            if v is not None:
+                text = v.get("value", "")
+                out[p.get("name")] = {"Real": float, "Integer": int, "String": str,
+                                      "Boolean": lambda s: s.strip().lower() in ("true", "1")}[kind](text)
+                break
+    return out
+
+
+def read_ssp(path: Path) -> tuple[System, Path | None]:
+    """Read an ``.ssp`` archive or an ``.ssd`` file.
+
+    Returns
+    -------
+    system : System
+        With component sources resolved to files on disk.
+    extracted : Path or None
+        The folder an archive was extracted into (the caller removes it), else ``None``.
+
+    Raises
+    ------
+    SspError
+        A missing or unreadable file, a component that is not an FMU, a missing attribute.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise SspError(f"{path}: no such file")
+    extracted = None
+    if zipfile.is_zipfile(path):
+        extracted = Path(tempfile.mkdtemp(prefix="quadfmu-ssp-"))
+        try:
+            with zipfile.ZipFile(path) as zf:
+                for member in zf.namelist():
+                    target = (extracted / member).resolve()
+                    if not str(target).startswith(str(extracted.resolve())):
+                        raise SspError(f"{path}: archive entry {member!r} points outside the archive")
+                zf.extractall(extracted)
+        except (SspError, zipfile.BadZipFile) as exc:
+            shutil.rmtree(extracted, ignore_errors=True)
+            raise SspError(str(exc)) from None
+        ssd = extracted / "SystemStructure.ssd"
+    else:
+        ssd = path
+    try:
+        return _parse_ssd(ssd), extracted
+    except Exception:
+        if extracted is not None:
+            shutil.rmtree(extracted, ignore_errors=True)
+        raise
+
+
+def _parse_ssd(ssd: Path) -> System:
+    try:
+        root = ET.parse(ssd).getroot()
+    except (OSError, ET.ParseError) as exc:
+        raise SspError(f"{ssd}: cannot read the system structure: {exc}") from None
+    if root.tag != _q("ssd", "SystemStructureDescription"):
+        raise SspError(f"{ssd}: not an SSP system structure description (root element {root.tag})")
+    sys_el = root.find("ssd:System", NS)
+    if sys_el is None:
+        raise SspError(f"{ssd}: no ssd:System element")
+    base = ssd.parent
+    comps: dict[str, Component] = {}
+    for el in sys_el.findall("ssd:Elements/ssd:Component", NS):
+        name, source = el.get("name"), el.get("source")
+        if not name or not source:
+            raise SspError(f"{ssd}: a component without name or source")
+        kind = el.get("type", _FMU_TYPE)
+        if kind != _FMU_TYPE:
+            raise SspError(f"{ssd}: component {name}: type {kind} is not supported (only FMUs)")
+        params: dict[str, Any] = {}
+        for b in el.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
+            params.update(_read_parameters(b, base, f"{ssd}: component {name}"))
+        comps[name] = Component(name, (base / source).resolve(), params)
+    conns = []
+    for c in sys_el.findall("ssd:Connections/ssd:Connection", NS):
+        attrs = [c.get(k) for k in ("startElement", "startConnector", "endElement", "endConnector")]
+        if not all(attrs):
+            raise SspError(f"{ssd}: a connection without startElement/startConnector/endElement/endConnector")
+        conns.append(Connection(*attrs))
+    start, stop, step = 0.0, None, None
+    de = root.find("ssd:DefaultExperiment", NS)
+    if de is not None:
+        start = float(de.get("startTime", 0.0))
+        stop = float(de.get("stopTime")) if de.get("stopTime") else None
+        fixed = de.find(".//osp:FixedStepAlgorithm", NS)
+        if fixed is not None and fixed.get("baseStepSize"):
+            step = float(fixed.get("baseStepSize"))
+    return System(root.get("name", sys_el.get("name", "system")), comps, conns, start, stop, step)

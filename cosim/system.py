@@ -1,0 +1,71 @@
+"""A system of co-simulation components: which FMUs, their parameters, and the connections.
+
+This is the in-memory form of an SSP system structure description (see :mod:`cosim.ssp`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from fmus.core.layout import PLANT_INPUTS, PLANT_STATE, REFERENCE
+
+__all__ = ["Component", "Connection", "System", "default_system"]
+
+
+@dataclass
+class Component:
+    """One component: an FMU file and the parameter values the system gives it."""
+
+    name: str
+    source: Path
+    parameters: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Connection:
+    """An output of one component driving an input of another."""
+
+    src: str
+    src_var: str
+    dst: str
+    dst_var: str
+
+    def __str__(self) -> str:
+        return f"{self.src}.{self.src_var} -> {self.dst}.{self.dst_var}"
+
+
+@dataclass
+class System:
+    """Components, connections and the default experiment [s]."""
+
+    name: str
+    components: dict[str, Component]
+    connections: list[Connection]
+    start: float = 0.0
+    stop: float | None = None
+    step: float | None = None
+
+    def with_fmu(self, name: str, path: Path) -> System:
+        """A copy with component ``name`` taken from another FMU file (parameters kept)."""
+        if name not in self.components:
+            raise KeyError(f"no component {name!r} in system {self.name!r}; components: {', '.join(self.components)}")
+        comps = dict(self.components)
+        comps[name] = Component(name, Path(path), dict(self.components[name].parameters))
+        return System(self.name, comps, list(self.connections), self.start, self.stop, self.step)
+
+
+def default_system(fmus: dict[str, Path]) -> System:
+    """The quadrotor loop: trajectory -> controller <-> plant, on the paper's mission.
+
+    Parameters
+    ----------
+    fmus : dict
+        Paths of ``plant``, ``controller`` and ``trajectory`` FMUs.
+    """
+    connections = [Connection("trajectory", n, "controller", n) for n in REFERENCE.names]
+    connections += [Connection("plant", n, "controller", n) for n in PLANT_STATE.names]
+    connections += [Connection("controller", n, "plant", n) for n in PLANT_INPUTS.names]
+    comps = {n: Component(n, Path(fmus[n])) for n in ("trajectory", "plant", "controller")}
+    return System("quadrotor", comps, connections, start=0.0, stop=70.0, step=1e-3)
