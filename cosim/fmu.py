@@ -21,6 +21,7 @@ from collections import deque
 from ctypes import byref
 from pathlib import Path
 from typing import Any
+from xml.etree import ElementTree
 
 from fmpy import extract, platform, read_model_description, sharedLibraryExtension
 from fmpy.fmi1 import calloc, free
@@ -92,6 +93,13 @@ def inspect_fmu(name: str, path: Path):
         names = set(zf.namelist())
     if "modelDescription.xml" not in names:
         raise FmuLoadError(f"{where}: not an FMU (no modelDescription.xml in the archive)")
+    try:
+        with zipfile.ZipFile(path) as zf:
+            version = ElementTree.fromstring(zf.read("modelDescription.xml")).get("fmiVersion")
+    except ElementTree.ParseError as exc:
+        raise FmuLoadError(f"{where}: modelDescription.xml cannot be read: {exc}") from None
+    if version != "2.0":
+        raise FmuLoadError(f"{where}: FMI {version} is not supported; only FMI 2.0 co-simulation FMUs are")
     try:
         md = read_model_description(str(path), validate=False)
     except Exception as exc:

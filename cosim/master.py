@@ -66,20 +66,33 @@ class _Stop(Exception):  # noqa: N818  (an outcome, not an error)
         self.status, self.component = status, component
 
 
-@contextmanager
-def _sigterm_as_interrupt():
-    def handler(signum, frame):
-        raise KeyboardInterrupt
+class _Signals:
+    """SIGINT and SIGTERM only raise a flag, checked between steps.
 
-    try:
-        previous = signal.signal(signal.SIGTERM, handler)
-    except ValueError:  # not the main thread
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    A KeyboardInterrupt raised by Python's default handler could land inside an FMU's own
+    Python code (pythonfmu runs it in this interpreter) and fail that FMU fatally; the flag keeps
+    the interruption between steps.
+    """
+
+    def __init__(self) -> None:
+        self.caught: int | None = None
+        self._previous: dict[int, Any] = {}
+
+    def _handler(self, signum, frame) -> None:
+        self.caught = signum
+
+    @contextmanager
+    def installed(self):
+        try:
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._previous[sig] = signal.signal(sig, self._handler)
+        except ValueError:  # not the main thread: leave the handlers alone
+            pass
+        try:
+            yield self
+        finally:
+            for sig, handler in self._previous.items():
+                signal.signal(sig, handler)
 
 
 def _grid(start: float, stop: float, step: float, interval: float) -> tuple[int, int]:
@@ -99,32 +112,34 @@ class _Plan:
 
     def __init__(self, system: System, comps: dict[str, FmuComponent], record: list[str] | None) -> None:
         self.comps = comps
-        outputs: dict[str, list[str]] = {n: [] for n in comps}
+        recorded: dict[str, list[str]] = {n: [] for n in comps}
         if record is None:
             for n, c in comps.items():
-                outputs[n] = [v.name for v in c.md.modelVariables if v.causality == "output" and v.type == "Real"]
+                recorded[n] = [v.name for v in c.md.modelVariables if v.causality == "output" and v.type == "Real"]
         else:
             for name in record:
                 comp, _, var = name.partition(".")
                 if comp not in comps or var not in comps[comp].variables:
                     raise SystemCheckError([Problem("error", comp, var, "cannot record: no such variable")])
-                outputs[comp].append(var)
+                if comps[comp].variables[var].type != "Real":
+                    raise SystemCheckError([Problem("error", comp, var, "cannot record: not a Real variable")])
+                recorded[comp].append(var)
+        outputs = {n: list(v) for n, v in recorded.items()}
         inputs: dict[str, list[str]] = {n: [] for n in comps}
-        for c in system.connections:
-            if comps[c.src].variables[c.src_var].type != "Real":
-                continue  # only Real signals are connected here (the checks refused others' mismatches)
+        real = [c for c in system.connections if comps[c.src].variables[c.src_var].type == "Real"]
+        for c in real:
             if c.src_var not in outputs[c.src]:
                 outputs[c.src].append(c.src_var)
             inputs[c.dst].append(c.dst_var)
         self.out = {n: comps[n].port(outputs[n], "Real", "get") for n in comps}
         self.inp = {n: comps[n].port(inputs[n], "Real", "set") for n in comps}
         self.transfers: dict[str, list[tuple[int, Any, int]]] = {n: [] for n in comps}
-        for c in system.connections:
-            if comps[c.src].variables[c.src_var].type != "Real":
-                continue
+        for c in real:
             self.transfers[c.dst].append((inputs[c.dst].index(c.dst_var), self.out[c.src].values,
                                           outputs[c.src].index(c.src_var)))
-        self.columns = [f"{n}.{v}" for n in comps for v in outputs[n]]
+        self.columns = [f"{n}.{v}" for n in comps for v in recorded[n]]
+        # the recorded outputs come first in each port: a row is the head of every port
+        self._heads = [(self.out[n].values, len(recorded[n])) for n in comps if recorded[n]]
 
     def pull(self, name: str) -> None:
         """Copy the connected outputs into ``name``'s input buffer and set them."""
@@ -134,9 +149,10 @@ class _Plan:
         self.inp[name].set()
 
     def row(self) -> list[float]:
+        """The recorded values, in the order of :attr:`columns`."""
         out: list[float] = []
-        for port in self.out.values():
-            out += port.values[:]
+        for values, n in self._heads:
+            out += values[:n]
         return out
 
 
@@ -211,8 +227,9 @@ def _run(system, comps, order, mds, options, out_dir, start, step, n, every, sta
     k_done = 0
     plan = rec = metrics = None
     last = _Last()
+    signals = _Signals()
     try:
-        with _sigterm_as_interrupt():
+        with signals.installed():
             try:
                 _initialise(system, comps, mds, start, start + n * step)
                 plan = _Plan(system, comps, options.record)
@@ -242,6 +259,8 @@ def _run(system, comps, order, mds, options, out_dir, start, step, n, every, sta
                     _sample(plan, metrics, rec, last, start + k_done * step, options,
                             record=k_done % every == 0 or k_done == n)
                     bar.update(k_done)
+                    if signals.caught is not None:
+                        raise KeyboardInterrupt
             except FmiError as exc:
                 status = "discarded" if exc.status == "discard" else "error"
                 message, failed = str(exc), exc.component
@@ -249,7 +268,8 @@ def _run(system, comps, order, mds, options, out_dir, start, step, n, every, sta
                 status, message, failed = exc.status, str(exc), exc.component
             except KeyboardInterrupt:
                 status = "interrupted"
-                message = f"interrupted after t = {start + k_done * step:.9g} s"
+                name = signal.Signals(signals.caught).name if signals.caught else "SIGINT"
+                message = f"interrupted by {name} after t = {start + k_done * step:.9g} s"
     finally:
         if rec is not None and not last.written:
             rec.write(last.t, last.row)  # keep the newest completed sample

@@ -46,3 +46,12 @@ def built_fmus(tmp_path_factory):
 
     out = tmp_path_factory.mktemp("fmus")
     return {p.stem: p for p in build_all(None, out)}
+
+
+@pytest.fixture(scope="session")
+def c_fmus(tmp_path_factory):
+    """The hand-written C test FMUs (motor, fault), compiled once per session."""
+    from .c_fmus import build_c_fmu
+
+    out = tmp_path_factory.mktemp("c_fmus")
+    return {n: build_c_fmu(n, out) for n in ("motor", "fault")}

@@ -1,0 +1,167 @@
+"""The co-simulation master: accuracy against the monolithic reference, libcosim cross-check,
+swapping in FMUs that pythonfmu did not make, failures and interruptions."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cosim.defaults import quadrotor_system
+from cosim.master import RunOptions, simulate
+from cosim.recording import read_csv
+from cosim.reference import run_reference
+from cosim.ssp import read_ssp, write_ssp
+from cosim.system import Component, Connection, default_system
+from fmus.core.closed_loop import ClosedLoop
+from fmus.core.params import ControllerParams, PlantParams
+from fmus.core.trajectory import Mission
+
+HOSTS = Path(__file__).resolve().parent / "hosts"
+
+
+def positions(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    names, data = read_csv(path)
+    return data[:, 0], data[:, [names.index(f"plant.{a}") for a in "xyz"]]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reference")
+    run_reference(ClosedLoop(PlantParams(), ControllerParams(), Mission()), out, method="rk4", step=5e-4,
+                  output_interval=0.01)
+    return positions(out / "results.csv")
+
+
+@pytest.mark.slow
+def test_mission_matches_the_continuous_reference_within_a_millimetre(built_fmus, reference, tmp_path):
+    s = simulate(default_system(built_fmus), tmp_path, RunOptions(step=1e-3))
+    assert s["status"] == "completed" and s["steps"] == 70000 and s["t_end"] == 70.0
+    t, pos = positions(tmp_path / "results.csv")
+    t_ref, pos_ref = reference
+    np.testing.assert_array_equal(t, t_ref)
+    assert np.max(np.abs(pos - pos_ref)) < 1e-3  # at every sample (every 10 ms)
+    err = s["max_abs_error"]
+    assert err["x"] <= 0.05 and err["y"] <= 0.23 and err["z"] <= 0.02 and s["clipped_samples"] == 0
+    for key in ("algorithm", "step", "steps", "fmus", "max_tilt_deg", "rotor_speed_sq_min_rpm2", "wall_time_s"):
+        assert key in s
+    assert json.loads((tmp_path / "summary.json").read_text())["status"] == "completed"
+
+
+def test_jacobi_agrees_with_libcosim(built_fmus, tmp_path):
+    ssp = write_ssp(quadrotor_system(built_fmus), tmp_path / "quadrotor.ssp")
+    system, extracted = read_ssp(ssp)
+    try:
+        ours = simulate(system, tmp_path / "jacobi", RunOptions(stop=10.0, step=1e-3, algorithm="jacobi"))
+    finally:
+        import shutil
+
+        shutil.rmtree(extracted)
+    assert ours["status"] == "completed"
+    proc = subprocess.run([sys.executable, str(HOSTS / "libcosim_ssp.py"), str(ssp), "10", "0.001", "0.5"],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    theirs = np.array(json.loads(proc.stdout.strip().splitlines()[-1]))
+    t, pos = positions(tmp_path / "jacobi" / "results.csv")
+    idx = [int(np.argmin(np.abs(t - ti))) for ti in theirs[:, 0]]
+    assert len(theirs) == 20 and np.allclose(t[idx], theirs[:, 0])
+    assert np.max(np.abs(pos[idx] - theirs[:, 1:])) < 1e-6
+
+
+def test_gauss_seidel_and_jacobi_differ_by_the_delay_only(built_fmus, tmp_path):
+    runs = {}
+    for alg in ("gauss-seidel", "jacobi"):
+        s = simulate(default_system(built_fmus), tmp_path / alg, RunOptions(stop=12.0, step=1e-3, algorithm=alg))
+        assert s["status"] == "completed"
+        runs[alg] = positions(tmp_path / alg / "results.csv")[1]
+    diff = np.max(np.abs(runs["gauss-seidel"] - runs["jacobi"]))
+    assert 0.0 < diff < 1e-3
+
+
+def _with_motor(fmus, motor, tau):
+    system = default_system(fmus)
+    system.components["motor"] = Component("motor", motor, {"tau": tau})
+    system.connections = [c for c in system.connections if c.dst != "plant"]
+    system.connections += [Connection("controller", f"omega{k}", "motor", f"omega_cmd{k}") for k in range(1, 5)]
+    system.connections += [Connection("motor", f"omega{k}", "plant", f"omega{k}") for k in range(1, 5)]
+    return system
+
+
+def test_a_c_fmu_inserted_between_controller_and_plant(built_fmus, c_fmus, tmp_path):
+    """First-order rotor dynamics written in C (no pythonfmu), inserted through an SSP file."""
+    ssp = write_ssp(_with_motor(built_fmus, c_fmus["motor"], 0.01), tmp_path / "motor.ssp")
+    proc = subprocess.run([sys.executable, "-m", "cosim", "simulate", str(ssp), "--stop", "20", "--quiet",
+                           "--no-plots", "--out", str(tmp_path / "out")], capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["status"] == "completed" and set(s["fmus"]) == {"trajectory", "plant", "controller", "motor"}
+    assert s["max_abs_error"]["x"] < 0.05 and s["max_abs_error"]["y"] < 0.23 and s["max_abs_error"]["z"] < 0.02
+    names, data = read_csv(tmp_path / "out" / "results.csv")
+    cmd, actual = data[:, names.index("controller.omega1")], data[:, names.index("motor.omega1")]
+    assert 0.0 < np.max(np.abs(cmd - actual)) < 50.0  # the motor lags the command
+
+
+def test_too_slow_motors_make_the_loop_diverge(built_fmus, c_fmus, tmp_path):
+    s = simulate(_with_motor(built_fmus, c_fmus["motor"], 0.02), tmp_path, RunOptions(stop=30.0, step=1e-3))
+    assert s["status"] == "diverged" and "tilt" in s["message"]
+    _, data = read_csv(tmp_path / "results.csv")
+    assert data[-1, 0] == pytest.approx(s["t_end"])
+
+
+def test_swapping_a_component_by_file(built_fmus, tmp_path):
+    import shutil
+
+    other = tmp_path / "elsewhere" / "controller.fmu"
+    other.parent.mkdir()
+    shutil.copy(built_fmus["controller"], other)
+    s = simulate(default_system(built_fmus).with_fmu("controller", other), tmp_path / "run",
+                 RunOptions(stop=1.0, step=1e-3))
+    assert s["status"] == "completed" and s["fmus"]["controller"] == str(other)
+
+
+def _with_fault(fmus, fault, mode, fail_at=0.5):
+    system = default_system(fmus)
+    system.components["fault"] = Component("fault", fault, {"mode": float(mode), "fail_at": fail_at})
+    system.connections.append(Connection("plant", "z", "fault", "u"))
+    return system
+
+
+@pytest.mark.parametrize(("mode", "status", "text"), [
+    (1, "discarded", "fault: fmi2DoStep returned discard at t = 0.5 s: step from t = 0.5 s discarded on purpose"),
+    (2, "error", "fault: fmi2DoStep returned error at t = 0.5 s: step from t = 0.5 s failed on purpose"),
+    (3, "diverged", "non-finite value at t = 0.501 s: fault.y"),
+])
+def test_a_failing_fmu_ends_the_run_with_its_reason_and_keeps_the_results(built_fmus, c_fmus, tmp_path,
+                                                                          mode, status, text):
+    s = simulate(_with_fault(built_fmus, c_fmus["fault"], mode), tmp_path, RunOptions(stop=2.0, step=1e-3))
+    assert s["status"] == status and text in s["message"]
+    assert s["failed_component"] == "fault"
+    _, data = read_csv(tmp_path / "results.csv")
+    assert data[-1, 0] == pytest.approx(0.5 if mode != 3 else 0.501)
+    assert json.loads((tmp_path / "summary.json").read_text())["status"] == status
+
+
+def test_interrupted_run_says_so_and_keeps_the_results(built_fmus, tmp_path):
+    fmu_dir = built_fmus["plant"].parent
+    proc = subprocess.Popen([sys.executable, "-m", "cosim", "simulate", "--fmu-dir", str(fmu_dir), "--quiet",
+                             "--no-plots", "--out", str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and not (tmp_path / "results.csv").exists():
+        time.sleep(0.1)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["status"] == "interrupted" and 0 < s["t_end"] < 70
+    _, data = read_csv(tmp_path / "results.csv")
+    assert data[-1, 0] == pytest.approx(s["t_end"], abs=0.011)
