@@ -138,6 +138,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="variables to record (default: every Real output)")
     sim.add_argument("--fmu-dir", type=Path, default=None,
                      help="where the project's FMUs are built and cached (default: a user cache folder)")
+    sim.add_argument("--step-timeout", type=float, default=None, metavar="SECONDS",
+                     help="end the run (status timeout) when one FMU step takes longer than this")
     sim.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
     sim.add_argument("--quiet", action="store_true", help="no progress bar")
     sim.set_defaults(func=_cmd_simulate)
@@ -196,7 +198,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         record = [r.strip() for r in args.record.split(",") if r.strip()] if args.record else None
         options = RunOptions(stop=args.stop, step=args.step, algorithm=args.algorithm,
                              output_interval=args.output_interval, record=record,
-                             progress=not args.quiet and sys.stderr.isatty())
+                             progress=not args.quiet and sys.stderr.isatty(), step_timeout=args.step_timeout)
         try:
             summary = simulate(system, args.out, options)
         except SystemCheckError as exc:

@@ -35,9 +35,10 @@ from fmpy.fmi2 import (
     fmi2Integer,
     fmi2Real,
     fmi2ValueReference,
+    printLogMessage,
 )
 
-__all__ = ["STATUS", "FmiError", "FmuComponent", "FmuLoadError", "inspect_fmu"]
+__all__ = ["STATUS", "FmiError", "FmuComponent", "FmuLoadError", "LogRouter", "inspect_fmu"]
 
 STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 _CTYPE = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean, "Enumeration": fmi2Integer}
@@ -45,6 +46,60 @@ _SETTER = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Boolean": "fmi2S
            "Enumeration": "fmi2SetInteger"}
 _GETTER = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Boolean": "fmi2GetBoolean",
            "Enumeration": "fmi2GetInteger"}
+
+
+# fmpy's printing logger, kept alive so that it can be put back as the process's message sink
+_PRINT_LOGGER = fmi2CallbackLoggerTYPE(printLogMessage)
+
+
+def _add_logger_proxy(callbacks: fmi2CallbackFunctions) -> None:
+    try:
+        from fmpy.logging import addLoggerProxy
+
+        addLoggerProxy(byref(callbacks))
+    except Exception:
+        pass
+
+
+class LogRouter:
+    """Delivers FMU messages to the component that sent them, by instance name.
+
+    fmpy formats printf-style messages in a native proxy that keeps a single Python callback for
+    the whole process; every component of a run therefore shares this router's callback, and the
+    router hands each message to the component with that instance name. :meth:`release` puts
+    fmpy's printing logger back, so no callback of a finished run is left behind.
+    """
+
+    def __init__(self) -> None:
+        self.sinks: dict[str, deque] = {}
+        self.unrouted: deque[tuple[str, str, str]] = deque(maxlen=50)
+        self.callback = fmi2CallbackLoggerTYPE(self._log)
+
+    def _log(self, env, instance, status, category, message) -> None:
+        name = instance.decode("utf-8", "replace") if instance else ""
+        text = message.decode("utf-8", "replace") if message else ""
+        label = STATUS[status] if 0 <= status < len(STATUS) else str(status)
+        sink = self.sinks.get(name)
+        if sink is not None:
+            sink.append((label, text))
+        else:
+            self.unrouted.append((name, label, text))
+
+    def callbacks(self, name: str, sink: deque) -> fmi2CallbackFunctions:
+        """The callback structure for one instance, its messages going to ``sink``."""
+        self.sinks[name] = sink
+        cb = fmi2CallbackFunctions()
+        cb.logger = self.callback
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        _add_logger_proxy(cb)
+        return cb
+
+    def release(self) -> None:
+        """Make fmpy's printing logger the process's message sink again."""
+        cb = fmi2CallbackFunctions()
+        cb.logger = _PRINT_LOGGER
+        _add_logger_proxy(cb)
 
 
 class FmuLoadError(Exception):
@@ -91,6 +146,10 @@ def inspect_fmu(name: str, path: Path):
         raise FmuLoadError(f"{where}: not an FMU (not a zip archive)")
     with zipfile.ZipFile(path) as zf:
         names = set(zf.namelist())
+    for member in sorted(names):
+        parts = member.replace("\\", "/").split("/")
+        if member.startswith(("/", "\\")) or ":" in parts[0] or ".." in parts:
+            raise FmuLoadError(f"{where}: refused: the archive entry {member!r} points outside the extraction folder")
     if "modelDescription.xml" not in names:
         raise FmuLoadError(f"{where}: not an FMU (no modelDescription.xml in the archive)")
     try:
@@ -139,8 +198,14 @@ class FmuComponent:
         self.time = 0.0
 
     # ----------------------------------------------------------------------------- life cycle
-    def instantiate(self) -> None:
-        """Extract into a folder of its own, load the binary and instantiate (logging on)."""
+    def instantiate(self, router: LogRouter | None = None) -> None:
+        """Extract into a folder of its own, load the binary and instantiate (logging on).
+
+        Parameters
+        ----------
+        router : LogRouter, optional
+            Shared by every component of a run; a component alone gets one of its own.
+        """
         self._dir = tempfile.mkdtemp(prefix=f"quadfmu-{self.name}-")
         try:
             extract(str(self.path), unzipdir=self._dir)
@@ -150,16 +215,8 @@ class FmuComponent:
             self.close()
             raise FmuLoadError(f"{self.name}: {self.path}: cannot load the FMU: {exc}") from None
         self._functions = self._fmu._functions
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(byref(self._callbacks))  # formats the printf-style messages
-        except Exception:
-            pass
+        self._router = router if router is not None else LogRouter()
+        self._callbacks = self._router.callbacks(self.name, self.messages)
         try:
             self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
         except Exception:
@@ -171,16 +228,18 @@ class FmuComponent:
         self._do_step = self._functions["fmi2DoStep"]
         self._instantiated = True
 
-    def _log(self, env, instance, status, category, message) -> None:
-        text = message.decode("utf-8", "replace") if message else ""
-        self.messages.append((STATUS[status] if 0 <= status < len(STATUS) else str(status), text))
-
     def last_message(self) -> str:
-        """The FMU's most recent message of status warning or worse, or its most recent message."""
+        """The FMU's newest messages of status warning or worse (up to three, oldest first)."""
+        found: list[str] = []
         for status, text in reversed(self.messages):
-            if status != "ok":
-                return text
-        return self.messages[-1][1] if self.messages else ""
+            if status == "ok":
+                break
+            found.append(" ".join(text.split()))
+            if len(found) == 3:
+                break
+        if not found and self.messages:
+            found.append(" ".join(self.messages[-1][1].split()))
+        return "; ".join(reversed(found))
 
     def _check(self, function: str, status: int) -> None:
         if status > 1:
@@ -230,6 +289,11 @@ class FmuComponent:
         arr = (_CTYPE[v.type] * 1)()
         self._check(_GETTER[v.type], self._functions[_GETTER[v.type]](self._component, vr, 1, arr))
         return bool(arr[0]) if v.type == "Boolean" else arr[0]
+
+    def remove_files(self) -> None:
+        """Remove the extraction folder (also while the binary is still loaded)."""
+        if self._dir is not None:
+            shutil.rmtree(self._dir, ignore_errors=True)
 
     def close(self) -> None:
         """Terminate (when initialised and not failed fatally), free, remove the extraction folder."""

@@ -12,15 +12,20 @@ Initialisation sets the system's parameter values, enters initialisation mode, p
 connection in dependency order (so the outputs at ``t0`` are consistent), and leaves it.
 
 A run ends ``completed``, ``diverged`` (non-finite value, tilt or position beyond the limits),
-``discarded`` or ``error`` (an FMU's status, naming it and the time), or ``interrupted``; the
-rows computed so far are on disk in every case, and every FMU instance is freed.
+``discarded`` or ``error`` (an FMU's status, naming it and the time), ``interrupted``, or
+``timeout`` (one step ran past ``step_timeout``: the process is ended, see :class:`_Watchdog`);
+the rows computed so far are on disk in every case, and every FMU instance is freed.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
+import shutil
 import signal
+import sys
+import threading
 import time
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
@@ -28,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from .checks import Problem, check_system, coerce_value, init_order, step_order
-from .fmu import FmiError, FmuComponent, FmuLoadError
+from .fmu import FmiError, FmuComponent, FmuLoadError, LogRouter
 from .progress import Progress
 from .recording import CsvRecorder, MissionMetrics
 from .system import System
@@ -58,6 +63,7 @@ class RunOptions:
     max_tilt_deg: float = 80.0
     box: float = 1000.0  # half-width of the allowed region around the origin [m]
     progress: bool = False
+    step_timeout: float | None = None  # wall-clock limit of one fmi2DoStep [s]
 
 
 class _Stop(Exception):  # noqa: N818  (an outcome, not an error)
@@ -177,6 +183,8 @@ def simulate(system: System, out_dir: Path, options: RunOptions | None = None) -
     if stop is None or step is None:
         raise ValueError("the system gives no stop time or step; pass them")
     n, every = _grid(start, stop, step, options.output_interval)
+    if options.step_timeout is not None and not options.step_timeout > 0.0:
+        raise ValueError(f"step timeout {options.step_timeout!r} s is invalid: expected > 0 s")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
@@ -191,10 +199,12 @@ def simulate(system: System, out_dir: Path, options: RunOptions | None = None) -
             raise SystemCheckError(errors)
         warnings = [str(p) for p in problems if p.level == "warning"]
         order = step_order(system, mds)
+        router = LogRouter()
+        stack.callback(router.release)
         for c in comps.values():
             stack.callback(c.close)
-            c.instantiate()
-        summary = _run(system, comps, order, mds, options, out_dir, start, step, n, every, stack)
+            c.instantiate(router)
+        summary = _run(system, comps, order, mds, options, out_dir, start, step, n, every, stack, started)
     summary["warnings"] = warnings
     summary["wall_time_s"] = time.perf_counter() - started
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
@@ -222,22 +232,106 @@ class _Last:
         self.written = True
 
 
-def _run(system, comps, order, mds, options, out_dir, start, step, n, every, stack) -> dict:
-    status, message, failed = "completed", "", None
-    k_done = 0
-    plan = rec = metrics = None
-    last = _Last()
+class _Run:
+    """One run's state: what the summary reports, whichever way the run ends."""
+
+    def __init__(self, system: System, comps: dict[str, FmuComponent], options: RunOptions, out_dir: Path,
+                 start: float, step: float) -> None:
+        self.system, self.comps, self.options, self.out_dir = system, comps, options, out_dir
+        self.start, self.step = start, step
+        self.status, self.message, self.failed = "completed", "", None
+        self.k_done = 0
+        self.plan: _Plan | None = None
+        self.rec: CsvRecorder | None = None
+        self.metrics: MissionMetrics | None = None
+        self.last = _Last()
+
+    def keep_last_sample(self) -> None:
+        if self.rec is not None and not self.last.written:
+            self.rec.write(self.last.t, self.last.row)
+            self.last.written = True
+
+    def summary(self) -> dict:
+        out = {"status": self.status, "message": self.message, "failed_component": self.failed,
+               "algorithm": self.options.algorithm, "step": self.step, "steps": self.k_done,
+               "t_end": self.start + self.k_done * self.step}
+        if self.metrics is not None:
+            out.update(self.metrics.summary())
+        out["rows"] = self.rec.rows if self.rec is not None else 0
+        out["results"] = "results.csv"
+        out["fmus"] = {name: str(c.path) for name, c in self.comps.items()}
+        out["parameters"] = {name: dict(c.parameters) for name, c in self.system.components.items()}
+        return out
+
+
+class _Watchdog(threading.Thread):
+    """Ends the process when one ``fmi2DoStep`` runs longer than ``limit`` seconds.
+
+    A call into an FMU cannot be interrupted; so that a hung FMU does not hang the run forever,
+    this thread keeps the results (newest sample, ``summary.json`` with status ``timeout``),
+    removes the extraction folders and exits the process with status 1.
+    """
+
+    def __init__(self, run: _Run, limit: float, started: float) -> None:
+        super().__init__(name="quadfmu-step-watchdog", daemon=True)
+        self.run_state, self.limit, self.started = run, limit, started
+        self.current: tuple[str, float, float] | None = None
+        self.stopped = threading.Event()
+
+    def run(self) -> None:
+        while not self.stopped.wait(min(0.05, self.limit / 4.0)):
+            current = self.current
+            if current is not None and time.monotonic() - current[2] > self.limit:
+                self._expire(*current)
+
+    def _expire(self, name: str, t: float, began: float) -> None:
+        r = self.run_state
+        r.status, r.failed = "timeout", name
+        r.message = (f"{name}: fmi2DoStep from t = {t:.9g} s still running after {time.monotonic() - began:.3g} s "
+                     f"(--step-timeout {self.limit:g} s); the process was ended")
+        try:
+            r.keep_last_sample()
+            if r.rec is not None:
+                r.rec.close()
+            summary = r.summary()
+            summary["wall_time_s"] = time.perf_counter() - self.started
+            (r.out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+            for c in r.comps.values():
+                c.remove_files()
+            if r.system.extracted is not None:
+                shutil.rmtree(r.system.extracted, ignore_errors=True)
+            print(f"quadfmu simulate: error: {r.message}", file=sys.stderr, flush=True)
+        finally:
+            os._exit(1)
+
+
+def _run(system, comps, order, mds, options, out_dir, start, step, n, every, stack, started) -> dict:
+    r = _Run(system, comps, options, out_dir, start, step)
     signals = _Signals()
+    watchdog = None
+    if options.step_timeout is not None:
+        watchdog = _Watchdog(r, options.step_timeout, started)
+        watchdog.start()
+        stack.callback(watchdog.stopped.set)
+
+        def do_step(name: str, t: float) -> None:
+            watchdog.current = (name, t, time.monotonic())
+            comps[name].do_step(t, step)
+            watchdog.current = None
+    else:
+        def do_step(name: str, t: float) -> None:
+            comps[name].do_step(t, step)
+
     try:
         with signals.installed():
             try:
                 _initialise(system, comps, mds, start, start + n * step)
-                plan = _Plan(system, comps, options.record)
-                rec = stack.enter_context(CsvRecorder(out_dir / "results.csv", plan.columns))
-                metrics = MissionMetrics(plan.columns)
+                plan = r.plan = _Plan(system, comps, options.record)
+                rec = r.rec = stack.enter_context(CsvRecorder(out_dir / "results.csv", plan.columns))
+                metrics = r.metrics = MissionMetrics(plan.columns)
                 for port in plan.out.values():
                     port.get()
-                _sample(plan, metrics, rec, last, start, options, record=True)
+                _sample(plan, metrics, rec, r.last, start, options, record=True)
                 bar = stack.enter_context(Progress(n, "simulate", enabled=options.progress))
                 names = list(comps)
                 jacobi = options.algorithm == "jacobi"
@@ -247,42 +341,32 @@ def _run(system, comps, order, mds, options, out_dir, start, step, n, every, sta
                         for name in names:
                             plan.pull(name)
                         for name in names:
-                            comps[name].do_step(t, step)
+                            do_step(name, t)
                         for name in names:
                             plan.out[name].get()
                     else:
                         for name in order:
                             plan.pull(name)
-                            comps[name].do_step(t, step)
+                            do_step(name, t)
                             plan.out[name].get()
-                    k_done = k + 1
-                    _sample(plan, metrics, rec, last, start + k_done * step, options,
-                            record=k_done % every == 0 or k_done == n)
-                    bar.update(k_done)
+                    r.k_done = k + 1
+                    _sample(plan, metrics, rec, r.last, start + r.k_done * step, options,
+                            record=r.k_done % every == 0 or r.k_done == n)
+                    bar.update(r.k_done)
                     if signals.caught is not None:
                         raise KeyboardInterrupt
             except FmiError as exc:
-                status = "discarded" if exc.status == "discard" else "error"
-                message, failed = str(exc), exc.component
+                r.status = "discarded" if exc.status == "discard" else "error"
+                r.message, r.failed = str(exc), exc.component
             except _Stop as exc:
-                status, message, failed = exc.status, str(exc), exc.component
+                r.status, r.message, r.failed = exc.status, str(exc), exc.component
             except KeyboardInterrupt:
-                status = "interrupted"
+                r.status = "interrupted"
                 name = signal.Signals(signals.caught).name if signals.caught else "SIGINT"
-                message = f"interrupted by {name} after t = {start + k_done * step:.9g} s"
+                r.message = f"interrupted by {name} after t = {start + r.k_done * step:.9g} s"
     finally:
-        if rec is not None and not last.written:
-            rec.write(last.t, last.row)  # keep the newest completed sample
-    summary = {"status": status, "message": message, "failed_component": failed,
-               "algorithm": options.algorithm, "step": step, "steps": k_done,
-               "t_end": start + k_done * step}
-    if metrics is not None:
-        summary.update(metrics.summary())
-    summary["rows"] = rec.rows if rec is not None else 0
-    summary["results"] = "results.csv"
-    summary["fmus"] = {name: str(c.path) for name, c in comps.items()}
-    summary["parameters"] = {name: dict(c.parameters) for name, c in system.components.items()}
-    return summary
+        r.keep_last_sample()
+    return r.summary()
 
 
 def _sample(plan: _Plan, metrics: MissionMetrics, rec: CsvRecorder, last: _Last, t: float,

@@ -198,7 +198,9 @@ def read_ssp(path: Path) -> tuple[System, Path | None]:
     else:
         ssd = path
     try:
-        return _parse_ssd(ssd), extracted
+        system = _parse_ssd(ssd)
+        system.extracted = extracted
+        return system, extracted
     except Exception:
         if extracted is not None:
             shutil.rmtree(extracted, ignore_errors=True)

@@ -46,6 +46,7 @@ class System:
     start: float = 0.0
     stop: float | None = None
     step: float | None = None
+    extracted: Path | None = None  # folder an archive was unpacked into, removed with the run's files
 
     def with_fmu(self, name: str, path: Path) -> System:
         """A copy with component ``name`` taken from another FMU file (parameters kept)."""
@@ -53,7 +54,7 @@ class System:
             raise KeyError(f"no component {name!r} in system {self.name!r}; components: {', '.join(self.components)}")
         comps = dict(self.components)
         comps[name] = Component(name, Path(path), dict(self.components[name].parameters))
-        return System(self.name, comps, list(self.connections), self.start, self.stop, self.step)
+        return System(self.name, comps, list(self.connections), self.start, self.stop, self.step, self.extracted)
 
 
 def default_system(fmus: dict[str, Path]) -> System:

@@ -201,7 +201,10 @@ class ComponentSlave(Fmi2Slave):
             self._refuse(kind, vrs, self._kinds[kind], "read")
         if self._phase != "initialized":
             if self._phase == "initialization":
-                self._provisional_outputs()
+                try:
+                    self._provisional_outputs(log=False)
+                except (ValueError, KeyError, ZeroDivisionError):
+                    pass  # reported, with the parameter, by fmi2ExitInitializationMode
         elif self._dirty:
             self._dirty = False
             self._refresh()
@@ -270,13 +273,15 @@ class ComponentSlave(Fmi2Slave):
         self._phase = "initialized"
         self._dirty = False
 
-    def _provisional_outputs(self) -> None:
+    def _provisional_outputs(self, log: bool = True) -> None:
         """Outputs from the current parameters, start values and inputs (initialisation mode)."""
         try:
             self._ensure_configured()
             self._start()
             self._refresh()
         except (ValueError, KeyError, ZeroDivisionError) as exc:
+            if not log:
+                raise
             self._phase = "failed"
             self._error(f"initialisation failed: {exc}")
             _survive_raise(self)

@@ -1,5 +1,6 @@
 /* A test FMU that fails on purpose: it passes its input through (y = u) until t >= fail_at, then
- * its fmi2DoStep returns the status chosen by `mode` (1 discard, 2 error, 3 a NaN output, 0 never).
+ * its fmi2DoStep does what `mode` says: 1 returns discard, 2 returns error, 3 outputs a NaN,
+ * 4 sleeps for 30 s (a hung step), 0 nothing.
  *
  * Value references: 0 u (input), 1 y (output), 2 fail_at (s), 3 mode.
  */
@@ -7,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "fmi2Functions.h"
 
@@ -94,6 +96,10 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSet
             f->y = NAN;
             f->time = t + h;
             return fmi2OK;
+        }
+        if (f->mode == 4.0) {
+            struct timespec nap = {30, 0};
+            nanosleep(&nap, NULL);
         }
     }
     f->y = f->u;
