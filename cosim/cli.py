@@ -143,6 +143,34 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
     sim.add_argument("--quiet", action="store_true", help="no progress bar")
     sim.set_defaults(func=_cmd_simulate)
+    sw = sub.add_parser(
+        "sweep", help="run many co-simulations over parameter grids or random samples",
+        description="Runs one full co-simulation per parameter set, on a local process pool or a Dask "
+                    "cluster, and writes runs.csv (parameters, status and metrics of each run), sweep.json "
+                    "and plots into --out.")
+    sw.add_argument("system", nargs="?", type=Path, help="an .ssp archive or .ssd file (default: the mission)")
+    sw.add_argument("--param", action="append", default=[], metavar="COMP.PAR=START:STOP:COUNT|A,B,C",
+                    help="a grid over a parameter (repeatable; grids multiply)")
+    sw.add_argument("--sample", action="append", default=[], metavar="COMP.PAR=DIST:A:B",
+                    help="a random parameter: uniform:lo:hi, normal:mean:sd, loguniform:lo:hi (repeatable)")
+    sw.add_argument("--runs", type=int, default=1, help="random draws per grid point (with --sample)")
+    sw.add_argument("--seed", type=int, default=0, help="seed of the random draws")
+    sw.add_argument("--set", action="append", default=[], metavar="COMP.PARAM=VALUE",
+                    help="a fixed parameter value for every run (repeatable)")
+    sw.add_argument("--fmu", action="append", default=[], metavar="COMP=PATH.fmu",
+                    help="run this FMU in place of a component (repeatable)")
+    sw.add_argument("--stop", type=float, default=None, help="end time of each run [s]")
+    sw.add_argument("--step", type=float, default=None, help="communication step [s]")
+    sw.add_argument("--algorithm", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
+    sw.add_argument("--workers", type=int, default=None, help="parallel runs (default: the number of cores)")
+    sw.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on this Dask scheduler")
+    sw.add_argument("--dask-local", action="store_true", help="start a local Dask cluster for the sweep")
+    sw.add_argument("--timeout", type=float, default=3600.0, help="wall-clock limit of one run [s]")
+    sw.add_argument("--keep-results", action="store_true", help="keep each run's results.csv under --out/runs")
+    sw.add_argument("--out", type=Path, default=Path("results/sweep"), help="output folder")
+    sw.add_argument("--fmu-dir", type=Path, default=None, help="where the project's FMUs are built and cached")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.set_defaults(func=_cmd_sweep)
     exp = sub.add_parser("export-ssp", help="write the default system with its FMUs as an .ssp archive")
     exp.add_argument("out", type=Path, help="the .ssp file to write")
     exp.add_argument("--fmu-dir", type=Path, default=None, help="where the project's FMUs are built and cached")
@@ -219,6 +247,67 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         plots = plot_run(Path(args.out) / "results.csv", Path(args.out))
     _report(summary, Path(args.out), plots)
     return {"completed": EXIT_OK, "interrupted": EXIT_INTERRUPTED}.get(summary["status"], EXIT_RUN_FAILED)
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    import shutil
+
+    from .checks import check_system
+    from .fmu import FmuLoadError, inspect_fmu
+    from .ssp import write_ssp
+    from .sweep import SweepError, parse_grid, parse_sample, plan, sweep
+
+    try:
+        grid = [parse_grid(p) for p in args.param]
+        samples = [parse_sample(s) for s in args.sample]
+    except SweepError as exc:
+        raise UsageError(str(exc)) from None
+    if not grid and not samples:
+        raise UsageError("nothing to sweep: give --param or --sample")
+    if args.runs < 1 or (args.workers is not None and args.workers < 1):
+        raise UsageError("--runs and --workers must be at least 1")
+    cleanup: list[Path] = []
+    try:
+        system = _load_system(args, cleanup)
+        stop = args.stop if args.stop is not None else system.stop
+        step = args.step if args.step is not None else system.step
+        if stop is None or step is None:
+            raise UsageError("the system gives no stop time or step; pass --stop and --step")
+        settings = plan(grid, samples, args.runs, args.seed)
+        # every name must exist before hundreds of runs start: check them on the system
+        try:
+            mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
+        except FmuLoadError as exc:
+            raise UsageError(str(exc)) from None
+        for name in sorted({n for s in settings for n in s}):
+            comp, _, par = name.partition(".")
+            if comp not in system.components:
+                raise UsageError(f"{name}: unknown component {comp!r}; known: {', '.join(system.components)}")
+            variables = {v.name: v for v in mds[comp].modelVariables}
+            if par not in variables or variables[par].causality not in ("parameter", "input"):
+                raise UsageError(f"{name}: no such parameter")
+        errors = [p for p in check_system(system, mds) if p.level == "error"]
+        if errors:
+            raise UsageError("; ".join(str(p) for p in errors))
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        ssp = write_ssp(system, Path(args.out) / "system.ssp")
+        try:
+            result = sweep(ssp, settings, args.out, stop=stop, step=step, algorithm=args.algorithm,
+                           timeout=args.timeout, workers=args.workers, scheduler=args.scheduler,
+                           dask_local=args.dask_local, keep_results=args.keep_results,
+                           progress=not args.quiet and sys.stderr.isatty(), sampled=[n for n, _, _ in samples])
+        except (SweepError, OSError) as exc:
+            raise UsageError(str(exc)) from None
+    finally:
+        for folder in cleanup:
+            shutil.rmtree(folder, ignore_errors=True)
+    s = result.summary
+    print(f"runs: {s['runs']} ({', '.join(f'{k} {v}' for k, v in sorted(s['statuses'].items()))}) "
+          f"on {s['execution']} with {s['workers']} workers in {s['wall_time_s']:.1f} s")
+    print(f"table: {result.runs}")
+    for p in result.plots:
+        print(f"plot: {p}")
+    return EXIT_OK
 
 
 def _cmd_export(args: argparse.Namespace) -> int:

@@ -1,0 +1,69 @@
+"""Plots of a sweep: each metric against each parameter, and histograms for sampled parameters."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+__all__ = ["METRICS", "plot_sweep"]
+
+METRICS = (("max_abs_error_x", "max |e_x| [mm]", 1e3), ("max_abs_error_y", "max |e_y| [mm]", 1e3),
+           ("max_abs_error_z", "max |e_z| [mm]", 1e3), ("max_tilt_deg", "max tilt [deg]", 1.0))
+
+
+def _number(v) -> float:
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def plot_sweep(rows: list[dict], names: list[str], sampled: set[str], out_dir: Path) -> list[Path]:
+    """Write the plots into ``out_dir``; returns the files written."""
+    written: list[Path] = []
+    ok = [r for r in rows if r["status"] == "completed"]
+    failed = [r for r in rows if r["status"] != "completed"]
+    for name in names:
+        x_ok = np.array([_number(r[name]) for r in ok])
+        if not np.isfinite(x_ok).any() or len(set(x_ok[np.isfinite(x_ok)])) < 2:
+            continue
+        fig, axes = plt.subplots(len(METRICS), 1, figsize=(7, 2.0 * len(METRICS)), sharex=True)
+        for ax, (metric, label, scale) in zip(axes, METRICS, strict=True):
+            y = np.array([_number(r[metric]) for r in ok]) * scale
+            order = np.argsort(x_ok)
+            style = "o" if name in sampled or len(names) > 1 else "o-"
+            ax.plot(x_ok[order], y[order], style, ms=4, label="completed")
+            if failed:
+                xf = [_number(r[name]) for r in failed]
+                ax.plot(xf, [ax.get_ylim()[1]] * len(xf), "rx", label="failed")
+            ax.set_ylabel(label)
+            ax.grid(alpha=0.3)
+        axes[0].set_title(f"Mission metrics against {name}" + (f" ({len(failed)} failed)" if failed else ""))
+        axes[-1].set_xlabel(name)
+        if failed:
+            axes[0].legend(fontsize=8)
+        fig.tight_layout()
+        path = out_dir / f"metrics_vs_{name.replace('.', '_')}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        written.append(path)
+    if sampled and ok:
+        fig, axes = plt.subplots(1, len(METRICS), figsize=(3.2 * len(METRICS), 3))
+        for ax, (metric, label, scale) in zip(axes, METRICS, strict=True):
+            y = np.array([_number(r[metric]) for r in ok]) * scale
+            ax.hist(y[np.isfinite(y)], bins=min(30, max(5, len(y) // 5)))
+            ax.set_xlabel(label)
+            ax.grid(alpha=0.3)
+        axes[0].set_ylabel("runs")
+        fig.suptitle(f"{len(ok)} completed runs" + (f", {len(failed)} failed" if failed else ""))
+        fig.tight_layout()
+        path = out_dir / "histograms.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        written.append(path)
+    return written
