@@ -9,11 +9,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from .recording import read_csv
 
@@ -24,15 +21,14 @@ def _has(cols: dict[str, np.ndarray], *names: str) -> bool:
     return all(n in cols for n in names)
 
 
-def _save(fig: plt.Figure, path: Path) -> Path:
+def _save(fig: Figure, path: Path) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
 def _path3d(c: dict[str, np.ndarray], out: Path) -> Path:
-    fig = plt.figure(figsize=(7, 6))
+    fig = Figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
     ax.plot(c["trajectory.x_d"], c["trajectory.y_d"], c["trajectory.z_d"], "k--", lw=1, label="desired")
     ax.plot(c["plant.x"], c["plant.y"], c["plant.z"], "C0", lw=1.5, label="flown")
@@ -44,7 +40,8 @@ def _path3d(c: dict[str, np.ndarray], out: Path) -> Path:
 def _series(c: dict[str, np.ndarray], out: Path, name: str, title: str,
             rows: Sequence[tuple[str, Sequence[tuple[str, str, float]]]]) -> Path:
     t = c["time"]
-    fig, axes = plt.subplots(len(rows), 1, figsize=(9, 2.1 * len(rows)), sharex=True, squeeze=False)
+    fig = Figure(figsize=(9, 2.1 * len(rows)))
+    axes = fig.subplots(len(rows), 1, sharex=True, squeeze=False)
     for ax, (ylabel, lines) in zip(axes[:, 0], rows, strict=True):
         for col, label, scale in lines:
             style = "k--" if col.startswith("trajectory.") else "-"

@@ -4,11 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 __all__ = ["METRICS", "plot_sweep"]
 
@@ -29,17 +26,18 @@ def plot_sweep(rows: list[dict], names: list[str], sampled: set[str], out_dir: P
     ok = [r for r in rows if r["status"] == "completed"]
     failed = [r for r in rows if r["status"] != "completed"]
     for name in names:
-        x_ok = np.array([_number(r[name]) for r in ok])
+        x_ok = np.array([_number(r.get(name)) for r in ok])
         if not np.isfinite(x_ok).any() or len(set(x_ok[np.isfinite(x_ok)])) < 2:
             continue
-        fig, axes = plt.subplots(len(METRICS), 1, figsize=(7, 2.0 * len(METRICS)), sharex=True)
+        fig = Figure(figsize=(7, 2.0 * len(METRICS)))
+        axes = fig.subplots(len(METRICS), 1, sharex=True)
         for ax, (metric, label, scale) in zip(axes, METRICS, strict=True):
             y = np.array([_number(r[metric]) for r in ok]) * scale
             order = np.argsort(x_ok)
             style = "o" if name in sampled or len(names) > 1 else "o-"
             ax.plot(x_ok[order], y[order], style, ms=4, label="completed")
             if failed:
-                xf = [_number(r[name]) for r in failed]
+                xf = [_number(r.get(name)) for r in failed]
                 ax.plot(xf, [ax.get_ylim()[1]] * len(xf), "rx", label="failed")
             ax.set_ylabel(label)
             ax.grid(alpha=0.3)
@@ -50,10 +48,10 @@ def plot_sweep(rows: list[dict], names: list[str], sampled: set[str], out_dir: P
         fig.tight_layout()
         path = out_dir / f"metrics_vs_{name.replace('.', '_')}.png"
         fig.savefig(path, dpi=110)
-        plt.close(fig)
         written.append(path)
     if sampled and ok:
-        fig, axes = plt.subplots(1, len(METRICS), figsize=(3.2 * len(METRICS), 3))
+        fig = Figure(figsize=(3.2 * len(METRICS), 3))
+        axes = fig.subplots(1, len(METRICS))
         for ax, (metric, label, scale) in zip(axes, METRICS, strict=True):
             y = np.array([_number(r[metric]) for r in ok]) * scale
             ax.hist(y[np.isfinite(y)], bins=min(30, max(5, len(y) // 5)))
@@ -64,6 +62,5 @@ def plot_sweep(rows: list[dict], names: list[str], sampled: set[str], out_dir: P
         fig.tight_layout()
         path = out_dir / "histograms.png"
         fig.savefig(path, dpi=110)
-        plt.close(fig)
         written.append(path)
     return written

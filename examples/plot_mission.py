@@ -13,11 +13,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from fmus.core.trajectory import Mission
 
@@ -27,7 +24,7 @@ def main(out: Path) -> Path:
     t = np.linspace(0.0, m.duration, 7001)
     ref = np.array([m.reference(s) for s in t])
     knots = np.array([m.reference(s) for s in m.knots])
-    fig = plt.figure(figsize=(11, 5))
+    fig = Figure(figsize=(11, 5))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     ax.plot(ref[:, 0], ref[:, 3], ref[:, 6], "C0")
     ax.plot(knots[:, 0], knots[:, 3], knots[:, 6], "ko", ms=3, label="spline knots")

@@ -1,0 +1,23 @@
+"""Every notebook in examples/ runs end to end (headless, a shorter mission)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("notebook", sorted(p.name for p in EXAMPLES.glob("*.ipynb")))
+def test_notebook_runs(notebook, tmp_path, monkeypatch):
+    monkeypatch.setenv("QUADFMU_NOTEBOOK_STOP", "10")
+    monkeypatch.setenv("QUADFMU_NOTEBOOK_WORKERS", "2")
+    nb = nbformat.read(EXAMPLES / notebook, as_version=4)
+    NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
+    assert not [o for o in outputs if o.output_type == "error"]
+    assert any(o.get("data", {}).get("image/png") for o in outputs), "the notebook draws its figure"
