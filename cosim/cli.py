@@ -91,6 +91,20 @@ def _report(summary: dict, out: Path, plots: Sequence[Path]) -> None:
         print(f"plot: {p}")
 
 
+def _system_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments that choose and change a system (shared by simulate and sweep)."""
+    p.add_argument("system", nargs="?", type=Path, help="an .ssp archive or .ssd file (default: the mission)")
+    p.add_argument("--stop", type=float, default=None, help="end time [s] (default: the system's)")
+    p.add_argument("--step", type=float, default=None, help="communication step [s] (default: the system's)")
+    p.add_argument("--algorithm", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
+    p.add_argument("--set", action="append", default=[], metavar="COMP.PARAM=VALUE",
+                   help="set a parameter (or input start value) of a component (repeatable)")
+    p.add_argument("--fmu", action="append", default=[], metavar="COMP=PATH.fmu",
+                   help="run this FMU in place of a component (repeatable)")
+    p.add_argument("--fmu-dir", type=Path, default=None,
+                   help="where the project's FMUs are built and cached (default: a user cache folder)")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="quadfmu",
@@ -124,20 +138,11 @@ def _parser() -> argparse.ArgumentParser:
         description="Co-simulates an SSP system (an .ssp archive or a .ssd file) or, with no SYSTEM, the "
                     "project's three FMUs flying the paper's mission. Writes results.csv, summary.json and "
                     "plots into --out.")
-    sim.add_argument("system", nargs="?", type=Path, help="an .ssp archive or .ssd file")
-    sim.add_argument("--stop", type=float, default=None, help="end time [s] (default: the system's)")
-    sim.add_argument("--step", type=float, default=None, help="communication step [s] (default: the system's)")
-    sim.add_argument("--algorithm", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
-    sim.add_argument("--set", action="append", default=[], metavar="COMP.PARAM=VALUE",
-                     help="set a parameter (or input start value) of a component (repeatable)")
-    sim.add_argument("--fmu", action="append", default=[], metavar="COMP=PATH.fmu",
-                     help="run this FMU in place of a component (repeatable)")
+    _system_arguments(sim)
     sim.add_argument("--out", type=Path, default=Path("results/mission"), help="output folder")
     sim.add_argument("--output-interval", type=float, default=0.01, help="interval of results rows [s]")
     sim.add_argument("--record", default=None, metavar="COMP.VAR,...",
                      help="variables to record (default: every Real output)")
-    sim.add_argument("--fmu-dir", type=Path, default=None,
-                     help="where the project's FMUs are built and cached (default: a user cache folder)")
     sim.add_argument("--step-timeout", type=float, default=None, metavar="SECONDS",
                      help="end the run (status timeout) when one FMU step takes longer than this")
     sim.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
@@ -148,27 +153,19 @@ def _parser() -> argparse.ArgumentParser:
         description="Runs one full co-simulation per parameter set, on a local process pool or a Dask "
                     "cluster, and writes runs.csv (parameters, status and metrics of each run), sweep.json "
                     "and plots into --out.")
-    sw.add_argument("system", nargs="?", type=Path, help="an .ssp archive or .ssd file (default: the mission)")
+    _system_arguments(sw)
     sw.add_argument("--param", action="append", default=[], metavar="COMP.PAR=START:STOP:COUNT|A,B,C",
                     help="a grid over a parameter (repeatable; grids multiply)")
     sw.add_argument("--sample", action="append", default=[], metavar="COMP.PAR=DIST:A:B",
                     help="a random parameter: uniform:lo:hi, normal:mean:sd, loguniform:lo:hi (repeatable)")
     sw.add_argument("--runs", type=int, default=1, help="random draws per grid point (with --sample)")
     sw.add_argument("--seed", type=int, default=0, help="seed of the random draws")
-    sw.add_argument("--set", action="append", default=[], metavar="COMP.PARAM=VALUE",
-                    help="a fixed parameter value for every run (repeatable)")
-    sw.add_argument("--fmu", action="append", default=[], metavar="COMP=PATH.fmu",
-                    help="run this FMU in place of a component (repeatable)")
-    sw.add_argument("--stop", type=float, default=None, help="end time of each run [s]")
-    sw.add_argument("--step", type=float, default=None, help="communication step [s]")
-    sw.add_argument("--algorithm", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
     sw.add_argument("--workers", type=int, default=None, help="parallel runs (default: the number of cores)")
     sw.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on this Dask scheduler")
     sw.add_argument("--dask-local", action="store_true", help="start a local Dask cluster for the sweep")
     sw.add_argument("--timeout", type=float, default=3600.0, help="wall-clock limit of one run [s]")
     sw.add_argument("--keep-results", action="store_true", help="keep each run's results.csv under --out/runs")
     sw.add_argument("--out", type=Path, default=Path("results/sweep"), help="output folder")
-    sw.add_argument("--fmu-dir", type=Path, default=None, help="where the project's FMUs are built and cached")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sw.set_defaults(func=_cmd_sweep)
     exp = sub.add_parser("export-ssp", help="write the default system with its FMUs as an .ssp archive")

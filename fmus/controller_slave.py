@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 
 from .core import controller
-from .core.integrators import rk4_step
 from .core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_STATE, REFERENCE
 from .core.params import ControllerParams
 from .slave import ComponentSlave, max_step_spec, parameter_specs, signal_specs, start_specs
@@ -47,23 +46,12 @@ class QuadController(ComponentSlave):
 
     def _configure(self) -> None:
         self.params = ControllerParams(**self.group_values("controller"))
-        self._max_step = self.value("max_step")
 
     def _start(self) -> None:
         self._xc = self.start_values()
 
     def _advance(self, t: float, h: float) -> None:
-        u = tuple(self._values[self._u[0]:self._u[1]])
-        p = self.params
-        n, dt = self.substeps(h, self._max_step)
-
-        def f(tt, xc):
-            return controller.derivatives(tt, xc, u, p)
-
-        xc = self._xc
-        for k in range(n):
-            xc = rk4_step(f, t + k * dt, xc, dt)
-        self._xc = xc
+        self._xc, _ = self.held_input_rk4(controller.derivatives, self._xc, t, h)
         self._dirty = True
 
     def _refresh(self) -> None:

@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 
 from .core import plant
-from .core.integrators import rk4_step
 from .core.layout import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATE
 from .core.params import PlantParams
 from .slave import ComponentSlave, max_step_spec, parameter_specs, signal_specs, start_specs
@@ -46,24 +45,13 @@ class QuadPlant(ComponentSlave):
 
     def _configure(self) -> None:
         self.params = PlantParams(**self.group_values("plant"))
-        self._max_step = self.value("max_step")
 
     def _start(self) -> None:
         self._x = self.start_values()
         self._publish(tuple(self._values[self._u[0]:self._u[1]]))
 
     def _advance(self, t: float, h: float) -> None:
-        u = tuple(self._values[self._u[0]:self._u[1]])
-        p = self.params
-        n, dt = self.substeps(h, self._max_step)
-
-        def f(tt, x):
-            return plant.derivatives(tt, x, u, p)
-
-        x = self._x
-        for k in range(n):
-            x = rk4_step(f, t + k * dt, x, dt)
-        self._x = x
+        self._x, u = self.held_input_rk4(plant.derivatives, self._x, t, h)
         self._publish(u)
 
     def _publish(self, u: tuple[float, ...]) -> None:

@@ -38,6 +38,7 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variab
 from pythonfmu.enums import Fmi2Status
 
 from .core.fields import describe
+from .core.integrators import rk4_step
 from .core.layout import Layout
 
 __all__ = ["ComponentSlave", "VarSpec", "max_step_spec", "parameter_specs", "signal_specs", "start_specs"]
@@ -386,6 +387,23 @@ class ComponentSlave(Fmi2Slave):
     def _non_finite(self) -> list[str]:
         """Names of non-finite outputs (a subclass with lazy outputs checks its hidden state)."""
         return [self.specs[i].name for i in self.outputs if not _finite(self._values[i])]
+
+    def held_input_rk4(self, derivative: Callable, x: list[float], t: float, h: float) -> tuple[list[float], tuple]:
+        """Integrate ``x`` over ``[t, t + h]`` with RK4 sub-steps, the inputs held; ``(x, inputs)``.
+
+        ``derivative`` is a core function ``f(t, x, u, params)``; ``u`` are the current inputs and
+        ``params`` is :attr:`params`, and sub-steps are no longer than the ``max_step`` parameter.
+        """
+        u = tuple(self._values[self._u[0]:self._u[1]])
+        p = self.params
+        n, dt = self.substeps(h, self._values[self.vr["max_step"]])
+
+        def f(tt: float, s: list[float]) -> list[float]:
+            return derivative(tt, s, u, p)
+
+        for k in range(n):
+            x = rk4_step(f, t + k * dt, x, dt)
+        return x, u
 
     @staticmethod
     def substeps(h: float, max_step: float) -> tuple[int, float]:
