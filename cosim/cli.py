@@ -168,6 +168,16 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--out", type=Path, default=Path("results/sweep"), help="output folder")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sw.set_defaults(func=_cmd_sweep)
+    lin = sub.add_parser(
+        "linearize", help="trim and linearise the plant, the controller or the closed loop (python-control)",
+        description="Trims the model at an operating point, linearises it by central differences, prints "
+                    "the poles with their natural frequency and damping (and, for the closed loop, the "
+                    "margins of each loop) and writes A, B, C, D with the signal names as JSON and .npz.")
+    lin.add_argument("--what", default="closed-loop", choices=("plant", "controller", "closed-loop"))
+    lin.add_argument("--at", default="hover", metavar="hover|forward:SPEED[:HEADING]",
+                     help="operating point: hover, or (plant only) straight level flight [m/s, rad]")
+    lin.add_argument("--out", type=Path, default=None, help="FILE.json to write (and FILE.npz beside it)")
+    lin.set_defaults(func=_cmd_linearize)
     exp = sub.add_parser("export-ssp", help="write the default system with its FMUs as an .ssp archive")
     exp.add_argument("out", type=Path, help="the .ssp file to write")
     exp.add_argument("--fmu-dir", type=Path, default=None, help="where the project's FMUs are built and cached")
@@ -304,6 +314,64 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     print(f"table: {result.runs}")
     for p in result.plots:
         print(f"plot: {p}")
+    return EXIT_OK
+
+
+def _cmd_linearize(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from . import linear
+
+    at = args.at.split(":")
+    if at[0] == "hover" and len(at) == 1:
+        speed, heading = 0.0, 0.0
+    elif at[0] == "forward" and len(at) in (2, 3):
+        try:
+            speed, heading = float(at[1]), float(at[2]) if len(at) == 3 else 0.0
+        except ValueError:
+            raise UsageError(f"--at {args.at!r}: SPEED and HEADING must be numbers") from None
+        if args.what != "plant":
+            raise UsageError(f"--at {args.at!r}: steady forward flight is an operating point of the plant only")
+    else:
+        raise UsageError(f"--at {args.at!r}: expected hover or forward:SPEED[:HEADING]")
+    if args.what == "plant":
+        op = linear.trim_plant(speed=speed, heading=heading)
+        sys_ = linear.plant_system()
+    elif args.what == "controller":
+        cl = linear.trim_closed_loop()
+        xc = cl.states[12:]
+        op = linear.OperatingPoint(xc, np.concatenate([cl.states[:12], cl.inputs]), cl.residual)
+        sys_ = linear.controller_system()
+    else:
+        op = linear.trim_closed_loop()
+        sys_ = linear.closed_loop_system()
+    lin = linear.linearize(sys_, op)
+    print(f"{args.what} at {args.at}: {lin.nstates} states, {lin.ninputs} inputs, {lin.noutputs} outputs; "
+          f"trim residual {op.residual:.3g}")
+    print(f"{'pole':>28} {'wn [rad/s]':>12} {'damping':>9}")
+    poles = linear.poles_table(lin)
+    for p, wn, zeta in poles:
+        print(f"{p.real:>13.6g} {p.imag:+13.6g}j {wn:>12.6g} {zeta:>9.4f}")
+    margins = {}
+    if args.what == "closed-loop":
+        print(f"{'loop':<5} {'channel':<8} {'phase margin':>13} {'at [rad/s]':>11}  gain margins (factor at rad/s)")
+        for axis, m in linear.loop_margins().items():
+            gms = ", ".join(f"{g:.3g} at {w:.3g}" for g, w in m["gain_margins"]) or "none"
+            print(f"{axis:<5} {m['channel']:<8} {m['phase_margin_deg']:>11.2f} deg {m['gain_crossover_rad_s']:>11.3g}"
+                  f"  {gms}")
+            margins[axis] = {k: v for k, v in m.items() if k != "loop"}
+    if args.out is not None:
+        data = {"what": args.what, "at": args.at, "states": list(lin.state_labels), "inputs": list(lin.input_labels),
+                "outputs": list(lin.output_labels), "A": lin.A.tolist(), "B": lin.B.tolist(), "C": lin.C.tolist(),
+                "D": lin.D.tolist(), "operating_point": {"states": op.states.tolist(), "inputs": op.inputs.tolist(),
+                                                         "residual": op.residual},
+                "poles": [[p.real, p.imag, wn, zeta] for p, wn, zeta in poles], "margins": margins}
+        out = Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
+        np.savez(out.with_suffix(".npz"), A=lin.A, B=lin.B, C=lin.C, D=lin.D, states=np.array(lin.state_labels),
+                 inputs=np.array(lin.input_labels), outputs=np.array(lin.output_labels))
+        print(f"written: {out} and {out.with_suffix('.npz')}")
     return EXIT_OK
 
 
