@@ -206,7 +206,10 @@ def algebraic_loop(system: System, mds: dict[str, Any]) -> list[str]:
 
 def step_order(system: System, mds: dict[str, Any]) -> list[str]:
     """Gauss-Seidel order: a component steps after the sources of its direct-feedthrough inputs."""
-    feed = {n: {i for ins in _dependencies(md, False).values() for i in ins} for n, md in mds.items()}
+    used = {(c.src, c.src_var) for c in system.connections}
+    # an input constrains the order only through outputs that are connected onwards
+    feed = {n: {i for out, ins in _dependencies(md, False).items() if (n, out) in used for i in ins}
+            for n, md in mds.items()}
     edges: dict[str, list[str]] = {n: [] for n in system.components}
     for c in system.connections:
         if c.dst_var in feed.get(c.dst, ()) and c.src != c.dst:

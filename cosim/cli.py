@@ -176,6 +176,9 @@ def _parser() -> argparse.ArgumentParser:
     lin.add_argument("--what", default="closed-loop", choices=("plant", "controller", "closed-loop"))
     lin.add_argument("--at", default="hover", metavar="hover|forward:SPEED[:HEADING]",
                      help="operating point: hover, or (plant only) straight level flight [m/s, rad]")
+    lin.add_argument("--fmu", type=Path, default=None,
+                     help="linearise this FMU through its interface (der_<state> outputs and <state>_start "
+                          "parameters, or impulse responses with rollback and ERA) at its start values")
     lin.add_argument("--out", type=Path, default=None, help="FILE.json to write (and FILE.npz beside it)")
     lin.set_defaults(func=_cmd_linearize)
     exp = sub.add_parser("export-ssp", help="write the default system with its FMUs as an .ssp archive")
@@ -334,7 +337,10 @@ def _cmd_linearize(args: argparse.Namespace) -> int:
             raise UsageError(f"--at {args.at!r}: steady forward flight is an operating point of the plant only")
     else:
         raise UsageError(f"--at {args.at!r}: expected hover or forward:SPEED[:HEADING]")
-    if args.what == "plant":
+    if args.fmu is not None:
+        lin, op, note = _linearize_fmu(args.fmu)
+        print(note)
+    elif args.what == "plant":
         op = linear.trim_plant(speed=speed, heading=heading)
         sys_ = linear.plant_system()
     elif args.what == "controller":
@@ -345,15 +351,16 @@ def _cmd_linearize(args: argparse.Namespace) -> int:
     else:
         op = linear.trim_closed_loop()
         sys_ = linear.closed_loop_system()
-    lin = linear.linearize(sys_, op)
-    print(f"{args.what} at {args.at}: {lin.nstates} states, {lin.ninputs} inputs, {lin.noutputs} outputs; "
-          f"trim residual {op.residual:.3g}")
+    if args.fmu is None:
+        lin = linear.linearize(sys_, op)
+        print(f"{args.what} at {args.at}: {lin.nstates} states, {lin.ninputs} inputs, {lin.noutputs} outputs; "
+              f"trim residual {op.residual:.3g}")
     print(f"{'pole':>28} {'wn [rad/s]':>12} {'damping':>9}")
     poles = linear.poles_table(lin)
     for p, wn, zeta in poles:
         print(f"{p.real:>13.6g} {p.imag:+13.6g}j {wn:>12.6g} {zeta:>9.4f}")
     margins = {}
-    if args.what == "closed-loop":
+    if args.what == "closed-loop" and args.fmu is None:
         print(f"{'loop':<5} {'channel':<8} {'phase margin':>13} {'at [rad/s]':>11}  gain margins (factor at rad/s)")
         for axis, m in linear.loop_margins().items():
             gms = ", ".join(f"{g:.3g} at {w:.3g}" for g, w in m["gain_margins"]) or "none"
@@ -373,6 +380,31 @@ def _cmd_linearize(args: argparse.Namespace) -> int:
                  inputs=np.array(lin.input_labels), outputs=np.array(lin.output_labels))
         print(f"written: {out} and {out.with_suffix('.npz')}")
     return EXIT_OK
+
+
+def _linearize_fmu(path: Path):
+    import numpy as np
+
+    from . import linear
+    from .fmu import FmiError, FmuComponent, FmuLoadError
+    from .fmu_linear import identify_fmu, interface_states, linearize_fmu
+
+    try:
+        comp = FmuComponent("fmu", path)
+        if interface_states(comp):
+            lin = linearize_fmu(path)
+            note = f"{path}: linearised through its der_<state> outputs ({lin.nstates} states) at its start values"
+        elif comp.md.coSimulation.canGetAndSetFMUstate:
+            ident = identify_fmu(path)
+            lin = ident.system
+            note = (f"{path}: identified from impulse responses with rollback (ERA, order {lin.nstates}); "
+                    f"fit error {ident.fit_error:.3g}")
+        else:
+            raise UsageError(f"--fmu {path}: the FMU exposes no states and cannot save its state; "
+                             "it cannot be linearised through its interface")
+    except (FmuLoadError, FmiError, ValueError) as exc:
+        raise UsageError(str(exc)) from None
+    return lin, linear.OperatingPoint(np.zeros(0), np.zeros(0), 0.0), note
 
 
 def _cmd_export(args: argparse.Namespace) -> int:

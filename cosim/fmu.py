@@ -290,6 +290,26 @@ class FmuComponent:
         self._check(_GETTER[v.type], self._functions[_GETTER[v.type]](self._component, vr, 1, arr))
         return bool(arr[0]) if v.type == "Boolean" else arr[0]
 
+    def get_state(self):
+        """``fmi2GetFMUstate``: an opaque saved state (free it with :meth:`free_state`)."""
+        try:
+            return self._fmu.getFMUstate()
+        except Exception as exc:  # fmpy raises FMICallException
+            raise FmiError(self.name, "fmi2GetFMUstate", getattr(exc, "status", 3), self.time,
+                           self.last_message()) from None
+
+    def set_state(self, state) -> None:
+        """``fmi2SetFMUstate``."""
+        try:
+            self._fmu.setFMUstate(state)
+        except Exception as exc:
+            raise FmiError(self.name, "fmi2SetFMUstate", getattr(exc, "status", 3), self.time,
+                           self.last_message()) from None
+
+    def free_state(self, state) -> None:
+        """``fmi2FreeFMUstate``."""
+        self._fmu.freeFMUstate(state)
+
     def remove_files(self) -> None:
         """Remove the extraction folder (also while the binary is still loaded)."""
         if self._dir is not None:

@@ -13,7 +13,7 @@ import math
 from .core import controller
 from .core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_STATE, REFERENCE
 from .core.params import ControllerParams
-from .slave import ComponentSlave, max_step_spec, parameter_specs, signal_specs, start_specs
+from .slave import ComponentSlave, derivative_specs, max_step_spec, parameter_specs, signal_specs, start_specs
 
 __all__ = ["QuadController"]
 
@@ -36,12 +36,16 @@ class QuadController(ComponentSlave):
             signal_specs(PLANT_STATE, "input", starts=[0.0] * len(PLANT_STATE))
             + signal_specs(REFERENCE, "input", starts=[0.0] * len(REFERENCE))
             + signal_specs(CONTROLLER_OUTPUTS, "output", bounds=bounds, discrete=("saturated",))
+            + derivative_specs(CONTROLLER_STATE)
             + parameter_specs(ControllerParams, "controller")
             + start_specs(CONTROLLER_STATE)
             + [max_step_spec()]
         )
         self._u = self.span("input")
-        self._o = self.span("output")
+        o0, o1 = self.span("output")
+        self._o = (o0, o0 + len(CONTROLLER_OUTPUTS))
+        self._od = (o0 + len(CONTROLLER_OUTPUTS), o1)
+        self.lazy_outputs([self.specs[i].name for i in self.outputs])
         self._xc: list[float] = controller.initial_state()
 
     def _configure(self) -> None:
@@ -57,11 +61,12 @@ class QuadController(ComponentSlave):
     def _refresh(self) -> None:
         u = self._values[self._u[0]:self._u[1]]
         try:
-            y = controller.outputs(self._time, self._xc, u, self.params)
+            dxc, y = controller.evaluate(self._time, self._xc, u, self.params)
         except ZeroDivisionError as exc:
             self._error(f"at t = {self._time!r} s: {exc}; outputs set to NaN")
-            y = (math.nan,) * len(CONTROLLER_OUTPUTS)
+            dxc, y = [math.nan] * len(CONTROLLER_STATE), (math.nan,) * len(CONTROLLER_OUTPUTS)
         self._values[self._o[0]:self._o[1]] = y
+        self._values[self._od[0]:self._od[1]] = dxc
 
     def _non_finite(self) -> list[str]:
         return [n for n, v in zip(CONTROLLER_STATE.names, self._xc, strict=True) if not math.isfinite(v)]

@@ -2,8 +2,8 @@
 
 The state is integrated with RK4 inside ``do_step``, the rotor speeds held over the
 communication step. The diagnostics (flapping angles, advance ratio, thrust, clipped rotors)
-are those of the end of the last step with the speeds applied during it, so no output depends
-directly on an input.
+are those of the end of the last step with the speeds applied during it; of all outputs only the
+state derivatives ``der_*`` depend directly on the inputs (they are computed when read).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import math
 from .core import plant
 from .core.layout import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATE
 from .core.params import PlantParams
-from .slave import ComponentSlave, max_step_spec, parameter_specs, signal_specs, start_specs
+from .slave import ComponentSlave, derivative_specs, max_step_spec, parameter_specs, signal_specs, start_specs
 
 __all__ = ["QuadPlant"]
 
@@ -33,14 +33,18 @@ class QuadPlant(ComponentSlave):
             + signal_specs(PLANT_STATE, "output")
             + signal_specs(PLANT_OUTPUTS, "output", discrete=("clipped",),
                            bounds={"mu": (0.0, None), "thrust": (0.0, None), "clipped": (0.0, 4.0)})
+            + derivative_specs(PLANT_STATE)
             + parameter_specs(PlantParams, "plant")
             + start_specs(PLANT_STATE)
             + [max_step_spec()]
         )
         self._u = self.span("input")
-        o0, o1 = self.span("output")
-        self._ox = (o0, o0 + len(PLANT_STATE))
-        self._oy = (o0 + len(PLANT_STATE), o1)
+        o0, _ = self.span("output")
+        n, m = len(PLANT_STATE), len(PLANT_OUTPUTS)
+        self._ox = (o0, o0 + n)
+        self._oy = (o0 + n, o0 + n + m)
+        self._od = (o0 + n + m, o0 + 2 * n + m)
+        self.lazy_outputs([f"der_{name}" for name in PLANT_STATE.names])
         self._x: list[float] = [0.0] * len(PLANT_STATE)
 
     def _configure(self) -> None:
@@ -53,6 +57,11 @@ class QuadPlant(ComponentSlave):
     def _advance(self, t: float, h: float) -> None:
         self._x, u = self.held_input_rk4(plant.derivatives, self._x, t, h)
         self._publish(u)
+        self._dirty = True  # the derivatives follow the state and the next inputs
+
+    def _refresh(self) -> None:
+        u = self._values[self._u[0]:self._u[1]]
+        self._values[self._od[0]:self._od[1]] = plant.derivatives(self._time, self._x, u, self.params)
 
     def _publish(self, u: tuple[float, ...]) -> None:
         v = self._values

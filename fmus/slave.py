@@ -41,7 +41,8 @@ from .core.fields import describe
 from .core.integrators import rk4_step
 from .core.layout import Layout
 
-__all__ = ["ComponentSlave", "VarSpec", "max_step_spec", "parameter_specs", "signal_specs", "start_specs"]
+__all__ = ["ComponentSlave", "VarSpec", "derivative_specs", "max_step_spec", "parameter_specs", "signal_specs",
+           "start_specs"]
 
 _KINDS = {float: "Real", int: "Integer", bool: "Boolean", str: "String"}
 _PY = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
@@ -106,6 +107,21 @@ def parameter_specs(cls: type, group: str, defaults: Any = None) -> list[VarSpec
     return out
 
 
+def _per_second(unit: str) -> str:
+    return unit[:-2] + "/s2" if unit.endswith("/s") else f"{unit}/s"
+
+
+def derivative_specs(layout: Layout) -> list[VarSpec]:
+    """``der_<name>`` outputs: the time derivative of each state of a layout, at the current inputs.
+
+    With the ``<name>_start`` parameters (:func:`start_specs`) they let a tool linearise the FMU
+    through its interface: set the start values and the inputs in initialisation mode, read the
+    derivatives and the outputs.
+    """
+    return [VarSpec(f"der_{s.name}", "Real", "output", f"time derivative of: {s.description}",
+                    unit=_per_second(s.unit)) for s in layout]
+
+
 def start_specs(layout: Layout, starts: Sequence[float] | None = None) -> list[VarSpec]:
     """``<name>_start`` parameters: the initial value of each state of a layout."""
     return [VarSpec(f"{s.name}_start", "Real", "parameter", f"initial value of: {s.description}",
@@ -162,6 +178,11 @@ class ComponentSlave(Fmi2Slave):
         self.inputs = [i for i, s in enumerate(self.specs) if s.causality == "input"]
         self.outputs = [i for i, s in enumerate(self.specs) if s.causality == "output"]
         self._parameters = [i for i, s in enumerate(self.specs) if s.causality == "parameter"]
+        self._lazy: frozenset[int] = frozenset()  # outputs that _refresh recomputes from the current inputs
+
+    def lazy_outputs(self, names: Sequence[str]) -> None:
+        """Declare the outputs that depend directly on the inputs: :meth:`_refresh` recomputes them."""
+        self._lazy = frozenset(self.vr[n] for n in names)
 
     def _pyfmu_variable(self, vr: int, s: VarSpec):
         values = self._values
@@ -206,7 +227,7 @@ class ComponentSlave(Fmi2Slave):
                     self._provisional_outputs(log=False)
                 except (ValueError, KeyError, ZeroDivisionError):
                     pass  # reported, with the parameter, by fmi2ExitInitializationMode
-        elif self._dirty:
+        elif self._dirty and not self._lazy.isdisjoint(vrs):
             self._dirty = False
             self._refresh()
         values = self._values

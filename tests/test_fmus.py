@@ -48,8 +48,10 @@ def test_model_descriptions(built_fmus):
     assert plant["omega1"].unit == "rpm" and plant["omega1"].causality == "input"
     rpm = next(u for u in md["plant"].unitDefinitions if u.name == "rpm")
     assert rpm.baseUnit.factor == pytest.approx(math.pi / 30.0) and rpm.baseUnit.s == -1
-    # the plant's outputs do not depend directly on its inputs; the controller's do
-    assert all(u.dependencies == [] for u in md["plant"].outputs)
+    # the plant's outputs do not depend directly on its inputs, but for its state derivatives; the controller's do
+    plant_deps = {u.variable.name: {d.name for d in u.dependencies} for u in md["plant"].outputs}
+    assert all(not d for n, d in plant_deps.items() if not n.startswith("der_"))
+    assert plant_deps["der_xdot"] == {"omega1", "omega2", "omega3", "omega4"} and plant_deps["der_x"] == set()
     deps = {u.variable.name: {d.name for d in u.dependencies} for u in md["controller"].outputs}
     assert deps["e_x"] == {"x", "x_d"} and deps["beta_hat"] == set()
     assert {"phi", "theta", "psi", "z", "zdot", "z_d"} <= deps["omega1"]

@@ -36,8 +36,8 @@ def messages(s):
 
 
 @pytest.mark.parametrize(("cls", "counts"), [
-    (QuadPlant, {"input": 4, "output": 18, "parameter": 27}),
-    (QuadController, {"input": 24, "output": 19, "parameter": 47}),
+    (QuadPlant, {"input": 4, "output": 30, "parameter": 27}),
+    (QuadController, {"input": 24, "output": 33, "parameter": 47}),
     (QuadTrajectory, {"input": 0, "output": 12, "parameter": 14}),
 ])
 def test_variables(cls, counts):
@@ -51,7 +51,7 @@ def test_variables(cls, counts):
 
 def test_outputs_are_valid_after_initialisation():
     c = ready(QuadController)
-    y = dict(zip(CONTROLLER_OUTPUTS.names, c.get_real(c.outputs), strict=True))
+    y = dict(zip(CONTROLLER_OUTPUTS.names, c.get_real(c.outputs[:len(CONTROLLER_OUTPUTS)]), strict=True))
     assert y["omega1"] == pytest.approx(HOVER_RPM, rel=1e-12) and y["U1"] == pytest.approx(0.8 * 9.81)
     p = ready(QuadPlant, z_start=2.5)
     assert p.get_real([p.vr["z"], p.vr["thrust"]]) == pytest.approx([2.5, 0.8 * 9.81], rel=1e-12)
@@ -78,8 +78,9 @@ def test_plant_step_is_rk4_of_the_core():
         for j in range(5):
             x = rk4_step(lambda t, xx: plant.derivatives(t, xx, u, p), k * 0.01 + j * 0.002, x, 0.002)
     assert s.get_real(s.outputs[:12]) == x
-    diag = s.get_real(s.outputs[12:])
+    diag = s.get_real(s.outputs[12:18])
     assert diag == list(plant.outputs(0.0, x, u, p))
+    assert s.get_real(s.outputs[18:]) == plant.derivatives(0.1, x, u, p)  # der_* at the current inputs
 
 
 def test_controller_outputs_follow_inputs_without_a_step():
