@@ -84,4 +84,5 @@ def test_linear_and_nonlinear_step_responses_agree(built_fmus, tmp_path, axis, s
     resp = ct.forced_response(lin, T=t, U=u)
     y_lin = resp.outputs[list(lin.output_labels).index(axis)]
     assert np.max(np.abs(y)) > 0.5 * size  # it does respond
+    print(f"step {axis} {size}: max |nonlinear - linear| = {np.max(np.abs(y - y_lin)):.3g}")
     assert np.max(np.abs(y - y_lin)) < 0.05 * size
