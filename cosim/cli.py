@@ -355,6 +355,9 @@ def _cmd_linearize(args: argparse.Namespace) -> int:
         lin = linear.linearize(sys_, op)
         print(f"{args.what} at {args.at}: {lin.nstates} states, {lin.ninputs} inputs, {lin.noutputs} outputs; "
               f"trim residual {op.residual:.3g}")
+    ranks = linear.structure(lin)
+    print(f"controllable: rank {ranks['controllable_rank']} of {ranks['states']}; "
+          f"observable: rank {ranks['observable_rank']} of {ranks['states']}")
     print(f"{'pole':>28} {'wn [rad/s]':>12} {'damping':>9}")
     poles = linear.poles_table(lin)
     for p, wn, zeta in poles:
@@ -372,7 +375,8 @@ def _cmd_linearize(args: argparse.Namespace) -> int:
                 "outputs": list(lin.output_labels), "A": lin.A.tolist(), "B": lin.B.tolist(), "C": lin.C.tolist(),
                 "D": lin.D.tolist(), "operating_point": {"states": op.states.tolist(), "inputs": op.inputs.tolist(),
                                                          "residual": op.residual},
-                "poles": [[p.real, p.imag, wn, zeta] for p, wn, zeta in poles], "margins": margins}
+                "poles": [[p.real, p.imag, wn, zeta] for p, wn, zeta in poles], "margins": margins,
+                "structure": ranks}
         out = Path(args.out)
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")

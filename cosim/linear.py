@@ -27,7 +27,7 @@ from fmus.core.params import ControllerParams, PlantParams
 from .system import default_system
 
 __all__ = ["LOOPS", "OperatingPoint", "closed_loop_system", "controller_system", "jacobians", "linearize",
-           "loop_margins", "plant_system", "poles_table", "trim_closed_loop", "trim_plant"]
+           "loop_margins", "plant_system", "poles_table", "structure", "trim_closed_loop", "trim_plant"]
 
 LOOPS = {"z": "U1", "y": "U2", "x": "U3", "psi": "U4"}
 """Each tracked axis and the control channel that closes it (roll moves y, pitch moves x)."""
@@ -156,6 +156,16 @@ def linearize(sys: ct.NonlinearIOSystem, point: OperatingPoint, name: str | None
                            point.states, point.inputs)
     return ct.ss(A, B, C, D, states=sys.state_labels, inputs=sys.input_labels, outputs=sys.output_labels,
                  name=name or f"{sys.name}_lin")
+
+
+def structure(lin: ct.StateSpace, tol: float = 1e-9) -> dict[str, int]:
+    """Ranks of the controllability and observability matrices (relative SVD tolerance ``tol``)."""
+    def rank(m: np.ndarray) -> int:
+        sv = np.linalg.svd(m, compute_uv=False)
+        return int(np.sum(sv > tol * sv[0])) if sv.size and sv[0] > 0 else 0
+
+    return {"states": lin.nstates, "controllable_rank": rank(ct.ctrb(lin.A, lin.B)),
+            "observable_rank": rank(ct.obsv(lin.A, lin.C))}
 
 
 def poles_table(lin: ct.StateSpace) -> list[tuple[complex, float, float]]:

@@ -46,6 +46,14 @@ def test_hover_trim_and_the_closed_form():
     assert abs(theirs.A[8, 3]) > 1e-6 and lin.A[8, 3] == 0.0
 
 
+def test_controllability_and_observability():
+    plant_lin = linear.linearize(linear.plant_system(), linear.trim_plant())
+    assert linear.structure(plant_lin) == {"states": 12, "controllable_rank": 12, "observable_rank": 12}
+    # at hover the height is decoupled: measuring z alone observes z and zdot only
+    only_z = ct.ss(plant_lin.A, plant_lin.B, plant_lin.C[2:3], plant_lin.D[2:3])
+    assert linear.structure(only_z)["observable_rank"] == 2
+
+
 def test_forward_flight_trim():
     op = linear.trim_plant(speed=2.0)
     assert op.residual < 1e-8
@@ -90,7 +98,7 @@ def test_linearize_command(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "cosim", "linearize", "--what", "closed-loop", "--out", str(out)],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
-    assert "phase margin" in proc.stdout and "damping" in proc.stdout
+    assert "phase margin" in proc.stdout and "damping" in proc.stdout and "controllable: rank" in proc.stdout
     data = json.loads(out.read_text())
     assert len(data["states"]) == 26 and np.array(data["A"]).shape == (26, 26)
     assert data["inputs"][:3] == ["x_d", "xdot_d", "xddot_d"] and set(data["margins"]) == {"x", "y", "z", "psi"}
