@@ -356,8 +356,12 @@ def _cmd_linearize(args: argparse.Namespace) -> int:
         print(f"{args.what} at {args.at}: {lin.nstates} states, {lin.ninputs} inputs, {lin.noutputs} outputs; "
               f"trim residual {op.residual:.3g}")
     ranks = linear.structure(lin)
-    print(f"controllable: rank {ranks['controllable_rank']} of {ranks['states']}; "
-          f"observable: rank {ranks['observable_rank']} of {ranks['states']}")
+
+    def modes(ms: list) -> str:
+        return ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in ms)
+
+    print("controllable: " + ("yes" if ranks["controllable"] else f"no, modes {modes(ranks['uncontrollable_modes'])}")
+          + "; observable: " + ("yes" if ranks["observable"] else f"no, modes {modes(ranks['unobservable_modes'])}"))
     print(f"{'pole':>28} {'wn [rad/s]':>12} {'damping':>9}")
     poles = linear.poles_table(lin)
     for p, wn, zeta in poles:

@@ -158,14 +158,39 @@ def linearize(sys: ct.NonlinearIOSystem, point: OperatingPoint, name: str | None
                  name=name or f"{sys.name}_lin")
 
 
-def structure(lin: ct.StateSpace, tol: float = 1e-9) -> dict[str, int]:
-    """Ranks of the controllability and observability matrices (relative SVD tolerance ``tol``)."""
-    def rank(m: np.ndarray) -> int:
-        sv = np.linalg.svd(m, compute_uv=False)
-        return int(np.sum(sv > tol * sv[0])) if sv.size and sv[0] > 0 else 0
+def structure(lin: ct.StateSpace, tol: float = 1e-8) -> dict[str, object]:
+    """Controllability and observability by the Popov-Belevitch-Hautus test.
 
-    return {"states": lin.nstates, "controllable_rank": rank(ct.ctrb(lin.A, lin.B)),
-            "observable_rank": rank(ct.obsv(lin.A, lin.C))}
+    A mode of eigenvalue ``s`` is uncontrollable when ``[A - sI, B]`` loses rank, unobservable when
+    ``[A - sI; C]`` does (smallest singular value below ``tol`` times the largest). Unlike the
+    rank of ``[B, AB, A^2 B, ...]`` this stays reliable when the time scales span many decades,
+    as in the closed loop (poles from 1e-6 to 100 1/s).
+    """
+    from scipy.linalg import matrix_balance
+
+    a, b, c = np.asarray(lin.A), np.asarray(lin.B), np.asarray(lin.C)
+    n = a.shape[0]
+    a, t = matrix_balance(a, permute=False)  # a diagonal similarity: the test is scale-free
+    scale = np.diag(t)
+    b = b / scale[:, None]
+    c = c * scale[None, :]
+    b = b / np.maximum(np.linalg.norm(b, axis=0), 1e-300)  # each input and output at unit size
+    c = c / np.maximum(np.linalg.norm(c, axis=1), 1e-300)[:, None]
+    eig = np.linalg.eigvals(a)
+    distinct: list[complex] = []
+    for s in eig:
+        if all(abs(s - d) > 1e-6 * max(1.0, abs(s)) for d in distinct):
+            distinct.append(complex(s))
+
+    def lost(m: np.ndarray) -> bool:
+        sv = np.linalg.svd(m, compute_uv=False)
+        return bool(sv[-1] < tol * sv[0]) if sv.size else True
+
+    unc = [s for s in distinct if lost(np.hstack([a - s * np.eye(n), b]))]
+    uno = [s for s in distinct if lost(np.vstack([a - s * np.eye(n), c]).T)]
+    return {"states": n, "controllable": not unc, "observable": not uno,
+            "uncontrollable_modes": [[s.real, s.imag] for s in unc],
+            "unobservable_modes": [[s.real, s.imag] for s in uno]}
 
 
 def poles_table(lin: ct.StateSpace) -> list[tuple[complex, float, float]]:

@@ -48,10 +48,15 @@ def test_hover_trim_and_the_closed_form():
 
 def test_controllability_and_observability():
     plant_lin = linear.linearize(linear.plant_system(), linear.trim_plant())
-    assert linear.structure(plant_lin) == {"states": 12, "controllable_rank": 12, "observable_rank": 12}
-    # at hover the height is decoupled: measuring z alone observes z and zdot only
+    s = linear.structure(plant_lin)
+    assert s["controllable"] and s["observable"]
+    # at hover the height is decoupled: from z alone the flapping pair -k +- jk is unobservable
     only_z = ct.ss(plant_lin.A, plant_lin.B, plant_lin.C[2:3], plant_lin.D[2:3])
-    assert linear.structure(only_z)["observable_rank"] == 2
+    s = linear.structure(only_z)
+    assert not s["observable"] and s["controllable"]
+    assert any(abs(complex(*m) - complex(-K, K)) < 1e-5 for m in s["unobservable_modes"])
+    cl = linear.linearize(linear.closed_loop_system(), linear.trim_closed_loop())
+    assert linear.structure(cl)["observable"]  # the closed loop's outputs include every plant state
 
 
 def test_forward_flight_trim():
@@ -98,7 +103,7 @@ def test_linearize_command(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "cosim", "linearize", "--what", "closed-loop", "--out", str(out)],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
-    assert "phase margin" in proc.stdout and "damping" in proc.stdout and "controllable: rank" in proc.stdout
+    assert "phase margin" in proc.stdout and "damping" in proc.stdout and "controllable: " in proc.stdout
     data = json.loads(out.read_text())
     assert len(data["states"]) == 26 and np.array(data["A"]).shape == (26, 26)
     assert data["inputs"][:3] == ["x_d", "xdot_d", "xddot_d"] and set(data["margins"]) == {"x", "y", "z", "psi"}
