@@ -178,6 +178,11 @@ class ComponentSlave(Fmi2Slave):
         self.inputs = [i for i, s in enumerate(self.specs) if s.causality == "input"]
         self.outputs = [i for i, s in enumerate(self.specs) if s.causality == "output"]
         self._parameters = [i for i, s in enumerate(self.specs) if s.causality == "parameter"]
+        self._output_span = self.span("output")
+        if self.outputs and self.outputs != list(range(*self._output_span)):
+            raise ValueError(f"{type(self).__name__}: outputs must be declared together")
+        if any(self.specs[i].kind != "Real" for i in self.outputs):
+            raise ValueError(f"{type(self).__name__}: the outputs must all be Real")
         self._lazy: frozenset[int] = frozenset()  # outputs that _refresh recomputes from the current inputs
 
     def lazy_outputs(self, names: Sequence[str]) -> None:
@@ -407,6 +412,9 @@ class ComponentSlave(Fmi2Slave):
 
     def _non_finite(self) -> list[str]:
         """Names of non-finite outputs (a subclass with lazy outputs checks its hidden state)."""
+        o0, o1 = self._output_span
+        if math.isfinite(sum(self._values[o0:o1])):  # one C-level pass; names only on failure
+            return []
         return [self.specs[i].name for i in self.outputs if not _finite(self._values[i])]
 
     def held_input_rk4(self, derivative: Callable, x: list[float], t: float, h: float) -> tuple[list[float], tuple]:
