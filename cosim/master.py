@@ -245,6 +245,8 @@ class _Run:
         self.rec: CsvRecorder | None = None
         self.metrics: MissionMetrics | None = None
         self.last = _Last()
+        self.loop_started: float | None = None
+        self.loop_ended: float | None = None
 
     def keep_last_sample(self) -> None:
         if self.rec is not None and not self.last.written:
@@ -257,6 +259,9 @@ class _Run:
                "t_end": self.start + self.k_done * self.step}
         if self.metrics is not None:
             out.update(self.metrics.summary())
+        if self.loop_started is not None:
+            end = self.loop_ended if self.loop_ended is not None else time.perf_counter()
+            out["step_loop_wall_time_s"] = end - self.loop_started  # stepping alone, without setup
         out["rows"] = self.rec.rows if self.rec is not None else 0
         out["results"] = "results.csv"
         out["fmus"] = {name: str(c.path) for name, c in self.comps.items()}
@@ -335,6 +340,7 @@ def _run(system, comps, order, mds, options, out_dir, start, step, n, every, sta
                 bar = stack.enter_context(Progress(n, "simulate", enabled=options.progress))
                 names = list(comps)
                 jacobi = options.algorithm == "jacobi"
+                r.loop_started = time.perf_counter()
                 for k in range(n):
                     t = start + k * step
                     if jacobi:
@@ -355,6 +361,7 @@ def _run(system, comps, order, mds, options, out_dir, start, step, n, every, sta
                     bar.update(r.k_done)
                     if signals.caught is not None:
                         raise KeyboardInterrupt
+                r.loop_ended = time.perf_counter()
             except FmiError as exc:
                 r.status = "discarded" if exc.status == "discard" else "error"
                 r.message, r.failed = str(exc), exc.component
