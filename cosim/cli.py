@@ -142,7 +142,7 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", type=Path, default=Path("results/mission"), help="output folder")
     sim.add_argument("--output-interval", type=float, default=0.01, help="interval of results rows [s]")
     sim.add_argument("--record", default=None, metavar="COMP.VAR,...",
-                     help="variables to record (default: every Real output)")
+                     help="variables to record (default: every Real output but the der_* state derivatives)")
     sim.add_argument("--step-timeout", type=float, default=None, metavar="SECONDS",
                      help="end the run (status timeout) when one FMU step takes longer than this")
     sim.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")

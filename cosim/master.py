@@ -59,7 +59,7 @@ class RunOptions:
     step: float | None = None
     algorithm: str = "gauss-seidel"
     output_interval: float = 0.01
-    record: list[str] | None = None  # comp.var names; default every output
+    record: list[str] | None = None  # comp.var names; default every Real output but der_*
     max_tilt_deg: float = 80.0
     box: float = 1000.0  # half-width of the allowed region around the origin [m]
     progress: bool = False
@@ -119,9 +119,10 @@ class _Plan:
     def __init__(self, system: System, comps: dict[str, FmuComponent], record: list[str] | None) -> None:
         self.comps = comps
         recorded: dict[str, list[str]] = {n: [] for n in comps}
-        if record is None:
+        if record is None:  # every Real output but the state derivatives of the linearisation convention
             for n, c in comps.items():
-                recorded[n] = [v.name for v in c.md.modelVariables if v.causality == "output" and v.type == "Real"]
+                recorded[n] = [v.name for v in c.md.modelVariables
+                               if v.causality == "output" and v.type == "Real" and not v.name.startswith("der_")]
         else:
             for name in record:
                 comp, _, var = name.partition(".")
