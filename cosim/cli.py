@@ -91,6 +91,14 @@ def _report(summary: dict, out: Path, plots: Sequence[Path]) -> None:
         print(f"plot: {p}")
 
 
+def _run_output_arguments(p: argparse.ArgumentParser, out: Path) -> None:
+    """Where and how a single run writes its results (shared by reference and simulate)."""
+    p.add_argument("--out", type=Path, default=out, help=f"output folder (default {out})")
+    p.add_argument("--output-interval", type=float, default=0.01, help="interval of results rows [s]")
+    p.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
 def _system_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments that choose and change a system (shared by simulate and sweep)."""
     p.add_argument("system", nargs="?", type=Path, help="an .ssp archive or .ssd file (default: the mission)")
@@ -113,18 +121,15 @@ def _parser() -> argparse.ArgumentParser:
     ref = sub.add_parser(
         "reference", help="fly the mission with plant, controller and trajectory as one ODE",
         description="Monolithic reference run: writes results.csv, summary.json and plots into --out.")
-    ref.add_argument("--out", type=Path, default=Path("results/reference"), help="output folder")
     ref.add_argument("--method", default="rk4", choices=("rk4", *IVP_METHODS),
                      help="rk4 (fixed step) or a scipy solve_ivp method (default rk4)")
     ref.add_argument("--step", type=float, default=1e-3, help="RK4 step and metric sampling [s]")
     ref.add_argument("--stop", type=float, default=None, help="end time [s] (default: the mission's)")
-    ref.add_argument("--output-interval", type=float, default=0.01, help="interval of results rows [s]")
     ref.add_argument("--set", action="append", default=[], metavar="COMP.PARAM=VALUE",
                      help="set a parameter of plant, controller or trajectory (repeatable)")
     ref.add_argument("--waypoints", type=Path, default=None,
                      help="fly through a waypoint table (rows: t x y z psi) instead of the mission")
-    ref.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
-    ref.add_argument("--quiet", action="store_true", help="no progress bar")
+    _run_output_arguments(ref, Path("results/reference"))
     ref.set_defaults(func=_cmd_reference)
     build = sub.add_parser(
         "build", help="build the FMI 2.0 co-simulation FMUs (plant, controller, trajectory)",
@@ -139,14 +144,11 @@ def _parser() -> argparse.ArgumentParser:
                     "project's three FMUs flying the paper's mission. Writes results.csv, summary.json and "
                     "plots into --out.")
     _system_arguments(sim)
-    sim.add_argument("--out", type=Path, default=Path("results/mission"), help="output folder")
-    sim.add_argument("--output-interval", type=float, default=0.01, help="interval of results rows [s]")
+    _run_output_arguments(sim, Path("results/mission"))
     sim.add_argument("--record", default=None, metavar="COMP.VAR,...",
                      help="variables to record (default: every Real output but the der_* state derivatives)")
     sim.add_argument("--step-timeout", type=float, default=None, metavar="SECONDS",
                      help="end the run (status timeout) when one FMU step takes longer than this")
-    sim.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
-    sim.add_argument("--quiet", action="store_true", help="no progress bar")
     sim.set_defaults(func=_cmd_simulate)
     sw = sub.add_parser(
         "sweep", help="run many co-simulations over parameter grids or random samples",

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "../common/trivial.h"
 
 #define N_ROTORS 4
 #define VR_TAU 8
@@ -25,9 +26,6 @@ static void say(Motor *m, fmi2Status status, const char *msg) {
     if (m->cb.logger) m->cb.logger(m->cb.componentEnvironment, m->name, status, "logStatusError", msg);
 }
 
-const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
-const char *fmi2GetVersion(void) { return fmi2Version; }
-
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
                               const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
     (void)guid; (void)resources; (void)visible; (void)logging;
@@ -41,17 +39,12 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     return m;
 }
 
-void fmi2FreeInstance(fmi2Component c) { free(c); }
-fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[]) {
-    (void)c; (void)on; (void)n; (void)cats; return fmi2OK;
-}
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2Real tol, fmi2Real start,
                                fmi2Boolean stopDef, fmi2Real stop) {
     (void)tolDef; (void)tol; (void)stopDef; (void)stop;
     ((Motor *)c)->time = start;
     return fmi2OK;
 }
-fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     Motor *m = c;
     if (!(m->tau > 0.0)) { say(m, fmi2Error, "parameter tau must be > 0"); return fmi2Error; }
@@ -59,8 +52,6 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     m->initialized = 1;
     return fmi2OK;
 }
-fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
-fmi2Status fmi2Reset(fmi2Component c) { (void)c; return fmi2Error; }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     Motor *m = c;
