@@ -41,7 +41,6 @@ class QuadController(ComponentSlave):
             + start_specs(CONTROLLER_STATE)
             + [max_step_spec()]
         )
-        self._u = self.span("input")
         o0, o1 = self.span("output")
         self._o = (o0, o0 + len(CONTROLLER_OUTPUTS))
         self._od = (o0 + len(CONTROLLER_OUTPUTS), o1)
@@ -54,14 +53,16 @@ class QuadController(ComponentSlave):
     def _start(self) -> None:
         self._xc = self.start_values()
 
+    def _with_inputs(self, u: list[float]) -> controller.Law:
+        return controller.with_inputs(u, self.params)
+
     def _advance(self, t: float, h: float) -> None:
-        self._xc, _ = self.held_input_rk4(controller.derivatives, self._xc, t, h)
+        self._xc = self.held_input_rk4(self.held_law(), self._xc, t, h)
         self._dirty = True
 
     def _refresh(self) -> None:
-        u = self._values[self._u[0]:self._u[1]]
         try:
-            dxc, y = controller.evaluate(self._time, self._xc, u, self.params)
+            dxc, y = self.held_law()(self._time, self._xc, True)
         except ZeroDivisionError as exc:
             self._error(f"at t = {self._time!r} s: {exc}; outputs set to NaN")
             dxc, y = [math.nan] * len(CONTROLLER_STATE), (math.nan,) * len(CONTROLLER_OUTPUTS)
@@ -69,6 +70,8 @@ class QuadController(ComponentSlave):
         self._values[self._od[0]:self._od[1]] = dxc
 
     def _non_finite(self) -> list[str]:
+        if math.isfinite(sum(self._xc)):  # one C-level pass; names only on failure
+            return []
         return [n for n, v in zip(CONTROLLER_STATE.names, self._xc, strict=True) if not math.isfinite(v)]
 
     def _hidden(self) -> list[float]:

@@ -38,7 +38,6 @@ class QuadPlant(ComponentSlave):
             + start_specs(PLANT_STATE)
             + [max_step_spec()]
         )
-        self._u = self.span("input")
         o0, _ = self.span("output")
         n, m = len(PLANT_STATE), len(PLANT_OUTPUTS)
         self._ox = (o0, o0 + n)
@@ -52,21 +51,23 @@ class QuadPlant(ComponentSlave):
 
     def _start(self) -> None:
         self._x = self.start_values()
-        self._publish(tuple(self._values[self._u[0]:self._u[1]]))
+        self._publish()
+
+    def _with_inputs(self, u: list[float]):
+        return plant.with_inputs(u, self.params)
 
     def _advance(self, t: float, h: float) -> None:
-        self._x, u = self.held_input_rk4(plant.derivatives, self._x, t, h)
-        self._publish(u)
+        self._x = self.held_input_rk4(self.held_law(), self._x, t, h)
+        self._publish()
         self._dirty = True  # the derivatives follow the state and the next inputs
 
     def _refresh(self) -> None:
-        u = self._values[self._u[0]:self._u[1]]
-        self._values[self._od[0]:self._od[1]] = plant.derivatives(self._time, self._x, u, self.params)
+        self._values[self._od[0]:self._od[1]] = self.held_law()(self._time, self._x)
 
-    def _publish(self, u: tuple[float, ...]) -> None:
+    def _publish(self) -> None:
         v = self._values
         v[self._ox[0]:self._ox[1]] = self._x
-        v[self._oy[0]:self._oy[1]] = plant.outputs(0.0, self._x, u, self.params)
+        v[self._oy[0]:self._oy[1]] = plant.outputs(0.0, self._x, self.held_inputs(), self.params)
 
     def _hidden(self) -> list[float]:
         return list(self._x)

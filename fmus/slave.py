@@ -38,7 +38,7 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variab
 from pythonfmu.enums import Fmi2Status
 
 from .core.fields import describe
-from .core.integrators import rk4_step
+from .core.integrators import rk4
 from .core.layout import Layout
 
 __all__ = ["ComponentSlave", "VarSpec", "derivative_specs", "max_step_spec", "parameter_specs", "signal_specs",
@@ -153,7 +153,9 @@ class ComponentSlave(Fmi2Slave):
         self._time = 0.0
         self._phase = "instantiated"  # then "initialization", "initialized", "failed"
         self._dirty = False  # outputs must be recomputed from the current inputs before a get
+        self._held: Any = None  # what _with_inputs made of the current inputs; None after any set
         self._config_key: tuple | None = None
+        self._substeps: dict[float, int] = {}  # communication step -> number of RK4 sub-steps
 
     # ----------------------------------------------------------------------------- variables
     def _register(self, specs: Sequence[VarSpec]) -> None:
@@ -179,6 +181,7 @@ class ComponentSlave(Fmi2Slave):
         self.outputs = [i for i, s in enumerate(self.specs) if s.causality == "output"]
         self._parameters = [i for i, s in enumerate(self.specs) if s.causality == "parameter"]
         self._output_span = self.span("output")
+        self._u = self.span("input")
         if self.outputs and self.outputs != list(range(*self._output_span)):
             raise ValueError(f"{type(self).__name__}: outputs must be declared together")
         if any(self.specs[i].kind != "Real" for i in self.outputs):
@@ -246,6 +249,7 @@ class ComponentSlave(Fmi2Slave):
         for i, x in zip(vrs, new, strict=True):
             values[i] = convert(x)
         self._dirty = True
+        self._held = None
 
     def _refuse(self, kind: str, vrs: Sequence[int], allowed: frozenset, action: str) -> None:
         bad = next(i for i in vrs if i not in allowed)
@@ -320,6 +324,8 @@ class ComponentSlave(Fmi2Slave):
             self._check_parameters()
             self._configure()
             self._config_key = key
+            self._substeps = {}
+            self._held = None
 
     def _check_parameters(self) -> None:
         for i in self._parameters:
@@ -380,6 +386,7 @@ class ComponentSlave(Fmi2Slave):
             _survive_raise(self)
             raise ValueError(msg)
         self._values[:] = values
+        self._held = None
         self._time = float(state["time"])
         self._phase = state["phase"]
         if self._phase == "initialized":
@@ -417,22 +424,31 @@ class ComponentSlave(Fmi2Slave):
             return []
         return [self.specs[i].name for i in self.outputs if not _finite(self._values[i])]
 
-    def held_input_rk4(self, derivative: Callable, x: list[float], t: float, h: float) -> tuple[list[float], tuple]:
-        """Integrate ``x`` over ``[t, t + h]`` with RK4 sub-steps, the inputs held; ``(x, inputs)``.
+    def held_input_rk4(self, f: Callable[[float, Sequence[float]], Sequence[float]], x: list[float], t: float,
+                       h: float) -> list[float]:
+        """Integrate ``dx/dt = f(t, x)`` over ``[t, t + h]`` in equal RK4 sub-steps of at most ``max_step``.
 
-        ``derivative`` is a core function ``f(t, x, u, params)``; ``u`` are the current inputs and
-        ``params`` is :attr:`params`, and sub-steps are no longer than the ``max_step`` parameter.
+        ``f`` is a core right-hand side with this step's inputs held (``with_inputs(u, params)``).
         """
-        u = tuple(self._values[self._u[0]:self._u[1]])
-        p = self.params
-        n, dt = self.substeps(h, self._values[self.vr["max_step"]])
+        n = self._substeps.get(h)
+        if n is None:
+            n = self._substeps[h] = self.substeps(h, self._values[self.vr["max_step"]])[0]
+        return rk4(f, t, x, h, n)
 
-        def f(tt: float, s: list[float]) -> list[float]:
-            return derivative(tt, s, u, p)
+    def held_law(self) -> Any:
+        """:meth:`_with_inputs` of the current inputs, made once until an input is set again."""
+        held = self._held
+        if held is None:
+            held = self._held = self._with_inputs(self.held_inputs())
+        return held
 
-        for k in range(n):
-            x = rk4_step(f, t + k * dt, x, dt)
-        return x, u
+    def _with_inputs(self, u: list[float]) -> Any:
+        """The core's right-hand side with the inputs ``u`` held (components with inputs)."""
+        raise NotImplementedError
+
+    def held_inputs(self) -> list[float]:
+        """The current values of the inputs, in value-reference order."""
+        return self._values[self._u[0]:self._u[1]]
 
     @staticmethod
     def substeps(h: float, max_step: float) -> tuple[int, float]:

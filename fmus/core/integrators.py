@@ -1,12 +1,22 @@
-"""Fixed-step integration in plain floats, for the per-step path (FMU sub-steps, reference runs)."""
+"""Fixed-step integration in plain floats, for the per-step path (FMU sub-steps, reference runs).
+
+:func:`rk4_step` is the classical Runge-Kutta step written for any state length.
+:func:`rk4` takes one or more steps with a kernel unrolled for the state's length: the same
+arithmetic in the same order (so the same bits), without the per-element ``zip`` and list
+comprehension overhead, which for the 12 and 14 states of the plant and the controller costs
+about as much as one evaluation of their right-hand sides. The kernels are generated once per
+length, the way :mod:`dataclasses` generates its methods.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from functools import cache
 
-__all__ = ["rk4_step"]
+__all__ = ["rk4", "rk4_kernel", "rk4_step"]
 
 Derivative = Callable[[float, Sequence[float]], Sequence[float]]
+Kernel = Callable[[Derivative, float, Sequence[float], float], list[float]]
 
 
 def rk4_step(f: Derivative, t: float, x: Sequence[float], h: float,
@@ -39,3 +49,65 @@ def rk4_step(f: Derivative, t: float, x: Sequence[float], h: float,
     k4 = f(t + h, [a + h * b for a, b in zip(x, k3, strict=True)])
     h6 = h / 6.0
     return [a + h6 * (b + 2.0 * (c + d) + e) for a, b, c, d, e in zip(x, k1, k2, k3, k4, strict=True)]
+
+
+@cache
+def rk4_kernel(n: int) -> Kernel:
+    """An RK4 step ``kernel(f, t, x, h)`` unrolled for states of length ``n``.
+
+    It computes exactly what :func:`rk4_step` computes, element by element in the same order.
+    """
+    if not (isinstance(n, int) and n >= 1):
+        raise ValueError(f"rk4_kernel: n = {n!r} is invalid: expected a positive integer")
+
+    def names(prefix: str) -> str:
+        return ", ".join(f"{prefix}{i}" for i in range(n)) + ","
+
+    def stage(k: str, c: str) -> str:
+        return "[" + ", ".join(f"x{i} + {c} * {k}{i}" for i in range(n)) + "]"
+
+    final = ", ".join(f"x{i} + h6 * (a{i} + 2.0 * (b{i} + c{i}) + d{i})" for i in range(n))
+    source = "\n".join((
+        "def kernel(f, t, x, h):",
+        f"    {names('x')} = x",
+        "    h2 = 0.5 * h",
+        f"    {names('a')} = f(t, x)",
+        f"    {names('b')} = f(t + h2, {stage('a', 'h2')})",
+        f"    {names('c')} = f(t + h2, {stage('b', 'h2')})",
+        f"    {names('d')} = f(t + h, {stage('c', 'h')})",
+        "    h6 = h / 6.0",
+        f"    return [{final}]",
+    ))
+    namespace: dict = {}
+    exec(compile(source, f"<rk4 kernel, n = {n}>", "exec"), namespace)
+    return namespace["kernel"]
+
+
+def rk4(f: Derivative, t: float, x: Sequence[float], h: float, steps: int = 1) -> list[float]:
+    """``steps`` RK4 steps of ``h / steps`` each from ``t`` over ``h`` [s] (see :func:`rk4_kernel`).
+
+    Parameters
+    ----------
+    f : callable
+        ``f(t, x) -> dx``, returning a sequence as long as ``x``.
+    t : float
+        Start time [s].
+    x : sequence of float
+        State at ``t``.
+    h : float
+        Interval [s].
+    steps : int
+        Number of equal steps; the i-th starts at ``t + i * (h / steps)``.
+
+    Returns
+    -------
+    list of float
+        State at ``t + h``.
+    """
+    kernel = rk4_kernel(len(x))
+    if steps == 1:
+        return kernel(f, t, x, h)
+    dt = h / steps
+    for k in range(steps):
+        x = kernel(f, t + k * dt, x, dt)
+    return list(x)

@@ -10,14 +10,14 @@ arithmetic is an order of magnitude faster than numpy on arrays this small.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from math import atan2, inf, sqrt
 
 from .mixer import controls_from_speeds_sq
 from .params import PlantParams
 from .rotation import rotation
 
-__all__ = ["derivatives", "flapping_gain", "outputs"]
+__all__ = ["derivatives", "flapping_gain", "outputs", "with_inputs"]
 
 _SQRT2 = sqrt(2.0)
 
@@ -54,6 +54,46 @@ def _clip(u: Sequence[float]) -> tuple[float, float, float, float, int]:
     return w1, w2, w3, w4, clipped
 
 
+def with_inputs(u: Sequence[float], p: PlantParams) -> Callable[[float, Sequence[float]], list[float]]:
+    """The plant's right-hand side ``f(t, x)`` with the rotor speeds ``u`` [rpm] held.
+
+    What depends on the speeds alone (clipping, eq 7, the flapping gain) is computed once here,
+    so integrating over a communication step costs one rotation matrix per stage.
+    :func:`derivatives` is ``with_inputs(u, p)(t, x)``.
+    """
+    w1, w2, w3, w4, _ = _clip(u)
+    U1, U2, U3, U4 = controls_from_speeds_sq(w1 * w1, w2 * w2, w3 * w3, w4 * w4, p)
+    flap_on = p.flap_on
+    k = flapping_gain(w1, w2, w3, w4, U1, p) if flap_on else 0.0
+    A1c, A1s = p.A1c, p.A1s
+    m, g = p.m, p.g
+    Ixx, Iyy, Izz = p.Ixx, p.Iyy, p.Izz
+    roll_gain, roll_input = (Iyy - Izz) / Ixx, p.l / (_SQRT2 * Ixx) * U2
+    pitch_gain, pitch_input = (Izz - Ixx) / Iyy, p.l / (_SQRT2 * Iyy) * U3
+    yaw_gain, yaw_input = (Ixx - Iyy) / Izz, U4 / Izz
+
+    def f(t: float, x: Sequence[float]) -> list[float]:
+        _, _, _, phi, theta, psi, xd, yd, zd, phid, thd, psid = x
+        R11, R12, R13, R21, R22, R23, R31, R32, R33 = rotation(phi, theta, psi)
+        fx = fy = 0.0
+        if flap_on:
+            ub = R11 * xd + R21 * yd + R31 * zd  # body velocity, v^B = R^T v^W (w dropped)
+            vb = R12 * xd + R22 * yd + R32 * zd
+            fx = -k * (A1c * ub + A1s * vb)
+            fy = -k * (-A1s * ub + A1c * vb)
+        return [
+            xd, yd, zd, phid, thd, psid,
+            (R11 * fx + R12 * fy + R13 * U1) / m,
+            (R21 * fx + R22 * fy + R23 * U1) / m,
+            (R31 * fx + R32 * fy + R33 * U1) / m - g,
+            roll_gain * thd * psid + roll_input,
+            pitch_gain * psid * phid + pitch_input,
+            yaw_gain * phid * thd + yaw_input,
+        ]
+
+    return f
+
+
 def derivatives(t: float, x: Sequence[float], u: Sequence[float], p: PlantParams) -> list[float]:
     """State derivative of the plant.
 
@@ -73,28 +113,7 @@ def derivatives(t: float, x: Sequence[float], u: Sequence[float], p: PlantParams
     list of 12 floats
         ``dx/dt``: velocities, Euler rates, accelerations [m/s2] and angular accelerations [rad/s2].
     """
-    _, _, _, phi, theta, psi, xd, yd, zd, phid, thd, psid = x
-    w1, w2, w3, w4, _ = _clip(u)
-    U1, U2, U3, U4 = controls_from_speeds_sq(w1 * w1, w2 * w2, w3 * w3, w4 * w4, p)
-    R11, R12, R13, R21, R22, R23, R31, R32, R33 = rotation(phi, theta, psi)
-    fx = fy = 0.0
-    if p.flap_on:
-        k = flapping_gain(w1, w2, w3, w4, U1, p)
-        ub = R11 * xd + R21 * yd + R31 * zd  # body velocity, v^B = R^T v^W (w dropped)
-        vb = R12 * xd + R22 * yd + R32 * zd
-        fx = -k * (p.A1c * ub + p.A1s * vb)
-        fy = -k * (-p.A1s * ub + p.A1c * vb)
-    m = p.m
-    Ixx, Iyy, Izz = p.Ixx, p.Iyy, p.Izz
-    return [
-        xd, yd, zd, phid, thd, psid,
-        (R11 * fx + R12 * fy + R13 * U1) / m,
-        (R21 * fx + R22 * fy + R23 * U1) / m,
-        (R31 * fx + R32 * fy + R33 * U1) / m - p.g,
-        (Iyy - Izz) / Ixx * thd * psid + p.l / (_SQRT2 * Ixx) * U2,
-        (Izz - Ixx) / Iyy * psid * phid + p.l / (_SQRT2 * Iyy) * U3,
-        (Ixx - Iyy) / Izz * phid * thd + U4 / Izz,
-    ]
+    return with_inputs(u, p)(t, x)
 
 
 def outputs(t: float, x: Sequence[float], u: Sequence[float], p: PlantParams) -> tuple[float, ...]:
