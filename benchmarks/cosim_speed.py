@@ -32,7 +32,7 @@ from cosim.master import RunOptions, simulate
 from cosim.ssp import write_ssp
 from cosim.system import default_system
 from fmus.core import controller, plant
-from fmus.core.integrators import rk4_step
+from fmus.core.integrators import rk4
 from fmus.core.params import ControllerParams, PlantParams
 from fmus.core.trajectory import Mission
 
@@ -40,18 +40,20 @@ HOST = Path(__file__).resolve().parents[1] / "tests" / "hosts" / "libcosim_ssp.p
 
 
 def floor(stop: float, h: float) -> float:
-    """(a): the FMUs' arithmetic without FMI."""
+    """(a): the FMUs' arithmetic without FMI: the same core calls the slaves make, in the same order."""
     pp, cp, m = PlantParams(), ControllerParams(), Mission()
     x, xc = [0.0] * 12, controller.initial_state()
-    omega = tuple(controller.outputs(0.0, xc, tuple(x) + m.reference(0.0), cp)[:4])
+    omega = list(controller.evaluate(0.0, xc, x + list(m.reference(0.0)), cp)[1][:4])
     n = round(stop / h)
     start = time.perf_counter()
     for k in range(n):
         t = k * h
-        x = rk4_step(lambda tt, s, w=omega: plant.derivatives(tt, s, w, pp), t, x, h)
-        u = tuple(x) + m.reference(t + h)
-        xc = rk4_step(lambda tt, s, v=u: controller.derivatives(tt, s, v, cp), t, xc, h)
-        omega = tuple(controller.outputs(t + h, xc, u, cp)[:4])
+        ref = list(m.reference(t + h))  # trajectory
+        x = rk4(plant.with_inputs(omega, pp), t, x, h)  # plant: state, then its diagnostics
+        plant.outputs(0.0, x, omega, pp)
+        law = controller.with_inputs(x + ref, cp)  # controller: state, then its outputs
+        xc = rk4(law, t, xc, h)
+        omega = list(law(t + h, xc, True)[1][:4])
     return time.perf_counter() - start
 
 

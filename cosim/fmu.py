@@ -6,7 +6,12 @@
 * Each instance has its own extraction folder, removed by :meth:`FmuComponent.close` on every
   path; ``close`` also terminates (unless the FMU failed fatally) and frees the instance.
 * Value references are resolved once; inputs and outputs move in one batched call per
-  type and direction through preallocated ctypes arrays, calling the FMI functions directly.
+  type and direction through preallocated ctypes arrays, calling the FMI functions directly
+  with their arguments converted once (:class:`Port`).
+* An FMU whose binary runs Python code in this interpreter (a pythonfmu FMU: its resources
+  name the slave module) is called without releasing the GIL, which its binary would only
+  take back at once; any other FMU is called with the GIL released, so that other threads
+  (the master's step watchdog) run while it computes.
 * Every FMI status other than OK (and warning, which is logged) raises :class:`FmiError`, naming
   the component, the FMI function, the status, the simulation time and the FMU's last message.
 """
@@ -44,6 +49,7 @@ STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 _CTYPE = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean, "Enumeration": fmi2Integer}
 _SETTER = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Boolean": "fmi2SetBoolean",
            "Enumeration": "fmi2SetInteger"}
+_FORMAT = {fmi2Real: "d", fmi2Integer: "i", fmi2Boolean: "i"}
 _GETTER = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Boolean": "fmi2GetBoolean",
            "Enumeration": "fmi2GetInteger"}
 
@@ -125,6 +131,15 @@ class FmiError(Exception):
         super().__init__(text + (f": {detail}" if detail else ""))
 
 
+def _runs_python(path: Path) -> bool:
+    """Whether the FMU is a pythonfmu FMU (its resources name the slave module it imports)."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            return "resources/slavemodule.txt" in zf.namelist()
+    except (OSError, zipfile.BadZipFile):
+        return False
+
+
 def inspect_fmu(name: str, path: Path):
     """Read and check the model description of an FMU file without loading its binary.
 
@@ -193,6 +208,7 @@ class FmuComponent:
         self._fmu: FMU2Slave | None = None
         self._dir: str | None = None
         self._fatal = False
+        self.in_process_python = _runs_python(self.path)
         self._instantiated = False
         self._initialized = False
         self.time = 0.0
@@ -225,7 +241,9 @@ class FmuComponent:
             raise FmuLoadError(f"{self.name}: {self.path}: fmi2Instantiate failed"
                                + (f": {detail}" if detail else "")) from None
         self._component = self._fmu.component
-        self._do_step = self._functions["fmi2DoStep"]
+        do_step = self._functions["fmi2DoStep"]
+        prototype = ctypes.PYFUNCTYPE if self.in_process_python else ctypes.CFUNCTYPE
+        self._do_step = prototype(do_step.restype, *do_step.argtypes)(ctypes.cast(do_step, ctypes.c_void_p).value)
         self._instantiated = True
 
     def last_message(self) -> str:
@@ -343,24 +361,28 @@ class FmuComponent:
 
 
 class Port:
-    """Preallocated value references and values for one batched get or set."""
+    """Preallocated value references and values for one batched get or set.
+
+    The FMI function is called through a prototype without argument types, with the four
+    arguments made into ctypes objects once: a call converts nothing. :attr:`view` is a
+    memoryview of :attr:`values` (slicing it copies in C).
+    """
 
     def __init__(self, owner: FmuComponent, func, vrs: list[int], ctype, function: str) -> None:
-        self.owner, self.func, self.function = owner, func, function
+        self.owner, self.function = owner, function
         self.n = len(vrs)
         self.vrs = (fmi2ValueReference * self.n)(*vrs)
         self.values = (ctype * self.n)()
+        self.view = memoryview(self.values).cast("B").cast(_FORMAT[ctype])
+        prototype = ctypes.PYFUNCTYPE if owner.in_process_python else ctypes.CFUNCTYPE
+        self._call = prototype(ctypes.c_int)(ctypes.cast(func, ctypes.c_void_p).value)
+        self._args = (ctypes.c_void_p(owner._component), self.vrs, ctypes.c_size_t(self.n), self.values)
 
-    def get(self) -> None:
-        """Read into :attr:`values`."""
+    def transfer(self) -> None:
+        """Call the function: read into :attr:`values` (a getter's port) or write them (a setter's)."""
         if self.n:
-            status = self.func(self.owner._component, self.vrs, self.n, self.values)
+            status = self._call(*self._args)
             if status:
                 self.owner._check(self.function, status)
 
-    def set(self) -> None:
-        """Write :attr:`values`."""
-        if self.n:
-            status = self.func(self.owner._component, self.vrs, self.n, self.values)
-            if status:
-                self.owner._check(self.function, status)
+    get = set = transfer

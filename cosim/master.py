@@ -27,6 +27,7 @@ import signal
 import sys
 import threading
 import time
+from collections.abc import Callable
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -140,26 +141,45 @@ class _Plan:
             inputs[c.dst].append(c.dst_var)
         self.out = {n: comps[n].port(outputs[n], "Real", "get") for n in comps}
         self.inp = {n: comps[n].port(inputs[n], "Real", "set") for n in comps}
-        self.transfers: dict[str, list[tuple[int, Any, int]]] = {n: [] for n in comps}
+        transfers: dict[str, list[tuple[int, str, int]]] = {n: [] for n in comps}
         for c in real:
-            self.transfers[c.dst].append((inputs[c.dst].index(c.dst_var), self.out[c.src].values,
-                                          outputs[c.src].index(c.src_var)))
+            transfers[c.dst].append((inputs[c.dst].index(c.dst_var), c.src, outputs[c.src].index(c.src_var)))
+        self.copies = {n: self._runs(n, sorted(t)) for n, t in transfers.items()}
         self.columns = [f"{n}.{v}" for n in comps for v in recorded[n]]
         # the recorded outputs come first in each port: a row is the head of every port
-        self._heads = [(self.out[n].values, len(recorded[n])) for n in comps if recorded[n]]
+        self._heads = [self.out[n].view[:len(recorded[n])] for n in comps if recorded[n]]
 
-    def pull(self, name: str) -> None:
-        """Copy the connected outputs into ``name``'s input buffer and set them."""
-        values = self.inp[name].values
-        for i, src, j in self.transfers[name]:
-            values[i] = src[j]
-        self.inp[name].set()
+    def _runs(self, name: str, transfers: list[tuple[int, str, int]]) -> list[tuple[memoryview, memoryview]]:
+        """Group ``name``'s transfers into runs of consecutive inputs fed by consecutive outputs.
+
+        Each run is a pair of memoryviews (destination, source): one slice assignment copies it.
+        """
+        runs: list[list] = []
+        for i, src, j in transfers:
+            last = runs[-1] if runs else None
+            if last is not None and last[1] == src and last[0] + last[3] == i and last[2] + last[3] == j:
+                last[3] += 1
+            else:
+                runs.append([i, src, j, 1])
+        dst = self.inp[name].view
+        return [(dst[i:i + n], self.out[src].view[j:j + n]) for i, src, j, n in runs]
+
+    def puller(self, name: str) -> Callable[[], None]:
+        """``pull()``: copy the connected outputs into ``name``'s input buffer and set them."""
+        copies, send = self.copies[name], self.inp[name].set
+
+        def pull() -> None:
+            for dst, src in copies:
+                dst[:] = src
+            send()
+
+        return pull
 
     def row(self) -> list[float]:
         """The recorded values, in the order of :attr:`columns`."""
         out: list[float] = []
-        for values, n in self._heads:
-            out += values[:n]
+        for head in self._heads:
+            out += head.tolist()
         return out
 
 
@@ -320,13 +340,17 @@ def _run(system, comps, order, mds, options, out_dir, start, step, n, every, sta
         watchdog.start()
         stack.callback(watchdog.stopped.set)
 
-        def do_step(name: str, t: float) -> None:
+    def stepper(name: str) -> Callable[[float, float], None]:
+        advance = comps[name].do_step
+        if watchdog is None:
+            return advance
+
+        def timed(t: float, h: float) -> None:
             watchdog.current = (name, t, time.monotonic())
-            comps[name].do_step(t, step)
+            advance(t, h)
             watchdog.current = None
-    else:
-        def do_step(name: str, t: float) -> None:
-            comps[name].do_step(t, step)
+
+        return timed
 
     try:
         with signals.installed():
@@ -339,23 +363,24 @@ def _run(system, comps, order, mds, options, out_dir, start, step, n, every, sta
                     port.get()
                 _sample(plan, metrics, rec, r.last, start, options, record=True)
                 bar = stack.enter_context(Progress(n, "simulate", enabled=options.progress))
-                names = list(comps)
                 jacobi = options.algorithm == "jacobi"
+                sequence = [(plan.puller(name), stepper(name), plan.out[name].get)
+                            for name in (list(comps) if jacobi else order)]
                 r.loop_started = time.perf_counter()
                 for k in range(n):
                     t = start + k * step
                     if jacobi:
-                        for name in names:
-                            plan.pull(name)
-                        for name in names:
-                            do_step(name, t)
-                        for name in names:
-                            plan.out[name].get()
+                        for pull, _, _ in sequence:
+                            pull()
+                        for _, advance, _ in sequence:
+                            advance(t, step)
+                        for _, _, get in sequence:
+                            get()
                     else:
-                        for name in order:
-                            plan.pull(name)
-                            do_step(name, t)
-                            plan.out[name].get()
+                        for pull, advance, get in sequence:
+                            pull()
+                            advance(t, step)
+                            get()
                     r.k_done = k + 1
                     _sample(plan, metrics, rec, r.last, start + r.k_done * step, options,
                             record=r.k_done % every == 0 or r.k_done == n)
@@ -381,14 +406,15 @@ def _sample(plan: _Plan, metrics: MissionMetrics, rec: CsvRecorder, last: _Last,
             options: RunOptions, record: bool) -> None:
     """Account for the sample at ``t``: metrics, the results file, the divergence guard."""
     row = plan.row()
-    tilt = metrics.update(t, row)
+    metrics.update(t, row)
     last.t, last.row, last.written = t, row, record
     if record:
         rec.write(t, row)
     if not math.isfinite(sum(row)):
         bad = [c for c, v in zip(plan.columns, row, strict=True) if not math.isfinite(v)]
         raise _Stop("diverged", f"non-finite value at t = {t:.9g} s: {', '.join(bad[:6])}", bad[0].split(".")[0])
-    if tilt > options.max_tilt_deg:
+    tilt = metrics.tilt_beyond(options.max_tilt_deg)
+    if tilt is not None:
         raise _Stop("diverged", f"tilt {tilt:.3g} deg beyond {options.max_tilt_deg:g} deg at t = {t:.9g} s")
     distance = metrics.distance(row)
     if distance is not None and distance > options.box:

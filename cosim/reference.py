@@ -151,7 +151,7 @@ def run_reference(
         try:
             for k, z, sig in samples:
                 t = k * step
-                tilt = metrics.update(t, sig)
+                metrics.update(t, sig)
                 if k % every == 0 or k == n:
                     rec.write(t, sig)
                 t_end = t
@@ -159,7 +159,8 @@ def run_reference(
                 if not math.isfinite(sum(z)):
                     bad = [name for name, v in zip(loop.state_names, z, strict=True) if not math.isfinite(v)]
                     raise RunEnded("diverged", f"non-finite state at t = {t:.6g} s: {', '.join(bad)}")
-                if tilt > max_tilt_deg:
+                tilt = metrics.tilt_beyond(max_tilt_deg)
+                if tilt is not None:
                     raise RunEnded("diverged", f"tilt {tilt:.3g} deg exceeds {max_tilt_deg:g} deg "
                                                  f"at t = {t:.6g} s")
         except RunEnded as exc:

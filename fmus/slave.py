@@ -154,6 +154,8 @@ class ComponentSlave(Fmi2Slave):
         self._phase = "instantiated"  # then "initialization", "initialized", "failed"
         self._dirty = False  # outputs must be recomputed from the current inputs before a get
         self._held: Any = None  # what _with_inputs made of the current inputs; None after any set
+        self._real_read: tuple = (None, None, 0, True)  # plans of the last get_real and set_real
+        self._real_write: tuple = (None, "", None, 0)
         self._config_key: tuple | None = None
         self._substeps: dict[float, int] = {}  # communication step -> number of RK4 sub-steps
 
@@ -268,7 +270,24 @@ class ComponentSlave(Fmi2Slave):
         raise ValueError(f"{self.instance_name}: {msg}")
 
     def get_real(self, vrs):
-        return self._get("Real", vrs)
+        # the hot path: a master reads the same references every step; they are checked once
+        plan = self._real_read
+        if vrs != plan[0]:
+            plan = self._real_read = self._read_plan(vrs)
+        _, lo, hi, lazy = plan
+        if self._phase != "initialized" or (lazy and self._dirty):
+            return self._get("Real", vrs)
+        if lo is None:
+            values = self._values
+            return [values[i] for i in vrs]
+        return self._values[lo:hi]
+
+    def _read_plan(self, vrs: list[int]) -> tuple[list[int], int | None, int, bool]:
+        """(references, slice bounds when contiguous, whether they include a lazy output)."""
+        if not self._kinds["Real"].issuperset(vrs):
+            self._refuse("Real", vrs, self._kinds["Real"], "read")
+        lo, hi = _contiguous(vrs)
+        return list(vrs), lo, hi, not self._lazy.isdisjoint(vrs)
 
     def get_integer(self, vrs):
         return self._get("Integer", vrs)
@@ -280,7 +299,23 @@ class ComponentSlave(Fmi2Slave):
         return self._get("String", vrs)
 
     def set_real(self, vrs, values):
-        self._set("Real", vrs, values, float)
+        plan = self._real_write
+        if vrs != plan[0] or self._phase != plan[1]:
+            plan = self._real_write = self._write_plan(vrs)
+        lo, hi = plan[2], plan[3]
+        if lo is None or len(values) != hi - lo:
+            self._set("Real", vrs, values, float)
+            return
+        self._values[lo:hi] = map(float, values)
+        self._dirty = True
+        self._held = None
+
+    def _write_plan(self, vrs: list[int]) -> tuple[list[int], str, int | None, int]:
+        """(references, phase they were checked in, slice bounds when contiguous)."""
+        allowed = self._settable_run if self._phase == "initialized" else self._settable_init
+        if not allowed["Real"].issuperset(vrs):
+            self._refuse("Real", vrs, allowed["Real"], "set")
+        return (list(vrs), self._phase, *_contiguous(vrs))
 
     def set_integer(self, vrs, values):
         self._set("Integer", vrs, values, int)
@@ -461,6 +496,13 @@ def _survive_raise(slave: ComponentSlave) -> None:
     """Take the references that pythonfmu 0.7 releases when a call raises (see the module docstring)."""
     for obj in (slave, type(slave), slave.log_queue):
         ctypes.pythonapi.Py_IncRef(ctypes.py_object(obj))
+
+
+def _contiguous(vrs: Sequence[int]) -> tuple[int | None, int]:
+    """``(lo, hi)`` when ``vrs`` is ``lo, lo + 1, ..., hi - 1``; ``(None, 0)`` otherwise."""
+    if vrs and list(vrs) == list(range(vrs[0], vrs[0] + len(vrs))):
+        return vrs[0], vrs[0] + len(vrs)
+    return None, 0
 
 
 def _finite(v: Any) -> bool:
