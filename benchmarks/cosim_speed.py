@@ -2,7 +2,8 @@
 
 Usage::
 
-    python benchmarks/cosim_speed.py [--runs 5] [--step 0.001] [--stop 70] [--scaling] [--fmu-dir DIR]
+    python benchmarks/cosim_speed.py [--runs 5] [--step 0.001] [--coarse-step 0.01] [--stop 70] [--scaling]
+                                     [--fmu-dir DIR]
 
 (a) the floor: the core models stepped in-process, Gauss-Seidel with the same step, the same
     RK4 sub-steps and the same input hold as the FMUs, no FMI;
@@ -12,8 +13,9 @@ Usage::
 (d) the libcosim engine (libcosimpy) running the exported SSP (fixed-step, its own algorithm).
 
 Every time is that of the stepping loop alone (instantiation and initialisation excluded).
-Medians of ``--runs`` interleaved repetitions and the ratios between them; ``--scaling`` adds (b)
-at 35, 70 and 140 s and at 2, 1 and 0.5 ms. Not a test: CI does not time anything.
+Medians of ``--runs`` interleaved repetitions and the ratios between them, at ``--step`` for all
+four and at ``--coarse-step`` for (a) and (b); ``--scaling`` adds (b) at 35, 70 and 140 s and at 2,
+1 and 0.5 ms. Not a test: CI does not time anything.
 """
 
 from __future__ import annotations
@@ -35,24 +37,30 @@ from fmus.core import controller, plant
 from fmus.core.integrators import rk4
 from fmus.core.params import ControllerParams, PlantParams
 from fmus.core.trajectory import Mission
+from fmus.slave import ComponentSlave
 
 HOST = Path(__file__).resolve().parents[1] / "tests" / "hosts" / "libcosim_ssp.py"
 
 
-def floor(stop: float, h: float) -> float:
-    """(a): the FMUs' arithmetic without FMI: the same core calls the slaves make, in the same order."""
+def floor(stop: float, h: float, max_step: float = 1e-3) -> float:
+    """(a): the FMUs' arithmetic without FMI: the same core calls the slaves make, in the same order.
+
+    Gauss-Seidel like the master; each communication step ``h`` is split into the same RK4
+    sub-steps (of at most ``max_step``, the FMUs' default) with the inputs held.
+    """
     pp, cp, m = PlantParams(), ControllerParams(), Mission()
     x, xc = [0.0] * 12, controller.initial_state()
     omega = list(controller.evaluate(0.0, xc, x + list(m.reference(0.0)), cp)[1][:4])
     n = round(stop / h)
+    sub = ComponentSlave.substeps(h, max_step)[0]
     start = time.perf_counter()
     for k in range(n):
         t = k * h
         ref = list(m.reference(t + h))  # trajectory
-        x = rk4(plant.with_inputs(omega, pp), t, x, h)  # plant: state, then its diagnostics
+        x = rk4(plant.with_inputs(omega, pp), t, x, h, sub)  # plant: state, then its diagnostics
         plant.outputs(0.0, x, omega, pp)
         law = controller.with_inputs(x + ref, cp)  # controller: state, then its outputs
-        xc = rk4(law, t, xc, h)
+        xc = rk4(law, t, xc, h, sub)
         omega = list(law(t + h, xc, True)[1][:4])
     return time.perf_counter() - start
 
@@ -112,16 +120,29 @@ def libcosim(ssp: Path, stop: float, h: float) -> float:
     return float(proc.stdout.split()[0])
 
 
+def _table(title: str, times: dict[str, list[float]], stop: float) -> dict[str, float]:
+    labels = {"a": "(a) core models in-process", "b": "(b) this master + FMUs", "c": "(c) naive fmpy master",
+              "d": "(d) libcosim on the SSP"}
+    med = {k: statistics.median(v) for k, v in times.items()}
+    print(title)
+    print(f"{'run':<30} {'median [s]':>10} {'min [s]':>8} {'x real time':>12}")
+    for k, v in times.items():
+        print(f"{labels[k]:<30} {med[k]:>10.2f} {min(v):>8.2f} {stop / med[k]:>12.1f}")
+    return med
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=5)
     parser.add_argument("--step", type=float, default=1e-3)
+    parser.add_argument("--coarse-step", type=float, default=1e-2, help="second step for (a) and (b) [s]")
     parser.add_argument("--stop", type=float, default=70.0)
     parser.add_argument("--scaling", action="store_true")
     parser.add_argument("--fmu-dir", type=Path, default=None)
     args = parser.parse_args()
     fmus = default_fmus(args.fmu_dir)
     times: dict[str, list[float]] = {"a": [], "b": [], "c": [], "d": []}
+    coarse: dict[str, list[float]] = {"a": [], "b": []}
     with tempfile.TemporaryDirectory() as tmp:
         ssp = write_ssp(quadrotor_system(fmus), Path(tmp) / "q.ssp")
         for _ in range(args.runs):
@@ -129,15 +150,15 @@ def main() -> None:
             times["b"].append(master(fmus, args.stop, args.step, Path(tmp) / "b"))
             times["c"].append(naive(fmus, args.stop, args.step))
             times["d"].append(libcosim(ssp, args.stop, args.step))
-        med = {k: statistics.median(v) for k, v in times.items()}
-        labels = {"a": "(a) core models in-process", "b": "(b) this master + FMUs", "c": "(c) naive fmpy master",
-                  "d": "(d) libcosim on the SSP"}
-        print(f"{args.stop:g} s mission at {args.step * 1e3:g} ms, medians of {args.runs} interleaved runs")
-        print(f"{'run':<30} {'median [s]':>10} {'min [s]':>8} {'x real time':>12}")
-        for k, label in labels.items():
-            print(f"{label:<30} {med[k]:>10.2f} {min(times[k]):>8.2f} {args.stop / med[k]:>12.1f}")
+            coarse["a"].append(floor(args.stop, args.coarse_step))
+            coarse["b"].append(master(fmus, args.stop, args.coarse_step, Path(tmp) / "b"))
+        med = _table(f"{args.stop:g} s mission at {args.step * 1e3:g} ms, medians of {args.runs} interleaved runs",
+                     times, args.stop)
         print(f"(b)/(a) = {med['b'] / med['a']:.2f}   (c)/(b) = {med['c'] / med['b']:.2f}   "
               f"(b)/(d) = {med['b'] / med['d']:.2f}")
+        cmed = _table(f"at {args.coarse_step * 1e3:g} ms (the FMUs take RK4 sub-steps of 1 ms, and so does (a))",
+                      coarse, args.stop)
+        print(f"(b)/(a) = {cmed['b'] / cmed['a']:.2f}")
         if args.scaling:
             rows = []
             for stop in (35.0, 70.0, 140.0):
@@ -147,7 +168,7 @@ def main() -> None:
             for kind, stop, h, wall in rows:
                 print(f"scaling by {kind}: {stop:g} s at {h * 1e3:g} ms: {wall:.2f} s, "
                       f"{wall / (stop / h) * 1e6:.1f} us per step")
-        print(json.dumps({k: v for k, v in times.items()}))
+        print(json.dumps({"fine": times, "coarse": coarse}))
 
 
 if __name__ == "__main__":
