@@ -21,7 +21,7 @@ from fmpy.fmi2 import FMU2Slave
 
 from builders.fmu import COMPONENTS, build
 from fmus.core import controller, plant
-from fmus.core.integrators import rk4_step
+from fmus.core.integrators import rk4
 from fmus.core.params import ControllerParams, PlantParams
 from fmus.plant_slave import HOVER_RPM
 
@@ -66,17 +66,20 @@ def fmu_costs(path: Path, n: int, h: float) -> dict[str, float]:
 
 
 def core_costs(n: int, h: float) -> dict[str, float]:
+    """What the slaves' do_step computes, in-process: the held-input RK4 step (and the plant's diagnostics)."""
     pp, cp = PlantParams(), ControllerParams()
-    u = (HOVER_RPM,) * 4
+    plant_of, law_of = plant.bind(pp), controller.bind(cp)
+    u = [HOVER_RPM] * 4
     x = [0.0] * 12
     xc = controller.initial_state()
     uc = [0.0] * 24
 
     def plant_step(_):
-        rk4_step(lambda t, s: plant.derivatives(t, s, u, pp), 0.0, x, h)
+        rk4(plant_of(u), 0.0, x, h)
+        plant.outputs(0.0, x, u, pp)
 
     def controller_step(_):
-        rk4_step(lambda t, s: controller.derivatives(t, s, uc, cp), 0.0, xc, h)
+        rk4(law_of(uc), 0.0, xc, h)
 
     return {"plant": blocks(plant_step, n), "controller": blocks(controller_step, n)}
 

@@ -48,12 +48,18 @@ class CsvRecorder:
         self._fh: IO[str] | None = open(self.path, "w", encoding="utf-8", newline="\n")
         self._fh.write(",".join(("time", *self.columns)) + "\n")
         self._fh.flush()
+        self._format = ",".join(["%.9g"] + ["%.12g"] * len(self.columns)) + "\n"  # one format call per row
 
     def write(self, t: float, values: Sequence[float]) -> None:
         """Append the row for time ``t`` [s]."""
         if self._fh is None:
             raise ValueError(f"recorder for {self.path} is closed")
-        self._fh.write(f"{t:.9g}," + ",".join([f"{v:.12g}" for v in values]) + "\n")
+        try:
+            line = self._format % (t, *values)
+        except TypeError:
+            raise ValueError(f"recorder for {self.path}: a row of {len(values)} values for "
+                             f"{len(self.columns)} columns, or a value that is not a number") from None
+        self._fh.write(line)
         self.rows += 1
         if self.rows % self._flush_every == 0:
             self._fh.flush()

@@ -20,7 +20,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from fmus.core.closed_loop import ClosedLoop
-from fmus.core.integrators import rk4_step
+from fmus.core.integrators import rk4_kernel
 
 from .progress import Progress
 from .recording import CsvRecorder, MissionMetrics
@@ -50,6 +50,7 @@ def _grid(stop: float, step: float, output_interval: float) -> tuple[int, int]:
 
 
 def _rk4(loop: ClosedLoop, z: list[float], n: int, h: float) -> Iterator[tuple[int, list[float], tuple]]:
+    rk4_step = rk4_kernel(len(z))
     for k in range(n + 1):
         t = k * h
         dz, sig = loop.evaluate(t, z)

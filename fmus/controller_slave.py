@@ -49,12 +49,13 @@ class QuadController(ComponentSlave):
 
     def _configure(self) -> None:
         self.params = ControllerParams(**self.group_values("controller"))
+        self._bound = controller.bind(self.params)
 
     def _start(self) -> None:
         self._xc = self.start_values()
 
     def _with_inputs(self, u: list[float]) -> controller.Law:
-        return controller.with_inputs(u, self.params)
+        return self._bound(u)
 
     def _advance(self, t: float, h: float) -> None:
         self._xc = self.held_input_rk4(self.held_law(), self._xc, t, h)

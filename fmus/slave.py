@@ -247,9 +247,15 @@ class ComponentSlave(Fmi2Slave):
         allowed = self._settable_run if self._phase == "initialized" else self._settable_init
         if not allowed[kind].issuperset(vrs):
             self._refuse(kind, vrs, allowed[kind], "set")
+        if len(new) != len(vrs):
+            msg = f"cannot set {len(vrs)} variables from {len(new)} values"
+            self._error(msg)
+            _survive_raise(self)
+            raise ValueError(f"{self.instance_name}: {msg}")
+        converted = [convert(x) for x in new]  # all or nothing
         values = self._values
-        for i, x in zip(vrs, new, strict=True):
-            values[i] = convert(x)
+        for i, x in zip(vrs, converted, strict=True):
+            values[i] = x
         self._dirty = True
         self._held = None
 

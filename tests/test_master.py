@@ -165,3 +165,24 @@ def test_interrupted_run_says_so_and_keeps_the_results(built_fmus, tmp_path):
     assert s["status"] == "interrupted" and 0 < s["t_end"] < 70
     _, data = read_csv(tmp_path / "results.csv")
     assert data[-1, 0] == pytest.approx(s["t_end"], abs=0.011)
+
+
+def test_transfers_follow_the_connections_whatever_their_order(built_fmus, tmp_path):
+    # rotor speeds 1 and 2 crossed and the connection list reversed: the batched copies between
+    # the ports must still deliver each output to the input it is connected to
+    system = default_system(built_fmus)
+    swap = {"omega1": "omega2", "omega2": "omega1"}
+    system.connections = [Connection(c.src, c.src_var, c.dst, swap.get(c.dst_var, c.dst_var)) if c.dst == "plant"
+                          else c for c in reversed(system.connections)]
+    record = ["controller.omega1", "controller.omega2", "controller.omega3", "plant.omega1", "plant.omega2",
+              "plant.omega3", "trajectory.z_d", "controller.z_d", "plant.z", "controller.z"]
+    s = simulate(system, tmp_path, RunOptions(stop=0.05, step=1e-3, output_interval=1e-3, record=record))
+    assert s["status"] == "completed", s["message"]
+    names, data = read_csv(tmp_path / "results.csv")
+    col = {n: data[:, names.index(n)] for n in record}
+    # Gauss-Seidel: the plant steps with the controller's outputs of the previous step
+    for dst, src in (("plant.omega1", "controller.omega2"), ("plant.omega2", "controller.omega1"),
+                     ("plant.omega3", "controller.omega3")):
+        np.testing.assert_allclose(col[dst][1:], col[src][:-1], rtol=1e-11)
+    np.testing.assert_allclose(col["controller.z_d"], col["trajectory.z_d"], rtol=1e-11)
+    np.testing.assert_allclose(col["controller.z"], col["plant.z"], rtol=1e-11, atol=1e-15)

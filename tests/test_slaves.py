@@ -194,3 +194,42 @@ def test_layouts_reach_the_slaves():
     assert [v.name for v in QuadPlant(instance_name="u").specs[4:22]] == list(PLANT_STATE.names + PLANT_OUTPUTS.names)
     c = QuadController(instance_name="u")
     assert [c.specs[i].name for i in c.inputs] == list(PLANT_STATE.names + REFERENCE.names)
+
+
+def test_repeated_reads_and_writes_take_the_checked_plan_and_stay_correct():
+    s = ready(QuadPlant, m=0.8)
+    names = ["z", "x", "thrust", "der_z", "y"]  # out of order, a lazy der_* among them
+    vrs = [s.vr[n] for n in names]
+    first = s.get_real(list(vrs))
+    assert s.get_real(list(vrs)) == first
+    assert s.get_real(sorted(vrs)) == [first[names.index(n)] for n in sorted(names, key=s.vr.get)]
+    inputs = list(s.inputs)
+    for k in range(3):
+        s.set_real(list(inputs), [HOVER_RPM + k] * 4)  # contiguous: the slice path
+        assert s.get_real(list(inputs)) == [HOVER_RPM + k] * 4
+        s.do_step(0.01 * k, 0.01)
+    assert s.get_real([s.vr["der_z"]]) == [s.held_law()(s._time, s._x)[2]]  # der_* follow the newest inputs
+    s.set_real(list(reversed(inputs)), [1.0, 2.0, 3.0, 4.0])  # not contiguous: the element path
+    assert s.get_real(list(inputs)) == [4.0, 3.0, 2.0, 1.0]
+
+
+def test_a_plan_checked_in_initialisation_does_not_let_a_parameter_through_later():
+    s = QuadPlant(instance_name="unit")
+    s.setup_experiment(0.0)
+    s.enter_initialization_mode()
+    s.set_real([s.vr["m"]], [0.9])  # allowed now
+    s.exit_initialization_mode()
+    with pytest.raises(ValueError, match="cannot set parameter m after initialisation"):
+        s.set_real([s.vr["m"]], [1.0])
+    assert s.value("m") == 0.9
+    with pytest.raises(ValueError, match="cannot set value reference 999"):
+        s.set_real([s.vr["omega1"], 999], [1.0, 2.0])
+
+
+def test_a_write_of_the_wrong_length_is_refused_and_changes_nothing():
+    s = ready(QuadPlant)
+    before = s.get_real(list(s.inputs))
+    with pytest.raises(ValueError):
+        s.set_real(list(s.inputs), [1.0, 2.0])
+    assert s.get_real(list(s.inputs)) == before
+    assert len(s._values) == len(s.specs)

@@ -54,6 +54,8 @@ class ClosedLoop:
         self.plant_params = plant_params
         self.controller_params = controller_params
         self.trajectory = trajectory
+        self._plant = plant.bind(plant_params)
+        self._controller = controller.bind(controller_params)
 
     def initial_state(self, x0: Sequence[float] | None = None) -> list[float]:
         """Closed-loop state at t = 0: the plant at ``x0`` (default at rest at the origin), controller at rest."""
@@ -66,14 +68,14 @@ class ClosedLoop:
         """``dz/dt`` at time ``t`` [s]."""
         xp = z[:NP]
         ref = self.trajectory.reference(t)
-        dxc, y = controller.evaluate(t, z[NP:], tuple(xp) + ref, self.controller_params)
-        return plant.derivatives(t, xp, y[:4], self.plant_params) + dxc
+        dxc, y = self._controller(tuple(xp) + ref)(t, z[NP:], True)
+        return self._plant(y[:4])(t, xp) + dxc
 
     def evaluate(self, t: float, z: Sequence[float]) -> tuple[list[float], tuple[float, ...]]:
         """``dz/dt`` and every logged signal (in the order of :attr:`signal_names`) at ``t``."""
         xp = tuple(z[:NP])
         ref = self.trajectory.reference(t)
-        dxc, y = controller.evaluate(t, z[NP:], xp + ref, self.controller_params)
+        dxc, y = self._controller(xp + ref)(t, z[NP:], True)
         omega = y[:4]
-        dz = plant.derivatives(t, xp, omega, self.plant_params) + dxc
+        dz = self._plant(omega)(t, xp) + dxc
         return dz, xp + plant.outputs(t, xp, omega, self.plant_params) + ref + y

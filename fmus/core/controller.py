@@ -23,7 +23,7 @@ from .mixer import speeds_sq_from_controls
 from .params import ControllerParams
 from .rotation import rotation
 
-__all__ = ["N_INPUTS", "Law", "derivatives", "evaluate", "initial_state", "outputs", "with_inputs"]
+__all__ = ["N_INPUTS", "Law", "bind", "derivatives", "evaluate", "initial_state", "outputs", "with_inputs"]
 
 N_INPUTS = len(PLANT_STATE) + len(REFERENCE)
 Law = Callable[..., Any]  # law(t, xc) -> dxc; law(t, xc, True) -> (dxc, y)
@@ -44,6 +44,125 @@ def _nonzero(value: float, name: str) -> float:
     return value
 
 
+def bind(p: ControllerParams) -> Callable[[Sequence[float]], Law]:
+    """The control law for the parameters ``p``: ``bind(p)(u)`` is ``with_inputs(u, p)``.
+
+    What depends on the parameters alone (gains, filter coefficients, inertia ratios) is
+    computed once here, so a caller that keeps the bound law pays only for the inputs per step.
+    """
+    m, g = p.m, p.g
+    Ixx, Iyy, Izz = p.Ixx, p.Iyy, p.Izz
+    c1, c2, lam1 = p.c1, p.c2, p.lam1
+    z_pos, z_gain, z_int = 1.0 + lam1 - c1 * c1, c1 + c2, c1 * lam1
+    c3, c4, lam2 = p.c3, p.c4, p.lam2
+    x_pos, x_gain, x_int = 1.0 + lam2 - c3 * c3, c3 + c4, c3 * lam2
+    c5, c6, lam3 = p.c5, p.c6, p.lam3
+    y_pos, y_gain, y_int = 1.0 + lam3 - c5 * c5, c5 + c6, c5 * lam3
+    Gamma1, Gamma2 = p.Gamma1, p.Gamma2
+    wn, zeta = p.filter_wn, p.filter_zeta
+    wn2, zw2 = wn * wn, 2.0 * zeta * wn
+    c_ux, K_ux, c_bth, K_bth = p.c_ux, p.K_ux, p.c_bth, p.K_bth
+    th_scale, th_ratio = _SQRT2 * Iyy / p.l, (Izz - Ixx) / Iyy
+    c_uy, K_uy, c_bph, K_bph = p.c_uy, p.K_uy, p.c_bph, p.K_bph
+    ph_scale, ph_ratio = _SQRT2 * Ixx / p.l, (Iyy - Izz) / Ixx
+    c7, c8, lam4 = p.c7, p.c8, p.lam4
+    yaw_ratio, yaw_pos_gain = -(Ixx - Iyy) / Izz, 1.0 + lam4 - c7 * c7
+    yaw_gain, yaw_int = c7 + c8, c7 * lam4
+
+    def with_inputs(u: Sequence[float]) -> Law:
+        (x1, x2, x3, phi, th, psi, x7, x8, x9, x10, x11, x12,
+         xr, xr_d, xr_dd, yr, yr_d, yr_dd, zr, zr_d, zr_dd, psr, psr_d, psr_dd) = u
+
+        # regressors (eq 8) and the flapping disturbance estimates
+        R11, R12, R13, R21, R22, R23, R31, R32, R33 = rotation(phi, th, psi)
+        ub = R11 * x7 + R21 * x8 + R31 * x9
+        vb = R12 * x7 + R22 * x8 + R32 * x9
+        alpha = atan2(vb, ub)
+        ca, sa = cos(alpha), sin(alpha)
+        phx1, phx2 = R11 * ca + R12 * sa, R11 * sa - R12 * ca
+        phy1, phy2 = R21 * ca + R22 * sa, R21 * sa - R22 * ca
+        phz1, phz2 = R31 * ca + R32 * sa, R31 * sa - R32 * ca
+
+        # altitude (eqs 11-16), x and y virtual controls (eqs 17-24): the state-free parts
+        e1 = zr - x3
+        z_drive = g + z_pos * e1
+        e3 = xr - x1
+        x_drive = x_pos * e3
+        e5 = yr - x2
+        y_drive = y_pos * e5
+
+        # pitch channel (eqs 29-33) and roll channel (eqs 34-38): the attitude terms
+        sph, cph = sin(phi), cos(phi)
+        sth = sin(th)
+        sps, cps = sin(psi), cos(psi)
+        a_th = _nonzero(cps * R33, "cos(psi)cos(theta)cos(phi)")
+        th_rate12, th_rate10 = (sps * sth * cph - cps * sph) * x12, (cps * sth * sph - sps * cph) * x10
+        th_coupling = th_ratio * x12 * x10
+        a_ph = _nonzero(R22, "cos(psi)cos(phi) + sin(psi)sin(theta)sin(phi)")
+        ph_rate12, ph_rate11 = (sps * sph + cps * sth * cph) * x12, sps * R33 * x11
+        ph_coupling = ph_ratio * x11 * x12
+
+        # yaw (eqs 39-48)
+        e7 = psr - psi
+        yaw_drive = yaw_ratio * x10 * x11 + yaw_pos_gain * e7
+        yaw_pos = c7 * e7
+
+        def law(t: float, xc: Sequence[float], outputs: bool = False):
+            I1, I3, I5, I7, bh, bph, qux, qux_d, quy, quy_d, qth, qth_d, qph, qph_d = xc
+            e2 = zr_d + lam1 * I1 + c1 * e1 - x9
+            den = phz1 * bh + phz2 * bph + R33
+            if not abs(den) > _SINGULAR:
+                _nonzero(den, "phi_z^T xi_hat + cos(theta)cos(phi)")
+            U1 = m / den * (z_drive + z_gain * e2 + zr_dd - z_int * I1)
+            if not abs(U1) > _SINGULAR:
+                _nonzero(U1, "U1 [N]")
+            m_U1 = m / U1
+            U1_m = U1 / m
+            e4 = xr_d + lam2 * I3 + c3 * e3 - x7
+            beta_ux = m_U1 * (x_drive + x_gain * e4 + xr_dd - x_int * I3) - (phx1 * bh + phx2 * bph)
+            e6 = yr_d + lam3 * I5 + c5 * e5 - x8
+            beta_uy = m_U1 * (y_drive + y_gain * e6 + yr_dd - y_int * I5) - (phy1 * bh + phy2 * bph)
+
+            # flapping-angle estimator (corrected eq 27: the law of the estimate)
+            dbh = -U1_m * Gamma1 * (e2 * phz1 + e4 * phx1 + e6 * phy1)
+            dbph = -U1_m * Gamma2 * (e2 * phz2 + e4 * phx2 + e6 * phy2)
+
+            # stage-1 command filters give beta_u*,c and their derivatives
+            e_ux = qux - R13
+            beta_th = (qux_d + th_rate12 + th_rate10 + (U1_m * e4 + c_ux * e_ux) / K_ux) / a_th
+            e_uy = quy - R23
+            beta_ph = (-quy_d + ph_rate12 + ph_rate11 - (U1_m * e6 + c_uy * e_uy) / K_uy) / a_ph
+            dxc = [
+                e1, e3, e5, e7, dbh, dbph,
+                qux_d, wn2 * (beta_ux - qux) - zw2 * qux_d,
+                quy_d, wn2 * (beta_uy - quy) - zw2 * quy_d,
+                qth_d, wn2 * (beta_th - qth) - zw2 * qth_d,
+                qph_d, wn2 * (beta_ph - qph) - zw2 * qph_d,
+            ]
+            if not outputs:
+                return dxc
+            e_bth = qth - x11
+            U3 = th_scale * (qth_d - th_coupling + (K_ux * e_ux * a_th + c_bth * e_bth) / K_bth)
+            e_bph = qph - x10
+            U2 = ph_scale * (qph_d - ph_coupling + (-K_uy * e_uy * a_ph + c_bph * e_bph) / K_bph)
+            e8 = psr_d + lam4 * I7 + yaw_pos - x12
+            U4 = Izz * (yaw_drive + yaw_gain * e8 + psr_dd - yaw_int * I7)
+
+            # mixer: negative squared speeds cannot be produced and are clipped to zero
+            s1, s2, s3, s4 = speeds_sq_from_controls(U1, U2, U3, U4, p)
+            saturated = (s1 < 0.0) + (s2 < 0.0) + (s3 < 0.0) + (s4 < 0.0)
+            y = (
+                sqrt(s1) if s1 > 0.0 else 0.0, sqrt(s2) if s2 > 0.0 else 0.0,
+                sqrt(s3) if s3 > 0.0 else 0.0, sqrt(s4) if s4 > 0.0 else 0.0,
+                U1, U2, U3, U4, s1, s2, s3, s4, bh, bph, e3, e5, e1, e7, float(saturated),
+            )
+            return dxc, y
+
+        return law
+
+    return with_inputs
+
+
 def with_inputs(u: Sequence[float], p: ControllerParams) -> Law:
     """The control law with the inputs ``u`` held: ``law(t, xc)`` and ``law(t, xc, True)``.
 
@@ -51,7 +170,7 @@ def with_inputs(u: Sequence[float], p: ControllerParams) -> Law:
     the tracking errors, the attitude terms of the pitch, roll and yaw channels) is computed once
     here; ``law(t, xc)`` then returns the state derivative (what an integrator over a
     communication step needs) and ``law(t, xc, True)`` returns ``(dxc, y)`` with the outputs.
-    :func:`evaluate` is ``with_inputs(u, p)(t, xc, True)``.
+    :func:`evaluate` is ``with_inputs(u, p)(t, xc, True)``; :func:`bind` keeps the parameter part.
 
     Raises
     ------
@@ -59,113 +178,7 @@ def with_inputs(u: Sequence[float], p: ControllerParams) -> Law:
         Here if the inputs put the law at a singular attitude (thrust direction horizontal, or
         yaw at +-90 degrees); from ``law`` if the thrust vanishes. The message names the quantity.
     """
-    (x1, x2, x3, phi, th, psi, x7, x8, x9, x10, x11, x12,
-     xr, xr_d, xr_dd, yr, yr_d, yr_dd, zr, zr_d, zr_dd, psr, psr_d, psr_dd) = u
-    m, g = p.m, p.g
-    Ixx, Iyy, Izz = p.Ixx, p.Iyy, p.Izz
-
-    # regressors (eq 8) and the flapping disturbance estimates
-    R11, R12, R13, R21, R22, R23, R31, R32, R33 = rotation(phi, th, psi)
-    ub = R11 * x7 + R21 * x8 + R31 * x9
-    vb = R12 * x7 + R22 * x8 + R32 * x9
-    alpha = atan2(vb, ub)
-    ca, sa = cos(alpha), sin(alpha)
-    phx1, phx2 = R11 * ca + R12 * sa, R11 * sa - R12 * ca
-    phy1, phy2 = R21 * ca + R22 * sa, R21 * sa - R22 * ca
-    phz1, phz2 = R31 * ca + R32 * sa, R31 * sa - R32 * ca
-
-    # altitude (eqs 11-16): the parts of U1 that do not depend on the state
-    c1, c2, lam1 = p.c1, p.c2, p.lam1
-    e1 = zr - x3
-    z_drive = g + (1.0 + lam1 - c1 * c1) * e1
-    z_gain, z_int = c1 + c2, c1 * lam1
-
-    # x and y virtual controls (eqs 17-24)
-    c3, c4, lam2 = p.c3, p.c4, p.lam2
-    e3 = xr - x1
-    x_pos, x_gain, x_int = (1.0 + lam2 - c3 * c3) * e3, c3 + c4, c3 * lam2
-    c5, c6, lam3 = p.c5, p.c6, p.lam3
-    e5 = yr - x2
-    y_pos, y_gain, y_int = (1.0 + lam3 - c5 * c5) * e5, c5 + c6, c5 * lam3
-    Gamma1, Gamma2 = p.Gamma1, p.Gamma2
-
-    # command filters
-    wn, zeta = p.filter_wn, p.filter_zeta
-    wn2, zw2 = wn * wn, 2.0 * zeta * wn
-    sph, cph = sin(phi), cos(phi)
-    sth = sin(th)
-    sps, cps = sin(psi), cos(psi)
-
-    # pitch channel (eqs 29-33)
-    a_th = _nonzero(cps * R33, "cos(psi)cos(theta)cos(phi)")
-    th_rate12, th_rate10 = (sps * sth * cph - cps * sph) * x12, (cps * sth * sph - sps * cph) * x10
-    c_ux, K_ux, c_bth, K_bth = p.c_ux, p.K_ux, p.c_bth, p.K_bth
-    th_scale, th_coupling = _SQRT2 * Iyy / p.l, (Izz - Ixx) / Iyy * x12 * x10
-
-    # roll channel (eqs 34-38)
-    a_ph = _nonzero(R22, "cos(psi)cos(phi) + sin(psi)sin(theta)sin(phi)")
-    ph_rate12, ph_rate11 = (sps * sph + cps * sth * cph) * x12, sps * R33 * x11
-    c_uy, K_uy, c_bph, K_bph = p.c_uy, p.K_uy, p.c_bph, p.K_bph
-    ph_scale, ph_coupling = _SQRT2 * Ixx / p.l, (Iyy - Izz) / Ixx * x11 * x12
-
-    # yaw (eqs 39-48)
-    c7, c8, lam4 = p.c7, p.c8, p.lam4
-    e7 = psr - psi
-    yaw_drive = -(Ixx - Iyy) / Izz * x10 * x11 + (1.0 + lam4 - c7 * c7) * e7
-    yaw_gain, yaw_int, yaw_pos = c7 + c8, c7 * lam4, c7 * e7
-
-    def law(t: float, xc: Sequence[float], outputs: bool = False):
-        I1, I3, I5, I7, bh, bph, qux, qux_d, quy, quy_d, qth, qth_d, qph, qph_d = xc
-        e2 = zr_d + lam1 * I1 + c1 * e1 - x9
-        den = phz1 * bh + phz2 * bph + R33
-        if not abs(den) > _SINGULAR:
-            _nonzero(den, "phi_z^T xi_hat + cos(theta)cos(phi)")
-        U1 = m / den * (z_drive + z_gain * e2 + zr_dd - z_int * I1)
-        if not abs(U1) > _SINGULAR:
-            _nonzero(U1, "U1 [N]")
-        m_U1 = m / U1
-        U1_m = U1 / m
-        e4 = xr_d + lam2 * I3 + c3 * e3 - x7
-        beta_ux = m_U1 * (x_pos + x_gain * e4 + xr_dd - x_int * I3) - (phx1 * bh + phx2 * bph)
-        e6 = yr_d + lam3 * I5 + c5 * e5 - x8
-        beta_uy = m_U1 * (y_pos + y_gain * e6 + yr_dd - y_int * I5) - (phy1 * bh + phy2 * bph)
-
-        # flapping-angle estimator (corrected eq 27: the law of the estimate)
-        dbh = -U1_m * Gamma1 * (e2 * phz1 + e4 * phx1 + e6 * phy1)
-        dbph = -U1_m * Gamma2 * (e2 * phz2 + e4 * phx2 + e6 * phy2)
-
-        # stage-1 command filters give beta_u*,c and their derivatives
-        e_ux = qux - R13
-        beta_th = (qux_d + th_rate12 + th_rate10 + (U1_m * e4 + c_ux * e_ux) / K_ux) / a_th
-        e_uy = quy - R23
-        beta_ph = (-quy_d + ph_rate12 + ph_rate11 - (U1_m * e6 + c_uy * e_uy) / K_uy) / a_ph
-        dxc = [
-            e1, e3, e5, e7, dbh, dbph,
-            qux_d, wn2 * (beta_ux - qux) - zw2 * qux_d,
-            quy_d, wn2 * (beta_uy - quy) - zw2 * quy_d,
-            qth_d, wn2 * (beta_th - qth) - zw2 * qth_d,
-            qph_d, wn2 * (beta_ph - qph) - zw2 * qph_d,
-        ]
-        if not outputs:
-            return dxc
-        e_bth = qth - x11
-        U3 = th_scale * (qth_d - th_coupling + (K_ux * e_ux * a_th + c_bth * e_bth) / K_bth)
-        e_bph = qph - x10
-        U2 = ph_scale * (qph_d - ph_coupling + (-K_uy * e_uy * a_ph + c_bph * e_bph) / K_bph)
-        e8 = psr_d + lam4 * I7 + yaw_pos - x12
-        U4 = Izz * (yaw_drive + yaw_gain * e8 + psr_dd - yaw_int * I7)
-
-        # mixer: negative squared speeds cannot be produced and are clipped to zero
-        s1, s2, s3, s4 = speeds_sq_from_controls(U1, U2, U3, U4, p)
-        saturated = (s1 < 0.0) + (s2 < 0.0) + (s3 < 0.0) + (s4 < 0.0)
-        y = (
-            sqrt(s1) if s1 > 0.0 else 0.0, sqrt(s2) if s2 > 0.0 else 0.0,
-            sqrt(s3) if s3 > 0.0 else 0.0, sqrt(s4) if s4 > 0.0 else 0.0,
-            U1, U2, U3, U4, s1, s2, s3, s4, bh, bph, e3, e5, e1, e7, float(saturated),
-        )
-        return dxc, y
-
-    return law
+    return bind(p)(u)
 
 
 def evaluate(

@@ -16,7 +16,7 @@ from functools import cache
 __all__ = ["rk4", "rk4_kernel", "rk4_step"]
 
 Derivative = Callable[[float, Sequence[float]], Sequence[float]]
-Kernel = Callable[[Derivative, float, Sequence[float], float], list[float]]
+Kernel = Callable[..., list[float]]  # kernel(f, t, x, h, k1=None)
 
 
 def rk4_step(f: Derivative, t: float, x: Sequence[float], h: float,
@@ -53,9 +53,10 @@ def rk4_step(f: Derivative, t: float, x: Sequence[float], h: float,
 
 @cache
 def rk4_kernel(n: int) -> Kernel:
-    """An RK4 step ``kernel(f, t, x, h)`` unrolled for states of length ``n``.
+    """An RK4 step ``kernel(f, t, x, h, k1=None)`` unrolled for states of length ``n``.
 
-    It computes exactly what :func:`rk4_step` computes, element by element in the same order.
+    It computes exactly what :func:`rk4_step` computes (``k1`` is ``f(t, x)`` when the caller has
+    it already), element by element in the same order.
     """
     if not (isinstance(n, int) and n >= 1):
         raise ValueError(f"rk4_kernel: n = {n!r} is invalid: expected a positive integer")
@@ -68,10 +69,10 @@ def rk4_kernel(n: int) -> Kernel:
 
     final = ", ".join(f"x{i} + h6 * (a{i} + 2.0 * (b{i} + c{i}) + d{i})" for i in range(n))
     source = "\n".join((
-        "def kernel(f, t, x, h):",
+        "def kernel(f, t, x, h, k1=None):",
         f"    {names('x')} = x",
         "    h2 = 0.5 * h",
-        f"    {names('a')} = f(t, x)",
+        f"    {names('a')} = f(t, x) if k1 is None else k1",
         f"    {names('b')} = f(t + h2, {stage('a', 'h2')})",
         f"    {names('c')} = f(t + h2, {stage('b', 'h2')})",
         f"    {names('d')} = f(t + h, {stage('c', 'h')})",

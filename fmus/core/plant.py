@@ -17,7 +17,7 @@ from .mixer import controls_from_speeds_sq
 from .params import PlantParams
 from .rotation import rotation
 
-__all__ = ["derivatives", "flapping_gain", "outputs", "with_inputs"]
+__all__ = ["bind", "derivatives", "flapping_gain", "outputs", "with_inputs"]
 
 _SQRT2 = sqrt(2.0)
 
@@ -54,44 +54,57 @@ def _clip(u: Sequence[float]) -> tuple[float, float, float, float, int]:
     return w1, w2, w3, w4, clipped
 
 
+def bind(p: PlantParams) -> Callable[[Sequence[float]], Callable[[float, Sequence[float]], list[float]]]:
+    """The plant for the parameters ``p``: ``bind(p)(u)`` is ``with_inputs(u, p)``.
+
+    The parameter-only factors (inertia ratios, arm over inertia) are computed once here.
+    """
+    flap_on = p.flap_on
+    A1c, A1s = p.A1c, p.A1s
+    m, g = p.m, p.g
+    Ixx, Iyy, Izz = p.Ixx, p.Iyy, p.Izz
+    roll_gain, roll_arm = (Iyy - Izz) / Ixx, p.l / (_SQRT2 * Ixx)
+    pitch_gain, pitch_arm = (Izz - Ixx) / Iyy, p.l / (_SQRT2 * Iyy)
+    yaw_gain = (Ixx - Iyy) / Izz
+
+    def with_inputs(u: Sequence[float]) -> Callable[[float, Sequence[float]], list[float]]:
+        w1, w2, w3, w4, _ = _clip(u)
+        U1, U2, U3, U4 = controls_from_speeds_sq(w1 * w1, w2 * w2, w3 * w3, w4 * w4, p)
+        k = flapping_gain(w1, w2, w3, w4, U1, p) if flap_on else 0.0
+        roll_input, pitch_input, yaw_input = roll_arm * U2, pitch_arm * U3, U4 / Izz
+
+        def f(t: float, x: Sequence[float]) -> list[float]:
+            _, _, _, phi, theta, psi, xd, yd, zd, phid, thd, psid = x
+            R11, R12, R13, R21, R22, R23, R31, R32, R33 = rotation(phi, theta, psi)
+            fx = fy = 0.0
+            if flap_on:
+                ub = R11 * xd + R21 * yd + R31 * zd  # body velocity, v^B = R^T v^W (w dropped)
+                vb = R12 * xd + R22 * yd + R32 * zd
+                fx = -k * (A1c * ub + A1s * vb)
+                fy = -k * (-A1s * ub + A1c * vb)
+            return [
+                xd, yd, zd, phid, thd, psid,
+                (R11 * fx + R12 * fy + R13 * U1) / m,
+                (R21 * fx + R22 * fy + R23 * U1) / m,
+                (R31 * fx + R32 * fy + R33 * U1) / m - g,
+                roll_gain * thd * psid + roll_input,
+                pitch_gain * psid * phid + pitch_input,
+                yaw_gain * phid * thd + yaw_input,
+            ]
+
+        return f
+
+    return with_inputs
+
+
 def with_inputs(u: Sequence[float], p: PlantParams) -> Callable[[float, Sequence[float]], list[float]]:
     """The plant's right-hand side ``f(t, x)`` with the rotor speeds ``u`` [rpm] held.
 
     What depends on the speeds alone (clipping, eq 7, the flapping gain) is computed once here,
     so integrating over a communication step costs one rotation matrix per stage.
-    :func:`derivatives` is ``with_inputs(u, p)(t, x)``.
+    :func:`derivatives` is ``with_inputs(u, p)(t, x)``; :func:`bind` keeps the parameter part.
     """
-    w1, w2, w3, w4, _ = _clip(u)
-    U1, U2, U3, U4 = controls_from_speeds_sq(w1 * w1, w2 * w2, w3 * w3, w4 * w4, p)
-    flap_on = p.flap_on
-    k = flapping_gain(w1, w2, w3, w4, U1, p) if flap_on else 0.0
-    A1c, A1s = p.A1c, p.A1s
-    m, g = p.m, p.g
-    Ixx, Iyy, Izz = p.Ixx, p.Iyy, p.Izz
-    roll_gain, roll_input = (Iyy - Izz) / Ixx, p.l / (_SQRT2 * Ixx) * U2
-    pitch_gain, pitch_input = (Izz - Ixx) / Iyy, p.l / (_SQRT2 * Iyy) * U3
-    yaw_gain, yaw_input = (Ixx - Iyy) / Izz, U4 / Izz
-
-    def f(t: float, x: Sequence[float]) -> list[float]:
-        _, _, _, phi, theta, psi, xd, yd, zd, phid, thd, psid = x
-        R11, R12, R13, R21, R22, R23, R31, R32, R33 = rotation(phi, theta, psi)
-        fx = fy = 0.0
-        if flap_on:
-            ub = R11 * xd + R21 * yd + R31 * zd  # body velocity, v^B = R^T v^W (w dropped)
-            vb = R12 * xd + R22 * yd + R32 * zd
-            fx = -k * (A1c * ub + A1s * vb)
-            fy = -k * (-A1s * ub + A1c * vb)
-        return [
-            xd, yd, zd, phid, thd, psid,
-            (R11 * fx + R12 * fy + R13 * U1) / m,
-            (R21 * fx + R22 * fy + R23 * U1) / m,
-            (R31 * fx + R32 * fy + R33 * U1) / m - g,
-            roll_gain * thd * psid + roll_input,
-            pitch_gain * psid * phid + pitch_input,
-            yaw_gain * phid * thd + yaw_input,
-        ]
-
-    return f
+    return bind(p)(u)
 
 
 def derivatives(t: float, x: Sequence[float], u: Sequence[float], p: PlantParams) -> list[float]:
