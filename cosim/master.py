@@ -139,6 +139,8 @@ class _Plan:
             if c.src_var not in outputs[c.src]:
                 outputs[c.src].append(c.src_var)
             inputs[c.dst].append(c.dst_var)
+        for n, names in inputs.items():  # in value-reference order: a slave can take them as one slice
+            names.sort(key=lambda v, comp=comps[n]: comp.variables[v].valueReference)
         self.out = {n: comps[n].port(outputs[n], "Real", "get") for n in comps}
         self.inp = {n: comps[n].port(inputs[n], "Real", "set") for n in comps}
         transfers: dict[str, list[tuple[int, str, int]]] = {n: [] for n in comps}

@@ -281,8 +281,11 @@ class ComponentSlave(Fmi2Slave):
         if vrs != plan[0]:
             plan = self._real_read = self._read_plan(vrs)
         _, lo, hi, lazy = plan
-        if self._phase != "initialized" or (lazy and self._dirty):
+        if self._phase != "initialized":
             return self._get("Real", vrs)
+        if lazy and self._dirty:
+            self._dirty = False
+            self._refresh()
         if lo is None:
             values = self._values
             return [values[i] for i in vrs]
