@@ -4,7 +4,11 @@ A component subclass declares its variables (:class:`VarSpec`, built from the co
 and parameter metadata) and implements four hooks; this base does the FMI bookkeeping:
 
 * every value lives in one list indexed by value reference, so ``get_real``/``set_real`` are a
-  list comprehension and a loop, not pythonfmu's per-variable getter calls;
+  slice or a list comprehension, not pythonfmu's per-variable getter calls; the references of the
+  last read and of the last write are checked once and remembered (a master asks for the same
+  ones every step);
+* inputs are held over a communication step: the core's right-hand side is built from them once
+  (:meth:`held_law`) and reused until an input is set again;
 * ``set_*`` refuses outputs, unknown references, wrong types, and fixed parameters after
   initialisation, logging the variable's name;
 * ``exit_initialization_mode`` builds the parameter dataclasses (which validate themselves) and
