@@ -21,6 +21,7 @@ four and at ``--coarse-step`` for (a) and (b); ``--scaling`` adds (b) at 35, 70 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import statistics
 import subprocess
@@ -117,7 +118,11 @@ def libcosim(ssp: Path, stop: float, h: float) -> float:
             f"t = time.perf_counter(); ok = ex.simulate_until(target_time={round(stop * 1e9)})\n"
             "print(time.perf_counter() - t, ok)\n")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=3600)
-    return float(proc.stdout.split()[0])
+    words = proc.stdout.split()
+    if proc.returncode != 0 or len(words) != 2 or words[1] != "True":
+        raise RuntimeError(f"(d) libcosim on {ssp} failed (exit {proc.returncode}): "
+                           f"{(proc.stderr or proc.stdout).strip()[-500:]}")
+    return float(words[0])
 
 
 def _table(title: str, times: dict[str, list[float]], stop: float) -> dict[str, float]:
@@ -142,6 +147,9 @@ def main() -> None:
     args = parser.parse_args()
     fmus = default_fmus(args.fmu_dir)
     times: dict[str, list[float]] = {"a": [], "b": [], "c": [], "d": []}
+    if importlib.util.find_spec("libcosimpy") is None:
+        print("(d) left out: libcosimpy is not installed (pip install -e \".[bench]\")")
+        del times["d"]
     coarse: dict[str, list[float]] = {"a": [], "b": []}
     with tempfile.TemporaryDirectory() as tmp:
         ssp = write_ssp(quadrotor_system(fmus), Path(tmp) / "q.ssp")
@@ -149,13 +157,14 @@ def main() -> None:
             times["a"].append(floor(args.stop, args.step))
             times["b"].append(master(fmus, args.stop, args.step, Path(tmp) / "b"))
             times["c"].append(naive(fmus, args.stop, args.step))
-            times["d"].append(libcosim(ssp, args.stop, args.step))
+            if "d" in times:
+                times["d"].append(libcosim(ssp, args.stop, args.step))
             coarse["a"].append(floor(args.stop, args.coarse_step))
             coarse["b"].append(master(fmus, args.stop, args.coarse_step, Path(tmp) / "b"))
         med = _table(f"{args.stop:g} s mission at {args.step * 1e3:g} ms, medians of {args.runs} interleaved runs",
                      times, args.stop)
         print(f"(b)/(a) = {med['b'] / med['a']:.2f}   (c)/(b) = {med['c'] / med['b']:.2f}   "
-              f"(b)/(d) = {med['b'] / med['d']:.2f}")
+              + (f"(b)/(d) = {med['b'] / med['d']:.2f}" if "d" in med else ""))
         cmed = _table(f"at {args.coarse_step * 1e3:g} ms (the FMUs take RK4 sub-steps of 1 ms, and so does (a))",
                       coarse, args.stop)
         print(f"(b)/(a) = {cmed['b'] / cmed['a']:.2f}")
