@@ -23,6 +23,7 @@ import shutil
 import tempfile
 import zipfile
 from collections import deque
+from collections.abc import Sequence
 from ctypes import byref
 from pathlib import Path
 from typing import Any
@@ -242,9 +243,17 @@ class FmuComponent:
                                + (f": {detail}" if detail else "")) from None
         self._component = self._fmu.component
         do_step = self._functions["fmi2DoStep"]
-        prototype = ctypes.PYFUNCTYPE if self.in_process_python else ctypes.CFUNCTYPE
-        self._do_step = prototype(do_step.restype, *do_step.argtypes)(ctypes.cast(do_step, ctypes.c_void_p).value)
+        self._do_step = self.direct(do_step, do_step.argtypes)
         self._instantiated = True
+
+    def direct(self, func, argtypes: Sequence[Any] = ()) -> Any:
+        """``func`` (one of fmpy's function pointers) behind a prototype returning ``fmi2Status``.
+
+        Without ``argtypes`` the callable converts nothing (pass ctypes objects). A pythonfmu FMU
+        is called holding the GIL, any other with the GIL released (see the module docstring).
+        """
+        prototype = ctypes.PYFUNCTYPE if self.in_process_python else ctypes.CFUNCTYPE
+        return prototype(ctypes.c_int, *argtypes)(ctypes.cast(func, ctypes.c_void_p).value)
 
     def last_message(self) -> str:
         """The FMU's newest messages of status warning or worse (up to three, oldest first)."""
@@ -374,8 +383,7 @@ class Port:
         self.vrs = (fmi2ValueReference * self.n)(*vrs)
         self.values = (ctype * self.n)()
         self.view = memoryview(self.values).cast("B").cast(_FORMAT[ctype])
-        prototype = ctypes.PYFUNCTYPE if owner.in_process_python else ctypes.CFUNCTYPE
-        self._call = prototype(ctypes.c_int)(ctypes.cast(func, ctypes.c_void_p).value)
+        self._call = owner.direct(func)
         self._args = (ctypes.c_void_p(owner._component), self.vrs, ctypes.c_size_t(self.n), self.values)
 
     def transfer(self) -> None:

@@ -110,7 +110,6 @@ class MissionMetrics:
         self._sq = _picker([ix[f"controller.omega_sq{i}"] for i in range(1, 5) if f"controller.omega_sq{i}" in ix])
         self._clip = _picker([ix[n] for n in ("controller.saturated", "plant.clipped") if n in ix])
         self._pos = _picker([ix[n] for n in ("plant.x", "plant.y", "plant.z") if n in ix])
-        self._has_pos = any(n in ix for n in ("plant.x", "plant.y", "plant.z"))
         self._est = [ix.get(n) for n in ("controller.beta_hat", "controller.beta_perp_hat",
                                          "plant.beta", "plant.beta_perp")]
         self.ratio_time = ratio_time
@@ -183,7 +182,7 @@ class MissionMetrics:
 
     def distance(self, s: Sequence[float]) -> float | None:
         """Largest absolute world coordinate of the vehicle [m], or ``None`` when unknown."""
-        return max(map(abs, self._pos(s))) if self._has_pos else None
+        return max(map(abs, self._pos(s)), default=None)
 
     def summary(self) -> dict:
         """The metrics as JSON-ready values."""

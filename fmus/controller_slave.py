@@ -13,7 +13,15 @@ import math
 from .core import controller
 from .core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_STATE, REFERENCE
 from .core.params import ControllerParams
-from .slave import ComponentSlave, derivative_specs, max_step_spec, parameter_specs, signal_specs, start_specs
+from .slave import (
+    ComponentSlave,
+    derivative_specs,
+    max_step_spec,
+    non_finite,
+    parameter_specs,
+    signal_specs,
+    start_specs,
+)
 
 __all__ = ["QuadController"]
 
@@ -49,13 +57,10 @@ class QuadController(ComponentSlave):
 
     def _configure(self) -> None:
         self.params = ControllerParams(**self.group_values("controller"))
-        self._bound = controller.bind(self.params)
+        self.bound = controller.bind(self.params)
 
     def _start(self) -> None:
         self._xc = self.start_values()
-
-    def _with_inputs(self, u: list[float]) -> controller.Law:
-        return self._bound(u)
 
     def _advance(self, t: float, h: float) -> None:
         self._xc = self.held_input_rk4(self.held_law(), self._xc, t, h)
@@ -71,9 +76,7 @@ class QuadController(ComponentSlave):
         self._values[self._od[0]:self._od[1]] = dxc
 
     def _non_finite(self) -> list[str]:
-        if math.isfinite(sum(self._xc)):  # one C-level pass; names only on failure
-            return []
-        return [n for n, v in zip(CONTROLLER_STATE.names, self._xc, strict=True) if not math.isfinite(v)]
+        return non_finite(CONTROLLER_STATE.names, self._xc)
 
     def _hidden(self) -> list[float]:
         return list(self._xc)

@@ -48,14 +48,11 @@ class QuadPlant(ComponentSlave):
 
     def _configure(self) -> None:
         self.params = PlantParams(**self.group_values("plant"))
-        self._bound = plant.bind(self.params)
+        self.bound = plant.bind(self.params)
 
     def _start(self) -> None:
         self._x = self.start_values()
         self._publish()
-
-    def _with_inputs(self, u: list[float]):
-        return self._bound(u)
 
     def _advance(self, t: float, h: float) -> None:
         self._x = self.held_input_rk4(self.held_law(), self._x, t, h)

@@ -45,8 +45,8 @@ from .core.fields import describe
 from .core.integrators import rk4
 from .core.layout import Layout
 
-__all__ = ["ComponentSlave", "VarSpec", "derivative_specs", "max_step_spec", "parameter_specs", "signal_specs",
-           "start_specs"]
+__all__ = ["ComponentSlave", "VarSpec", "derivative_specs", "max_step_spec", "non_finite", "parameter_specs",
+           "signal_specs", "start_specs"]
 
 _KINDS = {float: "Real", int: "Integer", bool: "Boolean", str: "String"}
 _PY = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
@@ -145,7 +145,8 @@ class ComponentSlave(Fmi2Slave):
 
     Subclasses call :meth:`_register` with their specs in ``__init__`` and implement
     :meth:`_configure`, :meth:`_start`, :meth:`_advance`, :meth:`_hidden` and :meth:`_restore`; a
-    subclass whose outputs depend directly on its inputs also implements :meth:`_refresh`.
+    subclass whose outputs depend directly on its inputs also implements :meth:`_refresh`. A subclass
+    with inputs sets :attr:`bound` (the core's ``bind(params)``) in :meth:`_configure`.
     """
 
     specs: list[VarSpec]
@@ -157,7 +158,8 @@ class ComponentSlave(Fmi2Slave):
         self._time = 0.0
         self._phase = "instantiated"  # then "initialization", "initialized", "failed"
         self._dirty = False  # outputs must be recomputed from the current inputs before a get
-        self._held: Any = None  # what _with_inputs made of the current inputs; None after any set
+        self.bound: Callable[[list[float]], Any] | None = None  # the core's bind(params), set by _configure
+        self._held: Any = None  # what bound made of the current inputs; None after any set
         self._real_read: tuple = (None, None, 0, True)  # plans of the last get_real and set_real
         self._real_write: tuple = (None, "", None, 0)
         self._config_key: tuple | None = None
@@ -187,6 +189,7 @@ class ComponentSlave(Fmi2Slave):
         self.outputs = [i for i, s in enumerate(self.specs) if s.causality == "output"]
         self._parameters = [i for i, s in enumerate(self.specs) if s.causality == "parameter"]
         self._output_span = self.span("output")
+        self._output_names = [self.specs[i].name for i in self.outputs]
         self._u = self.span("input")
         if self.outputs and self.outputs != list(range(*self._output_span)):
             raise ValueError(f"{type(self).__name__}: outputs must be declared together")
@@ -232,9 +235,17 @@ class ComponentSlave(Fmi2Slave):
         self.log(f"{self.instance_name}: {msg}", Fmi2Status.error)
 
     # ----------------------------------------------------------------------------- get / set
-    def _get(self, kind: str, vrs: Sequence[int]) -> list[Any]:
+    def _check_read(self, kind: str, vrs: Sequence[int]) -> None:
         if not self._kinds[kind].issuperset(vrs):
             self._refuse(kind, vrs, self._kinds[kind], "read")
+
+    def _check_write(self, kind: str, vrs: Sequence[int]) -> None:
+        allowed = self._settable_run if self._phase == "initialized" else self._settable_init
+        if not allowed[kind].issuperset(vrs):
+            self._refuse(kind, vrs, allowed[kind], "set")
+
+    def _get(self, kind: str, vrs: Sequence[int]) -> list[Any]:
+        self._check_read(kind, vrs)
         if self._phase != "initialized":
             if self._phase == "initialization":
                 try:
@@ -248,9 +259,7 @@ class ComponentSlave(Fmi2Slave):
         return [values[i] for i in vrs]
 
     def _set(self, kind: str, vrs: Sequence[int], new: Sequence[Any], convert: Callable) -> None:
-        allowed = self._settable_run if self._phase == "initialized" else self._settable_init
-        if not allowed[kind].issuperset(vrs):
-            self._refuse(kind, vrs, allowed[kind], "set")
+        self._check_write(kind, vrs)
         if len(new) != len(vrs):
             msg = f"cannot set {len(vrs)} variables from {len(new)} values"
             self._error(msg)
@@ -297,8 +306,7 @@ class ComponentSlave(Fmi2Slave):
 
     def _read_plan(self, vrs: list[int]) -> tuple[list[int], int | None, int, bool]:
         """(references, slice bounds when contiguous, whether they include a lazy output)."""
-        if not self._kinds["Real"].issuperset(vrs):
-            self._refuse("Real", vrs, self._kinds["Real"], "read")
+        self._check_read("Real", vrs)
         lo, hi = _contiguous(vrs)
         return list(vrs), lo, hi, not self._lazy.isdisjoint(vrs)
 
@@ -325,9 +333,7 @@ class ComponentSlave(Fmi2Slave):
 
     def _write_plan(self, vrs: list[int]) -> tuple[list[int], str, int | None, int]:
         """(references, phase they were checked in, slice bounds when contiguous)."""
-        allowed = self._settable_run if self._phase == "initialized" else self._settable_init
-        if not allowed["Real"].issuperset(vrs):
-            self._refuse("Real", vrs, allowed["Real"], "set")
+        self._check_write("Real", vrs)
         return (list(vrs), self._phase, *_contiguous(vrs))
 
     def set_integer(self, vrs, values):
@@ -468,9 +474,7 @@ class ComponentSlave(Fmi2Slave):
     def _non_finite(self) -> list[str]:
         """Names of non-finite outputs (a subclass with lazy outputs checks its hidden state)."""
         o0, o1 = self._output_span
-        if math.isfinite(sum(self._values[o0:o1])):  # one C-level pass; names only on failure
-            return []
-        return [self.specs[i].name for i in self.outputs if not _finite(self._values[i])]
+        return non_finite(self._output_names, self._values[o0:o1])
 
     def held_input_rk4(self, f: Callable[[float, Sequence[float]], Sequence[float]], x: list[float], t: float,
                        h: float) -> list[float]:
@@ -484,15 +488,11 @@ class ComponentSlave(Fmi2Slave):
         return rk4(f, t, x, h, n)
 
     def held_law(self) -> Any:
-        """:meth:`_with_inputs` of the current inputs, made once until an input is set again."""
+        """:attr:`bound` applied to the current inputs, made once until an input is set again."""
         held = self._held
         if held is None:
-            held = self._held = self._with_inputs(self.held_inputs())
+            held = self._held = self.bound(self.held_inputs())
         return held
-
-    def _with_inputs(self, u: list[float]) -> Any:
-        """The core's right-hand side with the inputs ``u`` held (components with inputs)."""
-        raise NotImplementedError
 
     def held_inputs(self) -> list[float]:
         """The current values of the inputs, in value-reference order."""
@@ -518,5 +518,8 @@ def _contiguous(vrs: Sequence[int]) -> tuple[int | None, int]:
     return None, 0
 
 
-def _finite(v: Any) -> bool:
-    return not isinstance(v, float) or math.isfinite(v)
+def non_finite(names: Sequence[str], values: Sequence[float]) -> list[str]:
+    """The names of the values that are not finite (one C-level pass when all are)."""
+    if math.isfinite(sum(values)):
+        return []
+    return [n for n, v in zip(names, values, strict=True) if not math.isfinite(v)]

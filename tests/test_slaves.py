@@ -208,7 +208,9 @@ def test_repeated_reads_and_writes_take_the_checked_plan_and_stay_correct():
         s.set_real(list(inputs), [HOVER_RPM + k] * 4)  # contiguous: the slice path
         assert s.get_real(list(inputs)) == [HOVER_RPM + k] * 4
         s.do_step(0.01 * k, 0.01)
-    assert s.get_real([s.vr["der_z"]]) == [s.held_law()(s._time, s._x)[2]]  # der_* follow the newest inputs
+    s.set_real(list(inputs), [HOVER_RPM + 7] * 4)  # der_* follow the newest inputs
+    x = s.get_real(s.outputs[:12])
+    assert s.get_real([s.vr["der_z"]]) == [plant.derivatives(0.0, x, [HOVER_RPM + 7] * 4, s.params)[2]]
     s.set_real(list(reversed(inputs)), [1.0, 2.0, 3.0, 4.0])  # not contiguous: the element path
     assert s.get_real(list(inputs)) == [4.0, 3.0, 2.0, 1.0]
 

@@ -85,11 +85,11 @@ def bind(p: ControllerParams) -> Callable[[Sequence[float]], Law]:
 
         # altitude (eqs 11-16), x and y virtual controls (eqs 17-24): the state-free parts
         e1 = zr - x3
-        z_drive = g + z_pos * e1
+        z_drive, z_prop = g + z_pos * e1, c1 * e1
         e3 = xr - x1
-        x_drive = x_pos * e3
+        x_drive, x_prop = x_pos * e3, c3 * e3
         e5 = yr - x2
-        y_drive = y_pos * e5
+        y_drive, y_prop = y_pos * e5, c5 * e5
 
         # pitch channel (eqs 29-33) and roll channel (eqs 34-38): the attitude terms
         sph, cph = sin(phi), cos(phi)
@@ -105,11 +105,11 @@ def bind(p: ControllerParams) -> Callable[[Sequence[float]], Law]:
         # yaw (eqs 39-48)
         e7 = psr - psi
         yaw_drive = yaw_ratio * x10 * x11 + yaw_pos_gain * e7
-        yaw_pos = c7 * e7
+        yaw_prop = c7 * e7
 
         def law(t: float, xc: Sequence[float], outputs: bool = False):
             I1, I3, I5, I7, bh, bph, qux, qux_d, quy, quy_d, qth, qth_d, qph, qph_d = xc
-            e2 = zr_d + lam1 * I1 + c1 * e1 - x9
+            e2 = zr_d + lam1 * I1 + z_prop - x9
             den = phz1 * bh + phz2 * bph + R33
             if not abs(den) > _SINGULAR:
                 _nonzero(den, "phi_z^T xi_hat + cos(theta)cos(phi)")
@@ -118,9 +118,9 @@ def bind(p: ControllerParams) -> Callable[[Sequence[float]], Law]:
                 _nonzero(U1, "U1 [N]")
             m_U1 = m / U1
             U1_m = U1 / m
-            e4 = xr_d + lam2 * I3 + c3 * e3 - x7
+            e4 = xr_d + lam2 * I3 + x_prop - x7
             beta_ux = m_U1 * (x_drive + x_gain * e4 + xr_dd - x_int * I3) - (phx1 * bh + phx2 * bph)
-            e6 = yr_d + lam3 * I5 + c5 * e5 - x8
+            e6 = yr_d + lam3 * I5 + y_prop - x8
             beta_uy = m_U1 * (y_drive + y_gain * e6 + yr_dd - y_int * I5) - (phy1 * bh + phy2 * bph)
 
             # flapping-angle estimator (corrected eq 27: the law of the estimate)
@@ -145,7 +145,7 @@ def bind(p: ControllerParams) -> Callable[[Sequence[float]], Law]:
             U3 = th_scale * (qth_d - th_coupling + (K_ux * e_ux * a_th + c_bth * e_bth) / K_bth)
             e_bph = qph - x10
             U2 = ph_scale * (qph_d - ph_coupling + (-K_uy * e_uy * a_ph + c_bph * e_bph) / K_bph)
-            e8 = psr_d + lam4 * I7 + yaw_pos - x12
+            e8 = psr_d + lam4 * I7 + yaw_prop - x12
             U4 = Izz * (yaw_drive + yaw_gain * e8 + psr_dd - yaw_int * I7)
 
             # mixer: negative squared speeds cannot be produced and are clipped to zero
