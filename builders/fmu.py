@@ -9,6 +9,12 @@ imported when the first instance is made, so removing that instance's extraction
 does not break the others. (A package shared by *different* components would break: the second
 component would import its own slave module from the first one's folder.)
 
+The FMU's binary ``binaries/linux64/<Model>.so`` is the project's launcher (``builders/native.py``):
+it starts the Python runtime recorded in ``resources/python.cfg`` when the host is not Python,
+checks ``resources/requirements.txt``, then forwards every FMI call to pythonfmu's binary, shipped
+beside it. Without a C compiler or Python's headers the build falls back to pythonfmu's binary
+alone, with a :class:`BuildWarning`: such an FMU runs in Python hosts only.
+
 The archive is written to a temporary file beside the target and renamed into place only after
 validation, so a failed build leaves no FMU behind.
 """
@@ -21,24 +27,34 @@ import os
 import shutil
 import sys
 import tempfile
+import warnings
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import pythonfmu
 
+from . import native
 from .model_description import model_description
 from .structure import measure
 
-__all__ = ["COMPONENTS", "BuildError", "Component", "build", "build_all", "source_digest"]
+__all__ = ["COMPONENTS", "BuildError", "BuildWarning", "Component", "build", "build_all", "runtime_needs",
+           "source_digest"]
 
 PACKAGE_DIR = Path(__file__).resolve().parents[1] / "fmus"
 PYTHONFMU_DIR = Path(pythonfmu.__file__).resolve().parent
 PLATFORM = "linux64"
+# The launcher relies on how this pythonfmu version's binary starts Python and releases its guard
+# (builders/csrc/pystart.c); another version must be checked against it before it is allowed here.
+LAUNCHER_PYTHONFMU = ("0.7.0",)
 
 
 class BuildError(Exception):
     """A build failed; the message names the component and what went wrong."""
+
+
+class BuildWarning(UserWarning):
+    """A build succeeded with a limitation, named in the message."""
 
 
 @dataclass(frozen=True)
@@ -63,11 +79,39 @@ def _sources(package: Path) -> list[Path]:
 
 
 def source_digest(package: Path = PACKAGE_DIR) -> str:
-    """Hash of the bundled sources and of the pythonfmu version (12 hex digits)."""
-    h = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\n".encode())
-    for p in _sources(package):
-        h.update(p.relative_to(package).as_posix().encode() + b"\0" + p.read_bytes() + b"\0")
+    """Hash of the bundled sources, the launcher's sources, the pythonfmu version and the Python
+    runtime the FMUs record (12 hex digits)."""
+    h = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\n{native.python_runtime(_all_requirements())}\n".encode())
+    launcher = sorted(p for p in native.CSRC.iterdir() if p.is_file())
+    for root, files in ((package, _sources(package)), (native.CSRC, launcher)):
+        for p in files:
+            h.update(p.relative_to(root).as_posix().encode() + b"\0" + p.read_bytes() + b"\0")
     return h.hexdigest()[:12]
+
+
+def _all_requirements() -> tuple[str, ...]:
+    return tuple(sorted({r for c in COMPONENTS.values() for r in c.requirements}))
+
+
+def _installed(spec: str) -> str:
+    from importlib import metadata
+
+    try:
+        return metadata.version(spec.split(">=")[0])
+    except metadata.PackageNotFoundError:
+        return "not installed"
+
+
+def runtime_needs(names: list[str] | None = None) -> str:
+    """What the FMUs of ``names`` (default all) need on a target machine, in a few lines."""
+    runtime = native.python_runtime(_all_requirements())
+    reqs = sorted({r for n in (names or COMPONENTS) for r in COMPONENTS[n].requirements})
+    lines = [f"the FMUs need Python {runtime['version']} (built with {runtime['full_version']}; in a host "
+             f"that is not Python they start {runtime['libpython']})"]
+    if reqs:
+        lines.append("and " + ", ".join(f"{r} (built with {_installed(r)})" for r in reqs)
+                     + ", found in " + ", ".join(runtime["site"]))
+    return "\n".join(lines)
 
 
 def _version() -> str:
@@ -111,10 +155,31 @@ def _stage(component: Component, package: Path, digest: str, resources: Path) ->
     (resources / "slavemodule.txt").write_text(entry, encoding="utf-8")
     shutil.copytree(PYTHONFMU_DIR, resources / "pythonfmu",
                     ignore=shutil.ignore_patterns("__pycache__", "resources", "tests", "*.pyc"))
-    reqs = "\n".join(component.requirements) or "# the standard library is enough"
+    runtime = native.python_runtime(component.requirements)
+    reqs = "\n".join(f"{r}  # built with {_installed(r)}" for r in component.requirements)
     (resources / "requirements.txt").write_text(
-        f"# run-time requirements of the {component.name} FMU, for `pythonfmu deploy`\n{reqs}\n", encoding="utf-8")
+        f"# Run-time requirements of the {component.name} FMU (checked when it starts; `pythonfmu deploy` "
+        f"installs them).\n# Python {runtime['version']} (built with {runtime['full_version']})\n"
+        + (reqs or "# the standard library is enough") + "\n", encoding="utf-8")
+    (resources / "python.cfg").write_text(native.runtime_config(runtime, f"{component.cls}.so"), encoding="utf-8")
+    shutil.copy2(native.CSRC / "prelude.py", resources / "quadfmu_prelude.py")
     return entry
+
+
+def _binaries(component: Component) -> dict[str, Path]:
+    """Archive name to file of the FMU's binaries: the launcher and pythonfmu's binary, or the latter alone."""
+    pythonfmu_binary = PYTHONFMU_DIR / "resources" / "binaries" / PLATFORM / "libpythonfmu-export.so"
+    if pythonfmu.__version__ not in LAUNCHER_PYTHONFMU:
+        raise BuildError(f"{component.name}: the launcher is made for pythonfmu {', '.join(LAUNCHER_PYTHONFMU)}, "
+                         f"not {pythonfmu.__version__}; install the version that pyproject.toml pins")
+    main = f"binaries/{PLATFORM}/{component.cls}.so"
+    try:
+        launcher = native.compile_launcher()
+    except native.NativeBuildError as exc:
+        warnings.warn(f"{component.name}: {exc}; the FMU gets pythonfmu's binary alone and runs in Python hosts "
+                      "only (fmpy, libcosimpy), not in fmusim or other native hosts", BuildWarning, stacklevel=3)
+        return {main: pythonfmu_binary}
+    return {main: launcher, f"binaries/{PLATFORM}/{native.LAUNCHED_BINARY}": pythonfmu_binary}
 
 
 def _load_slave_class(component: Component, resources: Path, entry: str, digest: str) -> type:
@@ -177,10 +242,10 @@ def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bo
             except Exception as exc:
                 raise BuildError(f"{name}: the slave fails in-process: {type(exc).__name__}: {exc}") from exc
             xml = model_description(slave, component.cls, digest, outputs, initial, version=_version())
-            binary = PYTHONFMU_DIR / "resources" / "binaries" / PLATFORM / "libpythonfmu-export.so"
             with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
                 zf.writestr("modelDescription.xml", xml)
-                zf.write(binary, f"binaries/{PLATFORM}/{component.cls}.so")
+                for arcname, binary in _binaries(component).items():
+                    zf.write(binary, arcname)
                 for f in sorted(resources.rglob("*")):
                     if f.is_file():
                         zf.write(f, f"resources/{f.relative_to(resources).as_posix()}")

@@ -138,6 +138,16 @@ def _parser() -> argparse.ArgumentParser:
     build.add_argument("names", nargs="*", metavar="NAME", help="plant, controller or trajectory")
     build.add_argument("--out", type=Path, default=Path("build/fmus"), help="output folder (default build/fmus)")
     build.set_defaults(func=_cmd_build)
+    chk = sub.add_parser(
+        "check", help="run FMUs once each in a fresh host that is not Python and say whether they work",
+        description="Runs each FMU from 0 to --stop in a new process with a clean environment: fmusim when it "
+                    "is on the PATH or given with --host, else the project's C host. Prints one line per FMU; "
+                    "exit 0 when all work, 1 when one does not.")
+    chk.add_argument("fmus", nargs="+", type=Path, metavar="FMU", help="FMU files")
+    chk.add_argument("--host", type=Path, default=None, help="the fmusim executable to use")
+    chk.add_argument("--stop", type=float, default=1.0, help="end time [s] (default 1)")
+    chk.add_argument("--step", type=float, default=0.01, help="communication step [s] (default 0.01)")
+    chk.set_defaults(func=_cmd_check)
     sim = sub.add_parser(
         "simulate", help="co-simulate a system of FMUs (default: the paper's mission)",
         description="Co-simulates an SSP system (an .ssp archive or a .ssd file) or, with no SYSTEM, the "
@@ -431,18 +441,47 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 def _cmd_build(args: argparse.Namespace) -> int:
     from builders.fmu import COMPONENTS as BUILDABLE
-    from builders.fmu import BuildError, build
+    from builders.fmu import BuildError, build_all, runtime_needs
 
     unknown = [n for n in args.names if n not in BUILDABLE]
     if unknown:
         raise UsageError(f"unknown component {unknown[0]!r}; known: {', '.join(BUILDABLE)}")
-    for name in args.names or list(BUILDABLE):
-        try:
-            print(build(name, args.out))
-        except BuildError as exc:
-            print(f"quadfmu build: error: {exc}", file=sys.stderr)
-            return EXIT_RUN_FAILED
+    try:
+        for path in build_all(args.names, args.out):
+            print(path)
+    except BuildError as exc:
+        print(f"quadfmu build: error: {exc}", file=sys.stderr)
+        return EXIT_RUN_FAILED
+    print(runtime_needs(args.names))
     return EXIT_OK
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from builders.hostcheck import check_fmu, find_fmusim
+    from builders.native import NativeBuildError
+
+    if not (args.stop > 0 and 0 < args.step <= args.stop):
+        raise UsageError(f"--stop {args.stop:g} and --step {args.step:g}: need 0 < step <= stop")
+    missing = [f for f in args.fmus if not f.is_file()]
+    if missing:
+        raise UsageError(f"{missing[0]}: no such file")
+    try:
+        fmusim = find_fmusim(args.host)
+    except FileNotFoundError as exc:
+        raise UsageError(str(exc)) from None
+    failed = 0
+    for fmu in args.fmus:
+        try:
+            result = check_fmu(fmu, fmusim, stop=args.stop, step=args.step)
+        except NativeBuildError as exc:
+            raise UsageError(f"no fmusim on the PATH and the C host cannot be built: {exc}") from None
+        except Exception as exc:  # an FMU that cannot even be read is one that does not work
+            print(f"{fmu}: does not work: {exc}")
+            failed += 1
+            continue
+        print(result)
+        failed += not result.ok
+    return EXIT_RUN_FAILED if failed else EXIT_OK
 
 
 def _cmd_params(args: argparse.Namespace) -> int:

@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import pytest
 
 from builders.c_fmu import build_c_fmu as _build
+from builders.native import compiler
 
 
 def build_c_fmu(name: str, out_dir: Path) -> Path:
-    if shutil.which("gcc") is None:
-        pytest.skip("gcc is needed to build the C test FMUs")
+    if compiler() is None:
+        pytest.skip("a C compiler is needed to build the C test FMUs")
     return _build(name, out_dir)

@@ -224,7 +224,10 @@ def test_build_command(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "cosim", "build", "--out", str(tmp_path), "plant"],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.strip() == str(tmp_path / "plant.fmu")
+    path, *needs = proc.stdout.strip().splitlines()
+    assert path == str(tmp_path / "plant.fmu")
+    assert needs[0].startswith(f"the FMUs need Python {sys.version_info.major}.{sys.version_info.minor} (built with ")
+    assert "numpy" not in proc.stdout  # the plant needs the standard library only
     proc = subprocess.run([sys.executable, "-m", "cosim", "build", "--out", str(tmp_path), "rotor"],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 2

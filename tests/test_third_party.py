@@ -48,36 +48,6 @@ def test_libcosim_flies_the_closed_loop(built_fmus):
     assert result["position"][2] == pytest.approx(4.0, abs=0.02)
 
 
-def test_a_host_that_is_not_python_runs_the_plant_with_libpython_preloaded(built_fmus, tmp_path):
-    """tests/hosts/c_host.c is a plain C FMI host; the FMU needs the Python runtime preloaded."""
-    import os
-    import sysconfig
-    import zipfile
-
-    from fmpy import read_model_description
-
-    gcc = shutil.which("gcc")
-    libpython = Path(sysconfig.get_config_var("LIBDIR") or "", sysconfig.get_config_var("LDLIBRARY") or "")
-    if not gcc or not libpython.is_file():
-        pytest.skip("needs gcc and a shared libpython")
-    host = tmp_path / "c_host"
-    subprocess.run([gcc, "-O1", "-o", str(host), str(HOSTS / "c_host.c"), "-ldl"], check=True, timeout=120)
-    unpacked = tmp_path / "plant"
-    zipfile.ZipFile(built_fmus["plant"]).extractall(unpacked)
-    md = read_model_description(str(unpacked))
-    thrust = next(v.valueReference for v in md.modelVariables if v.name == "thrust")
-    args = [str(host), str(unpacked / "binaries/linux64/QuadPlant.so"), (unpacked / "resources").as_uri(),
-            md.guid, str(thrust), "5", "0.01"]
-    bare = subprocess.run(args, capture_output=True, text=True, timeout=60)
-    assert bare.returncode == 2 and "undefined symbol" in bare.stderr  # the FMU needs libpython
-    env = dict(os.environ, LD_PRELOAD=str(libpython))
-    proc = subprocess.run(args, capture_output=True, text=True, timeout=120, env=env)
-    assert proc.returncode == 0, proc.stderr
-    rows = [tuple(map(float, line.split())) for line in proc.stdout.splitlines()]
-    assert len(rows) == 5 and rows[-1][0] == pytest.approx(0.05)
-    assert all(v == pytest.approx(0.8 * 9.81, rel=1e-12) for _, v in rows)
-
-
 def test_pythonfmu_deploy_finds_the_requirements(built_fmus):
     pythonfmu = shutil.which("pythonfmu", path=str(BIN)) or shutil.which("pythonfmu")
     assert pythonfmu

@@ -1,0 +1,27 @@
+/* Starting the Python runtime of a pythonfmu FMU inside a host that may not be Python.
+ *
+ * See pystart.c. One function: pystart_ensure(), called by the FMI launchers before they
+ * forward the first call to pythonfmu's binary.
+ */
+#ifndef QUADFMU_PYSTART_H
+#define QUADFMU_PYSTART_H
+
+#include <stddef.h>
+
+/* Receives one complete message about why Python could not be started. */
+typedef void (*pystart_report)(void *context, const char *message);
+
+/* Makes sure that this process runs the Python that the FMU was built with, started and
+ * configured as python.cfg in `resources` says, and that the FMU's requirements import.
+ * Then loads `library` (pythonfmu's binary) and returns its handle. On failure returns NULL
+ * after passing one message, naming what is missing and how to fix it, to `report`. */
+void *pystart_ensure(const char *resources, const char *library, pystart_report report, void *context);
+
+/* The folder of a file URI (file:///a/b, file:/a/b, file://localhost/a/b, %-escapes decoded)
+ * into `out`; returns 0, or -1 when it is not a local file URI or does not fit. */
+int pystart_uri_to_path(const char *uri, char *out, size_t size);
+
+/* The folder that holds the shared library containing `symbol`, into `out`; returns 0 or -1. */
+int pystart_library_folder(const void *symbol, char *out, size_t size);
+
+#endif

@@ -1,0 +1,227 @@
+"""The FMUs in hosts that are not Python, with no environment set up: fmusim and the project's C host.
+
+fmusim is the Modelica Association's reference FMI simulator, a C program; its build lies in
+``../shared/tools/fmusim/`` beside the repository. Where that folder is missing (a user's clone) the
+fmusim tests skip with the reason; in CI (``CI`` set) they fail instead.
+Each host runs in a fresh process whose environment holds only PATH, HOME, LANG (and TMPDIR).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from builders import native
+from builders.hostcheck import check_fmu, run_c_host, run_fmusim
+
+from .conftest import HOVER_RPM
+
+FMUSIM = Path(__file__).resolve().parents[2] / "shared" / "tools" / "fmusim" / "fmusim"
+G = 9.81  # m/s², the plant's default gravity (docs/model.md)
+MASS = 0.8  # kg, the plant's default mass
+OMEGAS = ("omega1", "omega2", "omega3", "omega4")
+
+
+@pytest.fixture(scope="module")
+def fmusim() -> Path:
+    if FMUSIM.is_file() and os.access(FMUSIM, os.X_OK):
+        return FMUSIM
+    if os.environ.get("CI"):
+        pytest.fail(f"fmusim is required in CI and is not at {FMUSIM}")
+    pytest.skip(f"fmusim is not at {FMUSIM} (it comes with the project's shared tools, beside the repository)")
+
+
+@pytest.fixture(scope="module")
+def c_host() -> Path:
+    if native.compiler() is None:
+        pytest.skip("a C compiler is needed for the project's C host")
+    return native.compile_host()
+
+
+def _column(run, name: str) -> list[float]:
+    k = run.columns.index(name)
+    return [row[k] for row in run.rows]
+
+
+def _edited(fmu: Path, out: Path, member: str, edit) -> Path:
+    """A copy of ``fmu`` with the text of one archive member changed by ``edit``."""
+    with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
+        for info in zin.infolist():
+            data = zin.read(info)
+            zout.writestr(info, edit(data.decode("utf-8")).encode("utf-8") if info.filename == member else data)
+    return out
+
+
+# ------------------------------------------------------------------------------------------ fmusim
+def test_plant_falls_freely_in_fmusim(built_fmus, fmusim):
+    run = run_fmusim(fmusim, built_fmus["plant"], 1.0, 0.01, start={w: 0.0 for w in OMEGAS})
+    assert run.returncode == 0, run.log
+    assert run.rows[-1][0] == pytest.approx(1.0)
+    # with no thrust the plant falls as a point mass: z = -g t²/2 (RK4 is exact on a constant acceleration)
+    assert _column(run, "z")[-1] == pytest.approx(-G / 2, abs=1e-9)
+    assert _column(run, "zdot")[-1] == pytest.approx(-G, abs=1e-9)
+    assert max(abs(v) for v in _column(run, "x") + _column(run, "y")) < 1e-12
+
+
+def test_plant_hovers_at_the_hover_speed_in_fmusim(built_fmus, fmusim):
+    run = run_fmusim(fmusim, built_fmus["plant"], 5.0, 0.01, start={w: HOVER_RPM for w in OMEGAS})
+    assert run.returncode == 0, run.log
+    assert all(t == pytest.approx(MASS * G, rel=1e-7) for t in _column(run, "thrust"))
+    # 1254.8965 rpm is the hover speed rounded to 0.05 mrpm: a relative thrust error below 1e-7 gives < 2 µm in 5 s
+    assert max(abs(z) for z in _column(run, "z")) < 2e-6
+
+
+def test_controller_commands_the_hover_speed_for_a_hovering_state_in_fmusim(built_fmus, fmusim):
+    run = run_fmusim(fmusim, built_fmus["controller"], 1.0, 0.01)  # every input starts at 0: at rest on target
+    assert run.returncode == 0, run.log
+    for w in OMEGAS:
+        assert all(v == pytest.approx(HOVER_RPM, abs=1e-4) for v in _column(run, w))
+
+
+def test_trajectory_passes_its_climb_knot_in_fmusim(built_fmus, fmusim):
+    run = run_fmusim(fmusim, built_fmus["trajectory"], 5.0, 0.01)
+    assert run.returncode == 0, run.log
+    assert run.rows[-1][0] == pytest.approx(5.0)
+    assert _column(run, "z_d")[-1] == pytest.approx(2.0, abs=1e-9)  # half way up the 4 m climb of 10 s
+
+
+def test_trajectory_fmu_tears_down_cleanly_in_fmusim_ten_times(built_fmus, fmusim):
+    """The FMU that loads numpy and scipy crashed after its last call in about 60 % of runs."""
+    codes = [run_fmusim(fmusim, built_fmus["trajectory"], 0.2, 0.01).returncode for _ in range(10)]
+    assert codes == [0] * 10
+
+
+def test_quadfmu_check_with_fmusim(built_fmus, fmusim):
+    proc = subprocess.run([sys.executable, "-m", "cosim", "check", "--host", str(fmusim),
+                           *map(str, built_fmus.values())], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert proc.stdout.count("works in fmusim") == 3
+
+
+# ---------------------------------------------------------------------------------------- C host
+@pytest.mark.parametrize("name", ["plant", "trajectory"])
+def test_two_instances_one_after_the_other_and_alive_at_once(built_fmus, c_host, name):
+    outputs = ["z", "thrust"] if name == "plant" else ["z_d", "x_d"]
+    start = {w: 0.0 for w in OMEGAS} if name == "plant" else None
+    run = run_c_host(built_fmus[name], 0.5, 0.01, outputs, start=start, rounds=2, alive=2, host=c_host)
+    assert run.returncode == 0, run.log
+    assert len(run.rows) == 2 * 2 * 50
+    by_instance = {}
+    for r, i, t, *values in run.rows:
+        by_instance.setdefault((r, i), []).append((t, *values))
+    first = by_instance[(0, 0)]
+    assert all(rows == first for rows in by_instance.values())  # every instance computes the same run
+    if name == "plant":
+        assert first[-1][1] == pytest.approx(-G * 0.5**2 / 2, abs=1e-9)
+
+
+def test_the_c_host_runs_every_fmu(built_fmus, c_host):
+    for fmu in built_fmus.values():
+        result = check_fmu(fmu)
+        assert result.ok, str(result)
+
+
+# ------------------------------------------------------------------------- Python cannot start
+@pytest.mark.parametrize(("case", "member", "edit", "expected"), [
+    ("no libpython", "resources/python.cfg",
+     lambda s: s.replace("libpython = ", "libpython = /nowhere"),
+     ["cannot load the Python", "/nowhere", "quadfmu build"]),
+    ("other version", "resources/python.cfg",
+     lambda s: s.replace("version = 3.", "version = 2."), ["this process runs Python 3.", "built with Python 2."]),
+    ("no standard library", "resources/python.cfg",
+     lambda s: s.replace("stdlib = ", "stdlib = /nowhere"), ["standard library", "/nowhere", "no os.py"]),
+    ("missing package", "resources/requirements.txt",
+     lambda s: s + "quadfmu-no-such-package>=1.0\n", ["needs quadfmu-no-such-package>=1.0 (not installed)",
+                                                        "-m pip install"]),
+    ("too old a package", "resources/requirements.txt",
+     lambda s: s.replace("numpy>=1.26", "numpy>=999.0"), ["numpy>=999.0 (found ", "-m pip install"]),
+])
+def test_a_python_that_cannot_start_is_a_message_and_a_null_instance(built_fmus, c_host, tmp_path, case, member,
+                                                                    edit, expected):
+    fmu = _edited(built_fmus["trajectory"], tmp_path / "broken.fmu", member, edit)
+    run = run_c_host(fmu, 0.1, 0.01, ["z_d"], host=c_host)
+    assert run.returncode == 1, run.log  # not a crash (negative) and not a load failure (2)
+    assert "fmi2Instantiate returned NULL" in run.log
+    for text in expected:
+        assert text in run.log, run.log
+    # the message is logged as an error whatever loggingOn says, and names the instance
+    assert "[3] fmi2_host0: " in run.log
+
+
+def test_a_missing_python_in_fmusim(built_fmus, fmusim, tmp_path):
+    fmu = _edited(built_fmus["plant"], tmp_path / "nopython.fmu", "resources/python.cfg",
+                  lambda s: s.replace("libpython = ", "libpython = /nowhere"))
+    run = run_fmusim(fmusim, fmu, 0.1, 0.01)
+    assert run.returncode not in (0, 139, -11), run.log
+    assert "cannot load the Python" in run.log and "quadfmu build" in run.log
+
+
+def test_quadfmu_check_says_why_an_fmu_does_not_work(built_fmus, c_host, tmp_path):
+    broken = _edited(built_fmus["plant"], tmp_path / "broken.fmu", "resources/python.cfg",
+                     lambda s: s.replace("libpython = ", "libpython = /nowhere"))
+    proc = subprocess.run([sys.executable, "-m", "cosim", "check", str(built_fmus["plant"]), str(broken)],
+                          capture_output=True, text=True, timeout=300, env={**os.environ, "PATH": "/usr/bin:/bin"})
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    good, bad = proc.stdout.splitlines()
+    assert "works in the C host" in good
+    assert "does not work in the C host" in bad and "cannot load the Python" in bad
+    missing = subprocess.run([sys.executable, "-m", "cosim", "check", str(tmp_path / "none.fmu")],
+                             capture_output=True, text=True, timeout=60)
+    assert missing.returncode == 2 and "none.fmu: no such file" in missing.stderr
+
+
+# ------------------------------------------------------------------------- what an FMU records
+def test_each_fmu_says_what_it_needs(built_fmus):
+    for name, fmu in built_fmus.items():
+        with zipfile.ZipFile(fmu) as zf:
+            names = set(zf.namelist())
+            cfg = dict(line.split(" = ", 1) for line in zf.read("resources/python.cfg").decode().splitlines()
+                       if " = " in line and not line.startswith("#"))
+            reqs = zf.read("resources/requirements.txt").decode()
+        assert {"binaries/linux64/" + native.LAUNCHED_BINARY, "resources/quadfmu_prelude.py"} <= names
+        assert cfg["version"] == f"{sys.version_info.major}.{sys.version_info.minor}"
+        assert Path(cfg["libpython"]).is_file() and Path(cfg["stdlib"], "os.py").is_file()
+        assert f"# Python {cfg['version']} (built with {cfg['full_version']})" in reqs
+        if name == "trajectory":
+            import numpy
+            import scipy
+
+            assert f"numpy>=1.26  # built with {numpy.__version__}" in reqs
+            assert f"scipy>=1.11  # built with {scipy.__version__}" in reqs
+
+
+def test_without_a_compiler_the_build_warns_and_ships_pythonfmus_binary(tmp_path, monkeypatch):
+    from builders import fmu as builder
+
+    def no_compiler(cache=None):
+        raise native.NativeBuildError("fmi2_launcher: no C compiler (set CC, or install gcc)")
+
+    monkeypatch.setattr(builder.native, "compile_launcher", no_compiler)
+    with pytest.warns(builder.BuildWarning, match="runs in Python hosts only"):
+        path = builder.build("plant", tmp_path)
+    with zipfile.ZipFile(path) as zf:
+        binaries = sorted(n for n in zf.namelist() if n.startswith("binaries/"))
+    assert binaries == ["binaries/linux64/QuadPlant.so"]
+
+
+def test_in_a_python_host_the_launcher_leaves_the_interpreter_alone(built_fmus):
+    """Under fmpy the process's own Python runs the FMU: no second runtime, sys.path unchanged."""
+    code = (
+        "import sys, json\n"
+        "from fmpy import simulate_fmu\n"
+        "before = list(sys.path)\n"
+        f"r = simulate_fmu({str(built_fmus['plant'])!r}, stop_time=0.5, output_interval=0.01,\n"
+        "                 start_values={'omega1': 0, 'omega2': 0, 'omega3': 0, 'omega4': 0})\n"
+        "print(json.dumps([float(r['z'][-1]), [p for p in sys.path if p not in before]]))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    import json
+
+    z, added = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert z == pytest.approx(-G * 0.25 / 2, abs=1e-9)
+    assert len(added) == 1 and added[0].endswith("resources")  # pythonfmu's own entry: the FMU's resources
