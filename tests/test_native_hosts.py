@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from builders import native
-from builders.hostcheck import check_fmu, run_c_host, run_fmusim
+from builders.hostcheck import check_fmu, clean_environment, run_c_host, run_fmusim
 
 from .conftest import HOVER_RPM
 
@@ -225,3 +225,28 @@ def test_in_a_python_host_the_launcher_leaves_the_interpreter_alone(built_fmus):
     z, added = json.loads(proc.stdout.strip().splitlines()[-1])
     assert z == pytest.approx(-G * 0.25 / 2, abs=1e-9)
     assert len(added) == 1 and added[0].endswith("resources")  # pythonfmu's own entry: the FMU's resources
+
+
+# ------------------------------------------------------------------------------- libcosim in C
+def test_libcosim_with_no_python_flies_the_climb(built_fmus, c_host, tmp_path):
+    """libcosim's C API (the libcosimc.so that libcosimpy ships) in a C program runs the mission's SSP."""
+    libcosimpy = pytest.importorskip("libcosimpy")
+    from cosim.defaults import quadrotor_system
+    from cosim.ssp import write_ssp
+
+    lib = Path(libcosimpy.__file__).resolve().parent / "libcosimc"
+    host = tmp_path / "cosim_host"
+    subprocess.run([native.compiler(), "-O1", "-o", str(host), str(Path(__file__).parent / "hosts" / "cosim_host.c"),
+                    f"-L{lib}", "-lcosimc", f"-Wl,-rpath,{lib}"], check=True, timeout=120)
+    folder = tmp_path / "system"
+    with zipfile.ZipFile(write_ssp(quadrotor_system(built_fmus), tmp_path / "mission.ssp")) as zf:
+        zf.extractall(folder)
+    proc = subprocess.run([str(host), str(folder), "6", "0.001", "0.5", "plant", "x", "y", "z"],
+                          capture_output=True, text=True, timeout=300, env=clean_environment())
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    rows = {round(float(t), 3): (float(x), float(y), float(z))
+            for t, x, y, z in (line.split(",") for line in proc.stdout.splitlines())}
+    assert sorted(rows) == [0.5 * k for k in range(1, 13)]
+    # the climb: the reference spline passes 2 m at 5 s; the controller tracks z within 2 cm, x and y stay 0
+    assert rows[5.0][2] == pytest.approx(2.0, abs=0.02)
+    assert all(abs(x) < 1e-9 and abs(y) < 1e-9 for x, y, _ in rows.values())
