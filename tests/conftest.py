@@ -7,7 +7,7 @@ import pytest
 
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 
-HOVER_RPM = 1254.8965  # model notes §10, sqrt(m g / (4 Cf))
+HOVER_RPM = 1254.8965  # docs/model.md §2.5, sqrt(m g / (4 Cf))
 
 
 @pytest.fixture

@@ -73,7 +73,7 @@ def test_waypoint_run(tmp_path):
 
 
 def test_slow_command_filters_diverge_and_keep_results(tmp_path):
-    """Model notes §3.8: wn = 50 rad/s (zeta 0.9) diverges at t = 21.7 s."""
+    """docs/model.md §3.1: wn = 50 rad/s (zeta 0.9) diverges at t = 21.7 s."""
     proc = quadfmu("reference", "--out", str(tmp_path), "--quiet", "--no-plots",
                    "--set", "controller.filter_wn=50")
     assert proc.returncode == 1, proc.stderr

@@ -154,7 +154,7 @@ def test_hover_poles_contain_the_ideal_altitude_and_yaw_dynamics():
 
 
 def test_command_filter_stability_limit_matches_the_notes():
-    """Model notes §3.8: with zeta = 0.9 the hover loop loses stability below wn = 53.9 rad/s."""
+    """docs/model.md §3.1: with zeta = 0.9 the hover loop loses stability below wn = 53.9 rad/s."""
     def unstable(wn):
         return np.max(_hover_poles(ControllerParams(Gamma1=0.0, Gamma2=0.0, filter_wn=wn)).real) > 0.0
 

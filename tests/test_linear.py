@@ -19,7 +19,7 @@ from fmus.core.trajectory import WaypointTrajectory
 from .conftest import HOVER_RPM, jacobian
 from .test_plant import _closed_form
 
-K = 1.119757  # model notes §10, 1/s
+K = 1.119757  # docs/model.md §2.5, 1/s
 
 
 def test_hover_trim_and_the_closed_form():
@@ -34,7 +34,7 @@ def test_hover_trim_and_the_closed_form():
     k = 2 * p.A1c * math.sqrt(p.Cf * p.g) / (p.k_w * math.sqrt(p.m) * p.r)
     assert k == pytest.approx(K, abs=5e-7)
     np.testing.assert_allclose(lin.A, _closed_form(p, k), rtol=1e-6, atol=1e-9)
-    np.testing.assert_allclose(lin.B[8], [3.908689e-3] * 4, rtol=1e-6)  # model notes §10, per rpm
+    np.testing.assert_allclose(lin.B[8], [3.908689e-3] * 4, rtol=1e-6)  # docs/model.md §2.5, per rpm
     np.testing.assert_allclose(lin.B[9], 7.370294e-1 * np.array([1, -1, -1, 1]), rtol=1e-6)
     eig = np.linalg.eigvals(lin.A)
     for target in (-k + 1j * k, -k - 1j * k):

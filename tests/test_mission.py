@@ -1,5 +1,5 @@
 """The paper's 70 s mission flown by the monolithic reference, checked against the paper's bounds
-and the model notes' figures; fixed-step RK4 against solve_ivp."""
+and docs/model.md's figures; fixed-step RK4 against solve_ivp."""
 
 from __future__ import annotations
 
@@ -41,15 +41,15 @@ def test_mission_within_the_papers_bounds(runs, method):
 
 def test_mission_matches_the_model_notes(runs):
     s, _ = runs["rk4"]
-    # model notes §4: w_i^2 within [1.5234e6, 1.6261e6] rpm^2 in the nominal run
+    # docs/model.md §6: w_i^2 within [1.5234e6, 1.6261e6] rpm^2 in the nominal run
     assert s["rotor_speed_sq_min_rpm2"] == pytest.approx(1.5234e6, rel=1e-4)
     assert s["rotor_speed_sq_max_rpm2"] == pytest.approx(1.6261e6, rel=1e-4)
-    # model notes E25: with Gamma = 7e-5 the estimate is 0.022 of the true angle at t = 50 s
+    # docs/model.md §6: with Gamma = 7e-5 the estimate is 0.022 of the true angle at t = 50 s
     ratio = s["flapping_estimate_ratio"]
     assert ratio["t"] == 50.0
     assert ratio["beta"] == pytest.approx(0.022, abs=0.001)
     assert ratio["beta_perp"] == pytest.approx(0.022, abs=0.001)
-    # model notes §7: errors of 1-2 cm per axis, tilt about 6 degrees in cruise
+    # docs/model.md §6: errors of 1-2 cm per axis, tilt about 6 degrees in cruise
     assert all(0.005 < s["max_abs_error"][a] < 0.02 for a in "xyz")
     assert 5.5 < s["max_tilt_deg"] < 6.5
 
@@ -84,7 +84,7 @@ def test_results_and_summary_files(runs):
 
 
 def test_larger_adaptation_gain_learns_the_flapping_angles(tmp_path):
-    """Model notes E25: Gamma of about 7e-3 makes the estimate follow the flapping angle."""
+    """docs/model.md §6: Gamma of about 7e-3 makes the estimate follow the flapping angle."""
     loop = ClosedLoop(PlantParams(), ControllerParams(Gamma1=7e-3, Gamma2=7e-3), Mission())
     s = run_reference(loop, tmp_path, step=2e-3, output_interval=0.1)
     assert s["status"] == "completed"

@@ -89,7 +89,7 @@ def _closed_form(p: PlantParams, kc: float, psi0: float = 0.0):
 @pytest.mark.parametrize(
     ("k_w", "flap_on", "psi0", "kc"),
     [
-        (math.pi / 30.0, True, 0.0, 1.119757),  # model notes §10
+        (math.pi / 30.0, True, 0.0, 1.119757),  # docs/model.md §2.5
         (1.0, True, 0.0, 0.117261),
         (math.pi / 30.0, False, 0.0, 0.0),
         (math.pi / 30.0, True, 0.7, 1.119757),
@@ -115,7 +115,7 @@ def test_hover_input_jacobian_matches_closed_form(plant_params):
     w_h = hover_speed(p)
     b = jacobian(lambda w: plant.derivatives(0.0, [0.0] * 12, w, p), [w_h] * 4)
     assert np.all(b[:8] == 0.0)
-    # model notes §10, rows for rotor speeds in rpm
+    # docs/model.md §2.5, rows for rotor speeds in rpm
     np.testing.assert_allclose(b[8], [3.908689e-3] * 4, rtol=1e-6)
     np.testing.assert_allclose(b[9], 7.370294e-1 * np.array([1, -1, -1, 1]), rtol=1e-6)
     np.testing.assert_allclose(b[10], 7.370294e-1 * np.array([-1, -1, 1, 1]), rtol=1e-6)

@@ -41,7 +41,7 @@ def test_mixer_and_eq7_invert_each_other():
 def test_mixer_at_hover_gives_the_trim_speed():
     p = PlantParams()
     w = speeds_sq_from_controls(p.m * p.g, 0.0, 0.0, 0.0, p)
-    np.testing.assert_allclose(w, [1.574765e6] * 4, rtol=1e-6)  # model notes §10
+    np.testing.assert_allclose(w, [1.574765e6] * 4, rtol=1e-6)  # docs/model.md §2.5
     np.testing.assert_allclose(np.sqrt(w), [1254.8965] * 4, rtol=1e-7)
 
 

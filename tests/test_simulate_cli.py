@@ -92,4 +92,4 @@ def test_a_diverging_run_exits_non_zero_with_its_status(fmu_dir, tmp_path):
     assert proc.returncode == 1
     assert "status: diverged" in proc.stdout
     s = json.loads((tmp_path / "summary.json").read_text())
-    assert s["status"] == "diverged" and s["t_end"] == pytest.approx(21.7, abs=1.5)  # model notes §3.8
+    assert s["status"] == "diverged" and s["t_end"] == pytest.approx(21.7, abs=1.5)  # docs/model.md §3.1

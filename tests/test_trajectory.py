@@ -20,7 +20,7 @@ def test_climb_passes_through_its_knots():
     assert climb.breaks == [0.0, 2.5, 5.0, 7.5, 10.0]
     for t, z in zip(climb.breaks, [0.0, 1 / 3, 2.0, 11 / 3, 4.0], strict=True):
         assert climb(t)[0] == pytest.approx(z, abs=1e-14)
-    # model notes §5: peak velocity 0.8 m/s at 5 s, triangular acceleration of +-0.32 m/s2
+    # docs/model.md §5: peak velocity 0.8 m/s at 5 s, triangular acceleration of +-0.32 m/s2
     assert climb(5.0)[1] == pytest.approx(0.8, rel=1e-12)
     assert climb(2.5)[2] == pytest.approx(0.32, rel=1e-12)
     assert climb(7.5)[2] == pytest.approx(-0.32, rel=1e-12)

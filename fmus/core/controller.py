@@ -1,6 +1,6 @@
 """Adaptive backstepping position and yaw controller with the flapping-angle estimator.
 
-Implements eqs 11-48 of the paper as corrected in the model notes (§3): altitude (eq 16),
+Implements eqs 11-48 of the paper as corrected in docs/model.md §3 (corrections C5-C9, C13): altitude (eq 16),
 x and y virtual controls (eqs 19, 23), the estimator (corrected eq 27), pitch and roll
 (eqs 31-38) and yaw (eq 47), followed by the mixer (inverse of eq 7). The derivatives of the
 virtual controls that the paper leaves open are produced by second-order command filters

@@ -1,4 +1,4 @@
-"""Eq 7 (squared rotor speeds to U1..U4) and its exact inverse, the mixer (model notes §4).
+"""Eq 7 (squared rotor speeds to U1..U4) and its exact inverse, the mixer (docs/model.md §4).
 
 Rotor layout (X configuration, body z up): 1 front left and 3 rear right spin clockwise seen
 from above, 2 front right and 4 rear left counter-clockwise.

@@ -27,7 +27,7 @@ def flapping_gain(w1: float, w2: float, w3: float, w4: float, thrust: float, p: 
 
     The in-plane body force is ``-k * [[A1c, A1s], [-A1s, A1c]] @ [u, v]``. Written this way
     the force has no division by the speed and is smooth at zero body velocity (the alpha-free
-    form of the model notes). ``w1..w4`` are the clipped rotor speeds [rpm].
+    form of docs/model.md §2.2). ``w1..w4`` are the clipped rotor speeds [rpm].
     """
     scale = p.Cf / (p.k_w * p.r)
     mode = p.flap_omega

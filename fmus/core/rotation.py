@@ -1,4 +1,4 @@
-"""ZYX Euler rotation from the body frame to the world frame (corrected rotation matrix, model notes §2.2)."""
+"""ZYX Euler rotation from the body frame to the world frame (docs/model.md §1, correction C1)."""
 
 from __future__ import annotations
 

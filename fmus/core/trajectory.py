@@ -54,7 +54,7 @@ def s_curve(duration: float, distance: float, ramp: float) -> PiecewiseCubic:
     """Rest-to-rest S-curve covering ``distance`` in ``duration`` with ramp time ``ramp``.
 
     A clamped cubic spline through waypoints chosen so that the acceleration is zero at both
-    ends (model notes §5): piecewise-linear acceleration, piecewise-constant jerk, C2.
+    ends (docs/model.md §5): piecewise-linear acceleration, piecewise-constant jerk, C2.
 
     Parameters
     ----------
