@@ -182,6 +182,39 @@ def _binaries(component: Component) -> dict[str, Path]:
     return {main: launcher, f"binaries/{PLATFORM}/{native.LAUNCHED_BINARY}": pythonfmu_binary}
 
 
+# zip entries carry this date (the earliest a zip can hold) unless SOURCE_DATE_EPOCH says otherwise
+_ZIP_EPOCH = (1980, 1, 1, 0, 0, 0)
+
+
+def _content_digest(members: dict[str, bytes]) -> str:
+    """Hash of every archive member but the model description: with it, the GUID follows the content."""
+    h = hashlib.sha256()
+    for name in sorted(members):
+        h.update(name.encode() + b"\0" + hashlib.sha256(members[name]).digest())
+    return h.hexdigest()
+
+
+def _zip_date() -> tuple[int, int, int, int, int, int]:
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    if not epoch:
+        return _ZIP_EPOCH
+    import datetime
+
+    when = datetime.datetime.fromtimestamp(max(int(epoch), 315532800), datetime.UTC)
+    return (when.year, when.month, when.day, when.hour, when.minute, when.second)
+
+
+def _write_archive(path: Path, members: dict[str, bytes]) -> None:
+    """A zip whose bytes depend on ``members`` only: sorted names, one date, fixed modes and compression."""
+    date = _zip_date()
+    with zipfile.ZipFile(path, "w") as zf:
+        for name in sorted(members):
+            info = zipfile.ZipInfo(name, date_time=date)
+            info.external_attr = (0o755 if name.endswith(".so") else 0o644) << 16
+            info.compress_type = zipfile.ZIP_DEFLATED
+            zf.writestr(info, members[name], compresslevel=9)
+
+
 def _load_slave_class(component: Component, resources: Path, entry: str, digest: str) -> type:
     """Import the staged slave class (the very code the FMU will run), then forget the import."""
     sys.path.insert(0, str(resources))
@@ -241,14 +274,14 @@ def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bo
                 outputs, initial = measure(lambda: cls(instance_name="build"))
             except Exception as exc:
                 raise BuildError(f"{name}: the slave fails in-process: {type(exc).__name__}: {exc}") from exc
-            xml = model_description(slave, component.cls, digest, outputs, initial, version=_version())
-            with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
-                zf.writestr("modelDescription.xml", xml)
-                for arcname, binary in _binaries(component).items():
-                    zf.write(binary, arcname)
-                for f in sorted(resources.rglob("*")):
-                    if f.is_file():
-                        zf.write(f, f"resources/{f.relative_to(resources).as_posix()}")
+            members = {arcname: binary.read_bytes() for arcname, binary in _binaries(component).items()}
+            for f in sorted(resources.rglob("*")):
+                if f.is_file() and "__pycache__" not in f.parts:  # the import above may leave bytecode
+                    members[f"resources/{f.relative_to(resources).as_posix()}"] = f.read_bytes()
+            xml = model_description(slave, component.cls, _content_digest(members), outputs, initial,
+                                    version=_version())
+            members["modelDescription.xml"] = xml
+            _write_archive(partial, members)
         if validate:
             from fmpy.validation import validate_fmu
 

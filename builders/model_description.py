@@ -8,22 +8,18 @@ dependencies are obtained).
 from __future__ import annotations
 
 import datetime
+import os
 import uuid
 from xml.dom.minidom import parseString
 from xml.etree.ElementTree import Element, SubElement, tostring
 
+from fmus.core.params import MISSION_EXPERIMENT
 from fmus.slave import ComponentSlave, VarSpec
+from fmus.units import unit_elements
 
 from .structure import Structure
-from .units import unit_definitions
 
 __all__ = ["DEFAULT_EXPERIMENT", "model_description"]
-
-DEFAULT_EXPERIMENT = {"startTime": "0", "stopTime": "70", "stepSize": "0.001"}
-"""The paper's 70 s mission at a 1 ms communication step."""
-
-_NAMESPACE = uuid.UUID("5b1d0c56-3c1e-4b43-9d0e-6a2b53f0c8a1")
-
 
 def _fmt(value: object) -> str:
     if isinstance(value, bool):
@@ -31,6 +27,13 @@ def _fmt(value: object) -> str:
     if isinstance(value, float):
         return repr(value)
     return str(value)
+
+
+DEFAULT_EXPERIMENT = {"startTime": _fmt(MISSION_EXPERIMENT.start), "stopTime": _fmt(MISSION_EXPERIMENT.stop),
+                      "stepSize": _fmt(MISSION_EXPERIMENT.step)}
+"""The paper's 70 s mission at a 1 ms communication step."""
+
+_NAMESPACE = uuid.UUID("5b1d0c56-3c1e-4b43-9d0e-6a2b53f0c8a1")
 
 
 def _variable(vr: int, s: VarSpec) -> Element:
@@ -66,13 +69,13 @@ def model_description(slave: ComponentSlave, model_identifier: str, digest: str,
     model_identifier : str
         The FMU's model identifier (also the name of its binary).
     digest : str
-        Hash of the bundled sources; the GUID derives from it and the description.
+        Hash of the FMU's other content (binaries, resources); the GUID derives from it and the
+        description, so the same sources give the same GUID.
     outputs, initial : Structure
         Dependencies of the outputs on inputs, after and during initialisation.
     version : str
         Version of the project, written into the description.
     """
-    now = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
     root = Element("fmiModelDescription", {
         "fmiVersion": "2.0",
         "modelName": model_identifier,
@@ -80,10 +83,13 @@ def model_description(slave: ComponentSlave, model_identifier: str, digest: str,
         "description": type(slave).description,
         "version": version,
         "generationTool": f"quadrotor-fmi {version} (pythonfmu)",
-        "generationDateAndTime": now,
         "variableNamingConvention": "structured",
         "numberOfEventIndicators": "0",
     })
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")  # a build date only when the build asks for one
+    if epoch:
+        when = datetime.datetime.fromtimestamp(int(epoch), datetime.UTC)
+        root.set("generationDateAndTime", when.isoformat(timespec="seconds").replace("+00:00", "Z"))
     SubElement(root, "CoSimulation", {
         "modelIdentifier": model_identifier,
         "needsExecutionTool": "true",
@@ -97,7 +103,7 @@ def model_description(slave: ComponentSlave, model_identifier: str, digest: str,
     })
     units = {s.unit for s in slave.specs if s.kind == "Real" and s.unit}
     if units:
-        root.append(unit_definitions(units))
+        root.append(unit_elements(units))
     cats = SubElement(root, "LogCategories")
     for name, text in slave.log_categories.items():
         SubElement(cats, "Category", {"name": name, "description": text})

@@ -8,9 +8,10 @@ come from the dependency graph (connections plus the FMUs' declared output depen
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
+
+from fmus.core.fields import check_range, parse_bool
 
 from .system import Connection, System
 
@@ -43,25 +44,17 @@ def coerce_value(var, value: Any) -> Any:
     if kind == "String":
         return str(value)
     if kind == "Boolean":
-        if isinstance(value, bool):
-            return value
-        text = str(value).strip().lower()
-        if text in ("1", "true", "yes", "on"):
-            return True
-        if text in ("0", "false", "no", "off"):
-            return False
-        raise ValueError(f"{value!r} is not a boolean (true/false)")
+        try:
+            return parse_bool(value)
+        except ValueError as exc:
+            raise ValueError(f"value {exc}") from None
     try:
         number = float(value) if kind == "Real" else int(str(value).strip())
     except (TypeError, ValueError):
-        raise ValueError(f"{value!r} is not {'a number' if kind == 'Real' else 'an integer'}") from None
-    if isinstance(number, float) and not math.isfinite(number):
-        raise ValueError(f"{value!r} is not a finite number")
-    unit = f" {var.unit}" if getattr(var, "unit", None) else ""
-    if var.min is not None and number < float(var.min):
-        raise ValueError(f"{number!r}{unit} is below the minimum {var.min}{unit}")
-    if var.max is not None and number > float(var.max):
-        raise ValueError(f"{number!r}{unit} is above the maximum {var.max}{unit}")
+        raise ValueError(f"value {value!r} is not {'a number' if kind == 'Real' else 'an integer'}") from None
+    unit = getattr(var, "unit", None) or ""
+    check_range(f"value {number!r} {unit}".rstrip(), number, unit, ge=None if var.min is None else float(var.min),
+                le=None if var.max is None else float(var.max))
     return number
 
 
@@ -133,7 +126,7 @@ def check_system(system: System, mds: dict[str, Any]) -> list[Problem]:
                 try:
                     coerce_value(v, value)
                 except ValueError as exc:
-                    problems.append(Problem("error", name, pname, f"invalid value: {exc}"))
+                    problems.append(Problem("error", name, pname, str(exc)))
     if not any(p.level == "error" for p in problems):
         loop = algebraic_loop(system, mds)
         if loop:

@@ -10,14 +10,14 @@ from pathlib import Path
 
 from fmus.core.closed_loop import ClosedLoop
 from fmus.core.fields import with_changes
+from fmus.core.params import COMPONENT_PARAMETERS as COMPONENTS
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission, WaypointTrajectory
 
 from .reference import IVP_METHODS, run_reference
+from .settings import split_setting
 
 __all__ = ["main", "parse_settings"]
-
-COMPONENTS = {"plant": PlantParams, "controller": ControllerParams, "trajectory": MissionParams}
 
 EXIT_OK, EXIT_RUN_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -30,14 +30,18 @@ def parse_settings(items: Sequence[str]) -> dict[str, dict[str, str]]:
     """Split ``comp.param=value`` settings by component, checking the component names."""
     out: dict[str, dict[str, str]] = {name: {} for name in COMPONENTS}
     for item in items:
-        name, sep, value = item.partition("=")
-        comp, dot, par = name.strip().partition(".")
-        if not sep or not dot or not par:
-            raise UsageError(f"--set {item!r}: expected component.parameter=value")
+        comp, par, value = _split(item)
         if comp not in COMPONENTS:
             raise UsageError(f"--set {item!r}: unknown component {comp!r}; known: {', '.join(COMPONENTS)}")
-        out[comp][par] = value.strip()
+        out[comp][par] = value
     return out
+
+
+def _split(item: str) -> tuple[str, str, str]:
+    try:
+        return split_setting(item)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def build_loop(settings: Sequence[str], waypoints: Path | None) -> ClosedLoop:
@@ -226,13 +230,10 @@ def _load_system(args: argparse.Namespace, cleanup: list) -> object:
         except KeyError as exc:
             raise UsageError(exc.args[0]) from None
     for item in args.set:
-        name, sep, value = item.partition("=")
-        comp, dot, par = name.strip().partition(".")
-        if not sep or not dot or not par:
-            raise UsageError(f"--set {item!r}: expected component.parameter=value")
+        comp, par, value = _split(item)
         if comp not in system.components:
             raise UsageError(f"--set {item!r}: unknown component {comp!r}; known: {', '.join(system.components)}")
-        system.components[comp].parameters[par] = value.strip()
+        system.components[comp].parameters[par] = value
     return system
 
 

@@ -7,13 +7,11 @@ from pathlib import Path
 
 from builders.fmu import COMPONENTS, build, source_digest
 from fmus.core.fields import describe
-from fmus.core.params import ControllerParams, MissionParams, PlantParams
+from fmus.core.params import COMPONENT_PARAMETERS
 
 from .system import System, default_system
 
 __all__ = ["cache_dir", "default_fmus", "default_parameters", "quadrotor_system"]
-
-_PARAMS = {"plant": PlantParams, "controller": ControllerParams, "trajectory": MissionParams}
 
 
 def cache_dir() -> Path:
@@ -39,7 +37,7 @@ def default_fmus(folder: Path | None = None, report=print) -> dict[str, Path]:
 
 def default_parameters(component: str) -> dict[str, object]:
     """The paper's parameter values of one of the project's components, by FMU variable name."""
-    return {name: meta["default"] for name, meta in describe(_PARAMS[component]).items()}
+    return {name: meta["default"] for name, meta in describe(COMPONENT_PARAMETERS[component]).items()}
 
 
 def quadrotor_system(fmus: dict[str, Path], with_parameters: bool = True) -> System:

@@ -77,10 +77,6 @@ class OperatingPoint:
     residual: float  # largest |dx/dt| left at the point, after subtracting the wanted motion
 
 
-def _hover_speed(p: PlantParams) -> float:
-    return math.sqrt(p.m * p.g / (4.0 * p.Cf))
-
-
 def trim_plant(p: PlantParams | None = None, *, speed: float = 0.0, heading: float = 0.0,
                height: float = 0.0) -> OperatingPoint:
     """Hover (``speed = 0``) or steady straight level flight at ``speed`` [m/s] along ``heading`` [rad].
@@ -103,7 +99,7 @@ def trim_plant(p: PlantParams | None = None, *, speed: float = 0.0, heading: flo
     # accelerations must vanish: six equations for roll, pitch and the four rotor speeds
     with warnings.catch_warnings():  # it counts the fixed states as constraints and warns; the residual tells
         warnings.simplefilter("ignore", UserWarning)
-        op = ct.find_operating_point(sys, x0, [_hover_speed(p)] * 4, state_indices=fixed, derivs=dx,
+        op = ct.find_operating_point(sys, x0, [plant.hover_speed(p)] * 4, state_indices=fixed, derivs=dx,
                                      deriv_indices=list(range(6, 12)), return_result=True)
     states, inputs = np.asarray(op.states), np.asarray(op.inputs)
     residual = float(np.max(np.abs(np.array(plant.derivatives(0.0, states, inputs, p)) - dx)))

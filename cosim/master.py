@@ -38,6 +38,7 @@ from .fmu import FmiError, FmuComponent, FmuLoadError, LogRouter
 from .progress import Progress
 from .recording import CsvRecorder, MissionMetrics
 from .system import System
+from .timegrid import time_grid
 
 __all__ = ["ALGORITHMS", "FmuLoadError", "RunOptions", "SystemCheckError", "simulate"]
 
@@ -100,18 +101,6 @@ class _Signals:
         finally:
             for sig, handler in self._previous.items():
                 signal.signal(sig, handler)
-
-
-def _grid(start: float, stop: float, step: float, interval: float) -> tuple[int, int]:
-    if not step > 0.0:
-        raise ValueError(f"step = {step!r} s is invalid: expected > 0 s")
-    n = round((stop - start) / step)
-    if n < 1 or abs(start + n * step - stop) > 1e-9 * max(1.0, abs(stop)):
-        raise ValueError(f"stop = {stop!r} s is not a whole number of steps of {step!r} s from {start!r} s")
-    every = round(interval / step)
-    if every < 1 or abs(every * step - interval) > 1e-9 * interval:
-        raise ValueError(f"output interval {interval!r} s is not a whole number of steps of {step!r} s")
-    return n, every
 
 
 class _Plan:
@@ -205,7 +194,7 @@ def simulate(system: System, out_dir: Path, options: RunOptions | None = None) -
     step = options.step if options.step is not None else system.step
     if stop is None or step is None:
         raise ValueError("the system gives no stop time or step; pass them")
-    n, every = _grid(start, stop, step, options.output_interval)
+    n, every = time_grid(start, stop, step, options.output_interval)
     if options.step_timeout is not None and not options.step_timeout > 0.0:
         raise ValueError(f"step timeout {options.step_timeout!r} s is invalid: expected > 0 s")
     out_dir = Path(out_dir)

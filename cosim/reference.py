@@ -24,6 +24,7 @@ from fmus.core.integrators import rk4_kernel
 
 from .progress import Progress
 from .recording import CsvRecorder, MissionMetrics
+from .timegrid import time_grid
 
 __all__ = ["IVP_METHODS", "run_reference"]
 
@@ -36,17 +37,6 @@ class RunEnded(Exception):  # noqa: N818  (an outcome, not an error)
     def __init__(self, status: str, message: str) -> None:
         super().__init__(message)
         self.status = status
-
-
-def _grid(stop: float, step: float, output_interval: float) -> tuple[int, int]:
-    n = round(stop / step)
-    if n < 1 or abs(n * step - stop) > 1e-9 * max(1.0, stop):
-        raise ValueError(f"reference: stop = {stop!r} s is not a whole number of steps of {step!r} s")
-    every = round(output_interval / step)
-    if every < 1 or abs(every * step - output_interval) > 1e-9 * output_interval:
-        raise ValueError(f"reference: output_interval = {output_interval!r} s is not a whole number "
-                         f"of steps of {step!r} s")
-    return n, every
 
 
 def _rk4(loop: ClosedLoop, z: list[float], n: int, h: float) -> Iterator[tuple[int, list[float], tuple]]:
@@ -134,10 +124,8 @@ def run_reference(
     """
     if method != "rk4" and method not in IVP_METHODS:
         raise ValueError(f"reference: method = {method!r} is unknown; use rk4 or one of {', '.join(IVP_METHODS)}")
-    if not step > 0.0:
-        raise ValueError(f"reference: step = {step!r} s is invalid: expected > 0 s")
     stop = loop.trajectory.duration if stop is None else stop
-    n, every = _grid(stop, step, output_interval)
+    n, every = time_grid(0.0, stop, step, output_interval)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     metrics = MissionMetrics(loop.signal_names)

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 from xml.etree import ElementTree as ET
 
-from builders.units import si_of
+from fmus.units import unit_elements
 
 from .fmu import inspect_fmu
 from .system import Component, Connection, System
@@ -58,15 +58,7 @@ def _parameter_set(name: str, values: dict[str, Any], types: dict[str, str]) -> 
 
 
 def _units_element(units: set[str]) -> ET.Element:
-    root = ET.Element(_q("ssd", "Units"))
-    for name in sorted(units):
-        exps, factor = si_of(name)
-        unit = ET.SubElement(root, _q("ssc", "Unit"), {"name": name})
-        attrib = {k: str(v) for k, v in exps.items()}
-        if factor != 1.0:
-            attrib["factor"] = repr(factor)
-        ET.SubElement(unit, _q("ssc", "BaseUnit"), attrib)
-    return root
+    return unit_elements(units, _q("ssd", "Units"), _q("ssc", "Unit"), _q("ssc", "BaseUnit"))
 
 
 def _ssd(system: System, sources: dict[str, str], ssv: dict[str, str], mds: dict[str, Any]) -> ET.Element:

@@ -30,6 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .settings import split_setting
+
 __all__ = ["COLUMNS", "SweepError", "Task", "execute", "parse_grid", "parse_sample", "plan", "run_task",
            "write_runs"]
 
@@ -50,11 +52,11 @@ class SweepError(ValueError):
 
 
 def _name(spec: str, flag: str) -> tuple[str, str]:
-    name, sep, rhs = spec.partition("=")
-    comp, dot, par = name.strip().partition(".")
-    if not sep or not dot or not par or not rhs.strip():
-        raise SweepError(f"{flag} {spec!r}: expected component.parameter=VALUES")
-    return f"{comp}.{par}", rhs.strip()
+    try:
+        comp, par, rhs = split_setting(spec, flag, "VALUES", allow_empty=False)
+    except ValueError as exc:
+        raise SweepError(str(exc)) from None
+    return f"{comp}.{par}", rhs
 
 
 def parse_grid(spec: str) -> tuple[str, list[str]]:

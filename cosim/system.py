@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from fmus.core.layout import PLANT_INPUTS, PLANT_STATE, REFERENCE
+from fmus.core.params import MISSION_EXPERIMENT
 
 __all__ = ["Component", "Connection", "System", "default_system"]
 
@@ -69,4 +70,5 @@ def default_system(fmus: dict[str, Path]) -> System:
     connections += [Connection("plant", n, "controller", n) for n in PLANT_STATE.names]
     connections += [Connection("controller", n, "plant", n) for n in PLANT_INPUTS.names]
     comps = {n: Component(n, Path(fmus[n])) for n in ("trajectory", "plant", "controller")}
-    return System("quadrotor", comps, connections, start=0.0, stop=70.0, step=1e-3)
+    e = MISSION_EXPERIMENT
+    return System("quadrotor", comps, connections, start=e.start, stop=e.stop, step=e.step)

@@ -8,8 +8,6 @@ state derivatives ``der_*`` depend directly on the inputs (they are computed whe
 
 from __future__ import annotations
 
-import math
-
 from .core import plant
 from .core.layout import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATE
 from .core.params import PlantParams
@@ -18,7 +16,7 @@ from .slave import ComponentSlave, derivative_specs, max_step_spec, parameter_sp
 __all__ = ["QuadPlant"]
 
 _DEFAULTS = PlantParams()
-HOVER_RPM = math.sqrt(_DEFAULTS.m * _DEFAULTS.g / (4.0 * _DEFAULTS.Cf))
+HOVER_RPM = plant.hover_speed(_DEFAULTS)
 
 
 class QuadPlant(ComponentSlave):

@@ -41,7 +41,7 @@ from typing import Any
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
-from .core.fields import describe
+from .core.fields import check_range, describe
 from .core.integrators import rk4
 from .core.layout import Layout
 
@@ -386,13 +386,8 @@ class ComponentSlave(Fmi2Slave):
             s, v = self.specs[i], self._values[i]
             if s.kind != "Real":
                 continue
-            where = f"parameter {s.name} = {v!r} {s.unit}".rstrip()
-            if not math.isfinite(v):
-                raise ValueError(f"{where} is invalid: expected a finite number")
-            if s.min is not None and (v <= s.min if s.gt else v < s.min):
-                raise ValueError(f"{where} is invalid: expected {'>' if s.gt else '>='} {s.min:g} {s.unit}".rstrip())
-            if s.max is not None and v > s.max:
-                raise ValueError(f"{where} is invalid: expected <= {s.max:g} {s.unit}".rstrip())
+            check_range(f"parameter {s.name} = {v!r} {s.unit}".rstrip(), v, s.unit,
+                        gt=s.min if s.gt else None, ge=None if s.gt else s.min, le=s.max)
 
     def start_values(self) -> list[float]:
         """Values of the ``*_start`` parameters, in layout order."""

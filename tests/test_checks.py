@@ -60,10 +60,10 @@ def test_unconnected_input_is_a_warning(built_fmus, mds):
 
 @pytest.mark.parametrize(("comp", "name", "value", "expect"), [
     ("plant", "mass", "1", "error: plant.mass: no such parameter"),
-    ("plant", "m", "heavy", "error: plant.m: invalid value: 'heavy' is not a number"),
-    ("plant", "m", "-0.8", "error: plant.m: invalid value: -0.8 kg is below the minimum 0.0 kg"),
-    ("plant", "m", "nan", "error: plant.m: invalid value: 'nan' is not a finite number"),
-    ("plant", "flap_on", "maybe", "error: plant.flap_on: invalid value: 'maybe' is not a boolean"),
+    ("plant", "m", "heavy", "error: plant.m: value 'heavy' is not a number"),
+    ("plant", "m", "-0.8", "error: plant.m: value -0.8 kg is invalid: expected >= 0 kg"),
+    ("plant", "m", "nan", "error: plant.m: value nan kg is invalid: expected a finite number"),
+    ("plant", "flap_on", "maybe", "error: plant.flap_on: value 'maybe' is not a boolean (true/false)"),
     ("plant", "x", "1", "error: plant.x: cannot be set: its causality is output"),
 ])
 def test_parameter_problems(built_fmus, mds, comp, name, value, expect):

@@ -67,6 +67,25 @@ def test_bundled_requirements(built_fmus):
     assert any(n.startswith("resources/quadfmu_trajectory_") and n.endswith("core/trajectory.py") for n in names)
 
 
+def test_builds_are_reproducible_and_the_guid_follows_the_content(tmp_path):
+    import time
+
+    first = build("plant", tmp_path / "a")
+    time.sleep(1.1)  # a build time anywhere in the archive would now differ
+    again = build("plant", tmp_path / "b")
+    assert first.read_bytes() == again.read_bytes()
+    with zipfile.ZipFile(first) as zf:
+        assert {i.date_time for i in zf.infolist()} == {(1980, 1, 1, 0, 0, 0)}
+        assert [i.filename for i in zf.infolist()] == sorted(i.filename for i in zf.infolist())
+    src = tmp_path / "fmus"
+    shutil.copytree(ROOT / "fmus", src, ignore=shutil.ignore_patterns("__pycache__"))
+    with (src / "core" / "plant.py").open("a") as f:
+        f.write("\n# a changed comment changes the content\n")
+    changed = build("plant", tmp_path / "c", package=src)
+    guids = {read_model_description(str(p)).guid for p in (first, again, changed)}
+    assert len(guids) == 2
+
+
 def test_trajectory_fmu_reproduces_the_spline(built_fmus):
     r = simulate_fmu(str(built_fmus["trajectory"]), stop_time=70.0, step_size=0.01, output_interval=0.01,
                      output=["x_d", "ydot_d", "zddot_d"])

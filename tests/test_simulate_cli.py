@@ -58,8 +58,8 @@ def test_export_then_simulate_the_archive(fmu_dir, tmp_path):
 
 @pytest.mark.parametrize(("args", "expect"), [
     (["--set", "plant.mass=1"], "quadfmu simulate: error: plant.mass: no such parameter"),
-    (["--set", "plant.m=abc"], "quadfmu simulate: error: plant.m: invalid value: 'abc' is not a number"),
-    (["--set", "plant.m=-1"], "quadfmu simulate: error: plant.m: invalid value: -1.0 kg is below the minimum 0.0 kg"),
+    (["--set", "plant.m=abc"], "quadfmu simulate: error: plant.m: value 'abc' is not a number"),
+    (["--set", "plant.m=-1"], "quadfmu simulate: error: plant.m: value -1.0 kg is invalid: expected >= 0 kg"),
     (["--set", "rotor.m=1"], "unknown component 'rotor'; known: trajectory, plant, controller"),
     (["--set", "plant.m"], "expected component.parameter=value"),
     (["--stop", "1.0003"], "stop = 1.0003 s is not a whole number of steps of 0.001 s from 0.0 s"),

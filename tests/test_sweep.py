@@ -69,7 +69,7 @@ def test_failed_runs_are_recorded_and_do_not_stop_the_sweep(built_fmus, tmp_path
     rows = table(tmp_path / "runs.csv")
     assert [r["status"] for r in rows] == ["completed", "error", "refused"]
     assert "parameter m = 0.0 kg is invalid" in rows[1]["message"]
-    assert "plant.m: invalid value: 'abc' is not a number" in rows[2]["message"]
+    assert "plant.m: value 'abc' is not a number" in rows[2]["message"]
 
 
 def test_a_hung_run_is_bounded_by_the_timeout(built_fmus, c_fmus, tmp_path):

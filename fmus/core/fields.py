@@ -12,7 +12,7 @@ import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
-__all__ = ["coerce", "describe", "param", "validate", "with_changes"]
+__all__ = ["check_range", "coerce", "describe", "param", "parse_bool", "validate", "with_changes"]
 
 
 def param(
@@ -56,15 +56,40 @@ def describe(obj_or_cls: Any) -> dict[str, dict[str, Any]]:
     return out
 
 
-def _range_text(meta: Mapping[str, Any]) -> str:
-    parts = []
-    if meta.get("gt") is not None:
-        parts.append(f"> {meta['gt']:g}")
-    if meta.get("ge") is not None:
-        parts.append(f">= {meta['ge']:g}")
-    if meta.get("le") is not None:
-        parts.append(f"<= {meta['le']:g}")
-    return " and ".join(parts)
+def check_range(where: str, value: float, unit: str = "", *, gt: float | None = None, ge: float | None = None,
+                le: float | None = None) -> None:
+    """The one range check of the project: parameter dataclasses, the FMU slaves and the master's values.
+
+    Raises
+    ------
+    ValueError
+        ``"<where> is invalid: expected a finite number"`` or ``"... expected > 0 kg"`` (the bounds
+        that fail, joined by "and"), ``where`` naming the parameter and the value.
+    """
+    if not math.isfinite(value):
+        raise ValueError(f"{where} is invalid: expected a finite number")
+    bounds = [(op, b) for op, b in ((">", gt), (">=", ge), ("<=", le)) if b is not None]
+    if not all(value > b if op == ">" else value >= b if op == ">=" else value <= b for op, b in bounds):
+        bounds = [f"{op} {b:g}" for op, b in bounds]
+        raise ValueError(f"{where} is invalid: expected {' and '.join(bounds)} {unit}".rstrip())
+
+
+def parse_bool(text: Any) -> bool:
+    """``true/false``, ``1/0``, ``yes/no``, ``on/off`` (any case) as a bool; a bool as itself.
+
+    Raises
+    ------
+    ValueError
+        ``"<text> is not a boolean (true/false)"``.
+    """
+    if isinstance(text, bool):
+        return text
+    low = str(text).strip().lower()
+    if low in ("1", "true", "yes", "on"):
+        return True
+    if low in ("0", "false", "no", "off"):
+        return False
+    raise ValueError(f"{text!r} is not a boolean (true/false)")
 
 
 def validate(obj: Any) -> None:
@@ -93,13 +118,7 @@ def validate(obj: Any) -> None:
             continue
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ValueError(f"{where} is invalid: expected a real number")
-        if not math.isfinite(value):
-            raise ValueError(f"{where} is invalid: expected a finite number")
-        gt, ge, le = meta.get("gt"), meta.get("ge"), meta.get("le")
-        if (gt is not None and not value > gt) or (ge is not None and not value >= ge) or (
-            le is not None and not value <= le
-        ):
-            raise ValueError(f"{where} is invalid: expected {_range_text(meta)} {unit}".rstrip())
+        check_range(where, value, unit, gt=meta.get("gt"), ge=meta.get("ge"), le=meta.get("le"))
 
 
 def coerce(cls: Any, name: str, text: str) -> Any:
@@ -118,12 +137,10 @@ def coerce(cls: Any, name: str, text: str) -> Any:
         raise KeyError(f"{cls.__name__} has no parameter {name!r}; known parameters: {known}")
     kind = fields[name]["type"]
     if kind is bool:
-        low = text.strip().lower()
-        if low in ("1", "true", "yes", "on"):
-            return True
-        if low in ("0", "false", "no", "off"):
-            return False
-        raise ValueError(f"{cls.__name__}.{name}: {text!r} is not a boolean (true/false)")
+        try:
+            return parse_bool(text)
+        except ValueError as exc:
+            raise ValueError(f"{cls.__name__}.{name}: {exc}") from None
     if kind is str:
         return text
     try:

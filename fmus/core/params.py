@@ -10,10 +10,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from .fields import param, validate
 
-__all__ = ["ControllerParams", "MissionParams", "PlantParams", "VehicleConstants"]
+__all__ = [
+    "COMPONENT_PARAMETERS",
+    "MISSION_EXPERIMENT",
+    "ControllerParams",
+    "Experiment",
+    "MissionParams",
+    "PlantParams",
+    "VehicleConstants",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -130,3 +139,21 @@ class MissionParams:
         """World (x, y) of the circle centre [m]."""
         return (self.x0 + self.circle_radius * math.cos(self.circle_centre_bearing),
                 self.y0 + self.circle_radius * math.sin(self.circle_centre_bearing))
+
+
+COMPONENT_PARAMETERS = MappingProxyType({"plant": PlantParams, "controller": ControllerParams,
+                                         "trajectory": MissionParams})
+"""The parameter class of each of the project's components, by component name."""
+
+
+@dataclass(frozen=True, slots=True)
+class Experiment:
+    """A run's time span and communication step [s]."""
+
+    start: float
+    stop: float
+    step: float
+
+
+MISSION_EXPERIMENT = Experiment(0.0, MissionParams().duration, 1e-3)
+"""The paper's 70 s mission at a 1 ms communication step: the FMUs' DefaultExperiment and the default system's."""

@@ -17,9 +17,14 @@ from .mixer import controls_from_speeds_sq
 from .params import PlantParams
 from .rotation import rotation
 
-__all__ = ["bind", "derivatives", "flapping_gain", "outputs", "with_inputs"]
+__all__ = ["bind", "derivatives", "flapping_gain", "hover_speed", "outputs", "with_inputs"]
 
 _SQRT2 = sqrt(2.0)
+
+
+def hover_speed(p: PlantParams) -> float:
+    """The speed of all four rotors that holds the vehicle, ``sqrt(m g /(4 Cf))`` [rpm] (docs/model.md §2.5)."""
+    return sqrt(p.m * p.g / (4.0 * p.Cf))
 
 
 def flapping_gain(w1: float, w2: float, w3: float, w4: float, thrust: float, p: PlantParams) -> float:

@@ -3,6 +3,10 @@
 A unit string is a product of factors separated by ``.``, optionally divided by further products
 after ``/``; each factor is a base name with an optional integer exponent. The base names and
 their SI decomposition are in :data:`BASE`; ``1`` is dimensionless.
+
+The FMUs' ``UnitDefinitions`` and the SSD's ``ssd:Units`` are written by :func:`unit_elements`,
+so the two always agree. (Not used by the FMUs at run time; it lives here, below both the
+builders and the master, because both need it.)
 """
 
 from __future__ import annotations
@@ -11,7 +15,7 @@ import math
 import re
 from xml.etree.ElementTree import Element, SubElement
 
-__all__ = ["BASE", "si_of", "unit_definitions"]
+__all__ = ["BASE", "si_of", "unit_elements"]
 
 # name -> (exponents of the FMI base units, factor to SI)
 BASE: dict[str, tuple[dict[str, int], float]] = {
@@ -54,14 +58,18 @@ def si_of(unit: str) -> tuple[dict[str, int], float]:
     return {n: e for n, e in exps.items() if e != 0}, factor
 
 
-def unit_definitions(units: set[str]) -> Element:
-    """The ``UnitDefinitions`` element for a set of unit strings."""
-    root = Element("UnitDefinitions")
+def unit_elements(units: set[str], container: str = "UnitDefinitions", unit_tag: str = "Unit",
+                  base_tag: str = "BaseUnit") -> Element:
+    """The element ``container`` with one ``unit_tag`` per unit string, each holding its ``base_tag``.
+
+    The defaults give FMI's ``UnitDefinitions``; the SSD passes its namespaced tag names.
+    """
+    root = Element(container)
     for name in sorted(units):
         exps, factor = si_of(name)
-        unit = SubElement(root, "Unit", name=name)
+        unit = SubElement(root, unit_tag, name=name)
         attrib = {n: str(exps[n]) for n in _ORDER if n in exps}
         if factor != 1.0:
             attrib["factor"] = repr(factor)
-        SubElement(unit, "BaseUnit", attrib)
+        SubElement(unit, base_tag, attrib)
     return root
