@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -269,6 +270,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
         plots = plot_run(Path(args.out) / "results.csv", Path(args.out))
     _report(summary, Path(args.out), plots)
+    if summary["status"] == "timeout":
+        # an FMU is still inside fmi2DoStep in another thread: with everything written, end the process
+        # without the interpreter's teardown, which would wait on or run into that FMU
+        print(f"quadfmu simulate: error: {summary['message']}", file=sys.stderr)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(EXIT_RUN_FAILED)
     return {"completed": EXIT_OK, "interrupted": EXIT_INTERRUPTED}.get(summary["status"], EXIT_RUN_FAILED)
 
 

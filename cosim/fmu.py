@@ -342,6 +342,15 @@ class FmuComponent:
         if self._dir is not None:
             shutil.rmtree(self._dir, ignore_errors=True)
 
+    def abandon(self) -> None:
+        """Leave the instance as it is (a call into it may still be running): remove the files, call nothing.
+
+        :meth:`close` then does nothing more. The binary stays loaded for the rest of the process.
+        """
+        self._hung, self._fmu = self._fmu, None  # keep it referenced: its library must stay loaded
+        self.remove_files()
+        self._dir = None
+
     def close(self) -> None:
         """Terminate (when initialised and not failed fatally), free, remove the extraction folder."""
         fmu, self._fmu = self._fmu, None

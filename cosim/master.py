@@ -13,18 +13,16 @@ connection in dependency order (so the outputs at ``t0`` are consistent), and le
 
 A run ends ``completed``, ``diverged`` (non-finite value, tilt or position beyond the limits),
 ``discarded`` or ``error`` (an FMU's status, naming it and the time), ``interrupted``, or
-``timeout`` (one step ran past ``step_timeout``: the process is ended, see :class:`_Watchdog`);
-the rows computed so far are on disk in every case, and every FMU instance is freed.
+``timeout`` (one step ran past ``step_timeout``: the caller gets the summary back and the hung
+instance is left alone, see :meth:`_Run.execute`); the rows computed so far are on disk in every
+case, and every FMU instance that is not hung is freed.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import os
-import shutil
 import signal
-import sys
 import threading
 import time
 from collections.abc import Callable
@@ -177,6 +175,10 @@ class _Plan:
 def simulate(system: System, out_dir: Path, options: RunOptions | None = None) -> dict:
     """Run ``system`` and write ``results.csv`` and ``summary.json`` into ``out_dir``.
 
+    The run always returns its summary: with ``step_timeout`` set, the steps run in a thread of
+    their own, and a step that overruns ends the run with status ``timeout`` while the caller gets
+    the summary back (the hung FMU's instance is left as it is: its call cannot be interrupted).
+
     Raises
     ------
     FmuLoadError
@@ -210,13 +212,13 @@ def simulate(system: System, out_dir: Path, options: RunOptions | None = None) -
         if errors:
             raise SystemCheckError(errors)
         warnings = [str(p) for p in problems if p.level == "warning"]
-        order = step_order(system, mds)
         router = LogRouter()
         stack.callback(router.release)
         for c in comps.values():
             stack.callback(c.close)
             c.instantiate(router)
-        summary = _run(system, comps, order, mds, options, out_dir, start, step, n, every, stack, started)
+        run = _Run(system, comps, options, out_dir, _Grid(start, step, n, every), step_order(system, mds), mds)
+        summary = run.execute(stack)
     summary["warnings"] = warnings
     summary["wall_time_s"] = time.perf_counter() - started
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
@@ -235,6 +237,16 @@ def _initialise(system: System, comps: dict[str, FmuComponent], mds, start: floa
         c.exit_initialization()
 
 
+@dataclass(frozen=True)
+class _Grid:
+    """The run's time grid: ``t = start + k*step`` for ``k = 0..n``, a row every ``every`` steps."""
+
+    start: float
+    step: float
+    n: int
+    every: int
+
+
 class _Last:
     """The newest completed sample, so that a failure can still write it."""
 
@@ -244,13 +256,18 @@ class _Last:
         self.written = True
 
 
+class _Abandoned(BaseException):
+    """Raised in the run's thread when a hung step returns after the run was given up: nothing more is done."""
+
+
 class _Run:
-    """One run's state: what the summary reports, whichever way the run ends."""
+    """One run: its components, plan and results, and what the summary reports, whichever way it ends."""
 
     def __init__(self, system: System, comps: dict[str, FmuComponent], options: RunOptions, out_dir: Path,
-                 start: float, step: float) -> None:
+                 grid: _Grid, order: list[str], mds: dict[str, Any]) -> None:
         self.system, self.comps, self.options, self.out_dir = system, comps, options, out_dir
-        self.start, self.step = start, step
+        self.grid, self.order, self.mds = grid, order, mds
+        self.start, self.step = grid.start, grid.step
         self.status, self.message, self.failed = "completed", "", None
         self.k_done = 0
         self.plan: _Plan | None = None
@@ -259,6 +276,9 @@ class _Run:
         self.last = _Last()
         self.loop_started: float | None = None
         self.loop_ended: float | None = None
+        self.current: tuple[str, float, float] | None = None  # the step under way: component, t, began
+        self.finished = threading.Event()  # the loop ended (any way) or a step overran
+        self.abandoned = False
 
     def keep_last_sample(self) -> None:
         if self.rec is not None and not self.last.written:
@@ -280,117 +300,109 @@ class _Run:
         out["parameters"] = {name: dict(c.parameters) for name, c in self.system.components.items()}
         return out
 
+    # ------------------------------------------------------------------------------------ running
+    def execute(self, stack: ExitStack) -> dict:
+        """Run to the end in this thread, or, with a step timeout, in a thread of its own; the summary."""
+        signals = _Signals()
+        with signals.installed():
+            limit = self.options.step_timeout
+            if limit is None:
+                self._loop(stack, signals)
+                return self.summary()
+            worker = threading.Thread(target=self._worker, args=(stack, signals), name="quadfmu-run", daemon=True)
+            worker.start()
+            while not self.finished.wait(min(0.05, limit / 4.0)):
+                current = self.current
+                if current is not None and time.monotonic() - current[2] > limit:
+                    self._abandon(*current, limit)
+                    break
+            else:
+                worker.join()
+        return self.summary()
 
-class _Watchdog(threading.Thread):
-    """Ends the process when one ``fmi2DoStep`` runs longer than ``limit`` seconds.
-
-    A call into an FMU cannot be interrupted; so that a hung FMU does not hang the run forever,
-    this thread keeps the results (newest sample, ``summary.json`` with status ``timeout``),
-    removes the extraction folders and exits the process with status 1.
-    """
-
-    def __init__(self, run: _Run, limit: float, started: float) -> None:
-        super().__init__(name="quadfmu-step-watchdog", daemon=True)
-        self.run_state, self.limit, self.started = run, limit, started
-        self.current: tuple[str, float, float] | None = None
-        self.stopped = threading.Event()
-
-    def run(self) -> None:
-        while not self.stopped.wait(min(0.05, self.limit / 4.0)):
-            current = self.current
-            if current is not None and time.monotonic() - current[2] > self.limit:
-                self._expire(*current)
-
-    def _expire(self, name: str, t: float, began: float) -> None:
-        r = self.run_state
-        r.status, r.failed = "timeout", name
-        r.message = (f"{name}: fmi2DoStep from t = {t:.9g} s still running after {time.monotonic() - began:.3g} s "
-                     f"(--step-timeout {self.limit:g} s); the process was ended")
+    def _worker(self, stack: ExitStack, signals: _Signals) -> None:
         try:
-            r.keep_last_sample()
-            if r.rec is not None:
-                r.rec.close()
-            summary = r.summary()
-            summary["wall_time_s"] = time.perf_counter() - self.started
-            (r.out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-            for c in r.comps.values():
-                c.remove_files()
-            if r.system.extracted is not None:
-                shutil.rmtree(r.system.extracted, ignore_errors=True)
-            print(f"quadfmu simulate: error: {r.message}", file=sys.stderr, flush=True)
+            self._loop(stack, signals)
+        except _Abandoned:
+            pass
         finally:
-            os._exit(1)
+            self.finished.set()
 
+    def _abandon(self, name: str, t: float, began: float, limit: float) -> None:
+        """Give the run up while ``name`` hangs in ``fmi2DoStep``: keep the results, leave its instances."""
+        self.abandoned = True
+        self.status, self.failed = "timeout", name
+        self.message = (f"{name}: fmi2DoStep from t = {t:.9g} s still running after {time.monotonic() - began:.3g} s "
+                        f"(step timeout {limit:g} s); the run was given up and the instances were left as they are")
+        self.keep_last_sample()
+        if self.rec is not None:
+            self.rec.close()
+        for c in self.comps.values():
+            c.abandon()  # no FMI call into a process that one of them is still inside
 
-def _run(system, comps, order, mds, options, out_dir, start, step, n, every, stack, started) -> dict:
-    r = _Run(system, comps, options, out_dir, start, step)
-    signals = _Signals()
-    watchdog = None
-    if options.step_timeout is not None:
-        watchdog = _Watchdog(r, options.step_timeout, started)
-        watchdog.start()
-        stack.callback(watchdog.stopped.set)
-
-    def stepper(name: str) -> Callable[[float, float], None]:
-        advance = comps[name].do_step
-        if watchdog is None:
+    def _stepper(self, name: str) -> Callable[[float, float], None]:
+        advance = self.comps[name].do_step
+        if self.options.step_timeout is None:
             return advance
 
         def timed(t: float, h: float) -> None:
-            watchdog.current = (name, t, time.monotonic())
+            self.current = (name, t, time.monotonic())
             advance(t, h)
-            watchdog.current = None
+            self.current = None
+            if self.abandoned:
+                raise _Abandoned
 
         return timed
 
-    try:
-        with signals.installed():
+    def _loop(self, stack: ExitStack, signals: _Signals) -> None:
+        comps, options, g = self.comps, self.options, self.grid
+        try:
             try:
-                _initialise(system, comps, mds, start, start + n * step)
-                plan = r.plan = _Plan(system, comps, options.record)
-                rec = r.rec = stack.enter_context(CsvRecorder(out_dir / "results.csv", plan.columns))
-                metrics = r.metrics = MissionMetrics(plan.columns)
+                _initialise(self.system, comps, self.mds, g.start, g.start + g.n * g.step)
+                plan = self.plan = _Plan(self.system, comps, options.record)
+                rec = self.rec = stack.enter_context(CsvRecorder(self.out_dir / "results.csv", plan.columns))
+                metrics = self.metrics = MissionMetrics(plan.columns)
                 for port in plan.out.values():
                     port.get()
-                _sample(plan, metrics, rec, r.last, start, options, record=True)
-                bar = stack.enter_context(Progress(n, "simulate", enabled=options.progress))
+                _sample(plan, metrics, rec, self.last, g.start, options, record=True)
+                bar = stack.enter_context(Progress(g.n, "simulate", enabled=options.progress))
                 jacobi = options.algorithm == "jacobi"
-                sequence = [(plan.puller(name), stepper(name), plan.out[name].get)
-                            for name in (list(comps) if jacobi else order)]
-                r.loop_started = time.perf_counter()
-                for k in range(n):
-                    t = start + k * step
+                sequence = [(plan.puller(name), self._stepper(name), plan.out[name].get)
+                            for name in (list(comps) if jacobi else self.order)]
+                self.loop_started = time.perf_counter()
+                for k in range(g.n):
+                    t = g.start + k * g.step
                     if jacobi:
                         for pull, _, _ in sequence:
                             pull()
                         for _, advance, _ in sequence:
-                            advance(t, step)
+                            advance(t, g.step)
                         for _, _, get in sequence:
                             get()
                     else:
                         for pull, advance, get in sequence:
                             pull()
-                            advance(t, step)
+                            advance(t, g.step)
                             get()
-                    r.k_done = k + 1
-                    _sample(plan, metrics, rec, r.last, start + r.k_done * step, options,
-                            record=r.k_done % every == 0 or r.k_done == n)
-                    bar.update(r.k_done)
+                    self.k_done = k + 1
+                    _sample(plan, metrics, rec, self.last, g.start + self.k_done * g.step, options,
+                            record=self.k_done % g.every == 0 or self.k_done == g.n)
+                    bar.update(self.k_done)
                     if signals.caught is not None:
                         raise KeyboardInterrupt
-                r.loop_ended = time.perf_counter()
+                self.loop_ended = time.perf_counter()
             except FmiError as exc:
-                r.status = "discarded" if exc.status == "discard" else "error"
-                r.message, r.failed = str(exc), exc.component
+                self.status = "discarded" if exc.status == "discard" else "error"
+                self.message, self.failed = str(exc), exc.component
             except _Stop as exc:
-                r.status, r.message, r.failed = exc.status, str(exc), exc.component
+                self.status, self.message, self.failed = exc.status, str(exc), exc.component
             except KeyboardInterrupt:
-                r.status = "interrupted"
+                self.status = "interrupted"
                 name = signal.Signals(signals.caught).name if signals.caught else "SIGINT"
-                r.message = f"interrupted by {name} after t = {start + r.k_done * step:.9g} s"
-    finally:
-        r.keep_last_sample()
-    return r.summary()
+                self.message = f"interrupted by {name} after t = {g.start + self.k_done * g.step:.9g} s"
+        finally:
+            if not self.abandoned:
+                self.keep_last_sample()
 
 
 def _sample(plan: _Plan, metrics: MissionMetrics, rec: CsvRecorder, last: _Last, t: float,

@@ -64,6 +64,27 @@ def test_faults_during_a_run(built_fmus, c_fmus, tmp_path, mode, extra, status, 
         assert time.monotonic() - began < 25.0  # did not wait for the 30 s step
 
 
+def test_a_hung_step_in_library_use_returns_the_summary(built_fmus, c_fmus, tmp_path, monkeypatch):
+    """simulate() in-process: the caller gets its summary back; the process (this test run) goes on."""
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
+    system = fault_system(built_fmus, c_fmus["fault"], mode=4)  # its step at 0.5 s sleeps 30 s
+    began = time.monotonic()
+    s = simulate(system, tmp_path / "out", RunOptions(stop=2.0, step=1e-3, step_timeout=0.5))
+    assert time.monotonic() - began < 20.0  # did not wait for the 30 s step
+    assert s["status"] == "timeout" and s["failed_component"] == "fault"
+    assert "fault: fmi2DoStep from t = 0.5 s still running after" in s["message"]
+    assert json.loads((tmp_path / "out" / "summary.json").read_text())["status"] == "timeout"
+    _, data = read_csv(tmp_path / "out" / "results.csv")
+    assert data[-1, 0] == pytest.approx(0.5) and np.all(np.isfinite(data[:, 1:]))
+    assert leftovers(tmp_path / "tmp") == []  # every extraction folder removed, the hung one's too
+    # and the same process runs the next system normally
+    again = simulate(default_system(built_fmus), tmp_path / "again", RunOptions(stop=0.2, step=1e-3))
+    assert again["status"] == "completed"
+
+
 def test_an_fmu_raising_inside_do_step(tmp_path, built_fmus):
     from pythonfmu import FmuBuilder
 
