@@ -15,6 +15,7 @@ from fmus.core.params import COMPONENT_PARAMETERS as COMPONENTS
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission, WaypointTrajectory
 
+from .paths import input_file, output_file, output_folder
 from .reference import IVP_METHODS, run_reference
 from .settings import split_setting
 
@@ -104,6 +105,52 @@ def _run_output_arguments(p: argparse.ArgumentParser, out: Path) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+_SYSTEM_PATHS = {"system": ("in", "SYSTEM"), "fmu_dir": ("folder", "--fmu-dir")}
+_CHECK = {"in": input_file, "file": output_file, "folder": output_folder}
+
+
+def _check_paths(args: argparse.Namespace) -> None:
+    """Every path argument of the command, checked before any work (raises UsageError)."""
+    for dest, (kind, flag) in getattr(args, "paths", {}).items():
+        value = getattr(args, dest, None)
+        for path in value if isinstance(value, list) else [value]:
+            if path is not None:
+                try:
+                    _CHECK[kind](path, flag)
+                except ValueError as exc:
+                    raise UsageError(str(exc)) from None
+
+
+_POSITIVE_TIMES = ("step", "stop", "output_interval", "step_timeout", "timeout")
+
+
+def _check_times(args: argparse.Namespace) -> None:
+    """The time arguments the command has must be > 0 s (checked before any FMU is built or loaded)."""
+    for dest in _POSITIVE_TIMES:
+        value = getattr(args, dest, None)
+        if value is not None and not value > 0.0:
+            raise UsageError(f"{dest.replace('_', ' ')} = {value!r} s is invalid: expected > 0 s")
+
+
+def _with_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--step -1e-3`` as ``--step=-1e-3``: argparse reads a value like -1e-3 as an unknown option."""
+    out: list[str] = []
+    for token in argv:
+        if out and out[-1].startswith("--") and "=" not in out[-1] and token.startswith("-") and _is_number(token):
+            out[-1] = f"{out[-1]}={token}"
+        else:
+            out.append(token)
+    return out
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 def _system_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments that choose and change a system (shared by simulate and sweep)."""
     p.add_argument("system", nargs="?", type=Path, help="an .ssp archive or .ssd file (default: the mission)")
@@ -135,14 +182,14 @@ def _parser() -> argparse.ArgumentParser:
     ref.add_argument("--waypoints", type=Path, default=None,
                      help="fly through a waypoint table (rows: t x y z psi) instead of the mission")
     _run_output_arguments(ref, Path("results/reference"))
-    ref.set_defaults(func=_cmd_reference)
+    ref.set_defaults(func=_cmd_reference, paths={"out": ("folder", "--out"), "waypoints": ("in", "--waypoints")})
     build = sub.add_parser(
         "build", help="build the FMI 2.0 co-simulation FMUs (plant, controller, trajectory)",
         description="Builds each named component (default all) into DIR/<name>.fmu for linux64 and "
                     "validates it with fmpy; prints each path.")
     build.add_argument("names", nargs="*", metavar="NAME", help="plant, controller or trajectory")
     build.add_argument("--out", type=Path, default=Path("build/fmus"), help="output folder (default build/fmus)")
-    build.set_defaults(func=_cmd_build)
+    build.set_defaults(func=_cmd_build, paths={"out": ("folder", "--out")})
     chk = sub.add_parser(
         "check", help="run FMUs once each in a fresh host that is not Python and say whether they work",
         description="Runs each FMU from 0 to --stop in a new process with a clean environment: fmusim when it "
@@ -152,7 +199,7 @@ def _parser() -> argparse.ArgumentParser:
     chk.add_argument("--host", type=Path, default=None, help="the fmusim executable to use")
     chk.add_argument("--stop", type=float, default=1.0, help="end time [s] (default 1)")
     chk.add_argument("--step", type=float, default=0.01, help="communication step [s] (default 0.01)")
-    chk.set_defaults(func=_cmd_check)
+    chk.set_defaults(func=_cmd_check, paths={"fmus": ("in", "FMU"), "host": ("in", "--host")})
     sim = sub.add_parser(
         "simulate", help="co-simulate a system of FMUs (default: the paper's mission)",
         description="Co-simulates an SSP system (an .ssp archive or a .ssd file) or, with no SYSTEM, the "
@@ -164,7 +211,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="variables to record (default: every Real output but the der_* state derivatives)")
     sim.add_argument("--step-timeout", type=float, default=None, metavar="SECONDS",
                      help="end the run (status timeout) when one FMU step takes longer than this")
-    sim.set_defaults(func=_cmd_simulate)
+    sim.set_defaults(func=_cmd_simulate, paths=_SYSTEM_PATHS | {"out": ("folder", "--out")})
     sw = sub.add_parser(
         "sweep", help="run many co-simulations over parameter grids or random samples",
         description="Runs one full co-simulation per parameter set, on a local process pool or a Dask "
@@ -184,7 +231,7 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--keep-results", action="store_true", help="keep each run's results.csv under --out/runs")
     sw.add_argument("--out", type=Path, default=Path("results/sweep"), help="output folder")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
-    sw.set_defaults(func=_cmd_sweep)
+    sw.set_defaults(func=_cmd_sweep, paths=_SYSTEM_PATHS | {"out": ("folder", "--out")})
     lin = sub.add_parser(
         "linearize", help="trim and linearise the plant, the controller or the closed loop (python-control)",
         description="Trims the model at an operating point, linearises it by central differences, prints "
@@ -197,11 +244,11 @@ def _parser() -> argparse.ArgumentParser:
                      help="linearise this FMU through its interface (der_<state> outputs and <state>_start "
                           "parameters, or impulse responses with rollback and ERA) at its start values")
     lin.add_argument("--out", type=Path, default=None, help="FILE.json to write (and FILE.npz beside it)")
-    lin.set_defaults(func=_cmd_linearize)
+    lin.set_defaults(func=_cmd_linearize, paths={"fmu": ("in", "--fmu"), "out": ("file", "--out")})
     exp = sub.add_parser("export-ssp", help="write the default system with its FMUs as an .ssp archive")
     exp.add_argument("out", type=Path, help="the .ssp file to write")
     exp.add_argument("--fmu-dir", type=Path, default=None, help="where the project's FMUs are built and cached")
-    exp.set_defaults(func=_cmd_export)
+    exp.set_defaults(func=_cmd_export, paths={"out": ("file", "OUT"), "fmu_dir": ("folder", "--fmu-dir")})
     params = sub.add_parser("params", help="list the parameters of a component with units and defaults")
     params.add_argument("component", choices=tuple(COMPONENTS))
     params.set_defaults(func=_cmd_params)
@@ -471,9 +518,6 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
     if not (args.stop > 0 and 0 < args.step <= args.stop):
         raise UsageError(f"--stop {args.stop:g} and --step {args.step:g}: need 0 < step <= stop")
-    missing = [f for f in args.fmus if not f.is_file()]
-    if missing:
-        raise UsageError(f"{missing[0]}: no such file")
     try:
         fmusim = find_fmusim(args.host)
     except FileNotFoundError as exc:
@@ -505,8 +549,10 @@ def _cmd_params(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``quadfmu``; returns the exit code (0 ok, 1 run failed or diverged, 2 bad input, 130 interrupted)."""
     parser = _parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_with_negative_values(sys.argv[1:] if argv is None else argv))
     try:
+        _check_times(args)
+        _check_paths(args)
         return args.func(args)
     except UsageError as exc:
         print(f"quadfmu {args.command}: error: {exc}", file=sys.stderr)

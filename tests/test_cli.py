@@ -116,3 +116,44 @@ def test_mission_figure_example(tmp_path):
                           capture_output=True, text=True, timeout=120, cwd=Path(__file__).resolve().parents[1])
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "m.png").stat().st_size > 20_000
+
+
+def _bad_paths(tmp: Path) -> list[tuple[list[str], str]]:
+    afile = tmp / "a file.txt"
+    afile.write_text("")
+    locked = "/proc/1/quadfmu-out"  # no one, not even root, can create a folder there
+    return [
+        (["simulate", "--out", str(afile)], f"quadfmu simulate: error: --out {afile}: exists and is not a folder"),
+        (["reference", "--out", str(afile)], f"quadfmu reference: error: --out {afile}: exists and is not a folder"),
+        (["reference", "--out", locked], f"--out {locked}: cannot create the folder ("),
+        (["sweep", "--out", str(afile), "--param", "plant.m=1,2"], f"--out {afile}: exists and is not a folder"),
+        (["build", "--out", str(afile)], f"quadfmu build: error: --out {afile}: exists and is not a folder"),
+        (["build", "--out", f"{locked}/fmus"], f"--out {locked}/fmus: cannot create the folder ("),
+        (["export-ssp", str(tmp)], f"quadfmu export-ssp: error: OUT {tmp}: is a folder, expected a file name"),
+        (["export-ssp", f"{locked}/x.ssp"], f"OUT {locked}/x.ssp: its folder {locked}: cannot create the folder"),
+        (["linearize", "--out", str(tmp)], f"--out {tmp}: is a folder, expected a file name"),
+        (["linearize", "--fmu", str(tmp / "none.fmu")], f"--fmu {tmp / 'none.fmu'}: no such file"),
+        (["simulate", str(tmp / "none.ssp")], f"quadfmu simulate: error: SYSTEM {tmp / 'none.ssp'}: no such file"),
+        (["simulate", "--fmu-dir", str(afile)], f"--fmu-dir {afile}: exists and is not a folder"),
+        (["reference", "--waypoints", str(tmp)], f"--waypoints {tmp}: is not a file"),
+        (["check", str(tmp / "none.fmu")], f"quadfmu check: error: FMU {tmp / 'none.fmu'}: no such file"),
+        (["check", "--host", str(afile), str(afile)], f"--host {afile}: not an executable file"),
+        (["simulate", "--step", "-1e-3"], "quadfmu simulate: error: step = -0.001 s is invalid: expected > 0 s"),
+        (["reference", "--stop", "-5"], "quadfmu reference: error: stop = -5.0 s is invalid: expected > 0 s"),
+        (["sweep", "--timeout", "0", "--param", "plant.m=1"], "timeout = 0.0 s is invalid: expected > 0 s"),
+    ]
+
+
+def test_bad_paths_and_times_get_one_line_and_exit_2(tmp_path, capsys):
+    for args, expected in _bad_paths(tmp_path):
+        code = main(args)
+        err = capsys.readouterr().err
+        assert code == 2, (args, err)
+        assert expected in err and len(err.strip().splitlines()) == 1, (args, err)
+        assert "Traceback" not in err
+
+
+def test_missing_parents_and_spaces_in_paths_are_fine(tmp_path):
+    out = tmp_path / "a new folder" / "with spaces"
+    assert main(["reference", "--out", str(out), "--stop", "0.1", "--quiet", "--no-plots"]) == 0
+    assert (out / "results.csv").is_file()
