@@ -50,7 +50,7 @@ def test_settings_reach_the_models(tmp_path):
         (["--set", "plant.mass=1"], "PlantParams has no parameter 'mass'"),
         (["--set", "plant.m"], "expected component.parameter=value"),
         (["--set", "controller.c1=fast"], "ControllerParams.c1: 'fast' is not a number (unit 1/s)"),
-        (["--waypoints", "no/such/file.txt"], "--waypoints no/such/file.txt: cannot read the file"),
+        (["--waypoints", "no/such/file.txt"], "--waypoints no/such/file.txt: no such file"),
         (["--stop", "1.0005"], "stop = 1.0005 s is not a whole number of steps of 0.001 s"),
         (["--step", "-1"], "step = -1.0 s is invalid"),
     ],
