@@ -77,8 +77,8 @@ def main() -> None:
         for n in (1, 12, 24, 30):
             names = [f"u{i}" for i in range(n)]
             get, put = comp.port(names, "Real", "get"), comp.port(names, "Real", "set")
-            print(f"fmi2GetReal {n:2d} values {best(get.get, args.reps):6.2f} us   "
-                  f"fmi2SetReal {n:2d} values {best(put.set, args.reps):6.2f} us")
+            print(f"fmi2GetReal {n:2d} values {best(get.transfer, args.reps):6.2f} us   "
+                  f"fmi2SetReal {n:2d} values {best(put.transfer, args.reps):6.2f} us")
         comp.close()
 
 

@@ -410,17 +410,17 @@ def _cmd_linearize(args: argparse.Namespace) -> int:
         print(note)
     elif args.what == "plant":
         op = linear.trim_plant(speed=speed, heading=heading)
-        sys_ = linear.plant_system()
+        model = linear.plant_system()
     elif args.what == "controller":
         cl = linear.trim_closed_loop()
-        xc = cl.states[12:]
-        op = linear.OperatingPoint(xc, np.concatenate([cl.states[:12], cl.inputs]), cl.residual)
-        sys_ = linear.controller_system()
+        xc = cl.states[linear.NX:]
+        op = linear.OperatingPoint(xc, np.concatenate([cl.states[:linear.NX], cl.inputs]), cl.residual)
+        model = linear.controller_system()
     else:
         op = linear.trim_closed_loop()
-        sys_ = linear.closed_loop_system()
+        model = linear.closed_loop_system()
     if args.fmu is None:
-        lin = linear.linearize(sys_, op)
+        lin = linear.linearize(model, op)
         print(f"{args.what} at {args.at}: {lin.nstates} states, {lin.ninputs} inputs, {lin.noutputs} outputs; "
               f"trim residual {op.residual:.3g}")
     ranks = linear.structure(lin)

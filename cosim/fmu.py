@@ -402,4 +402,3 @@ class Port:
             if status:
                 self.owner._check(self.function, status)
 
-    get = set = transfer

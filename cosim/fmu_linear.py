@@ -82,10 +82,10 @@ def linearize_fmu(path: Path, inputs: dict[str, float] | None = None, states: di
         def evaluate(x, u):
             x_ports.values[:] = list(x)
             u_ports.values[:] = list(u)
-            x_ports.set()
-            u_ports.set()
-            d_port.get()
-            y_port.get()
+            x_ports.transfer()
+            u_ports.transfer()
+            d_port.transfer()
+            y_port.transfer()
             return np.array(d_port.values[:]), np.array(y_port.values[:])
 
         A, B, C, D = jacobians(lambda x, u: evaluate(x, u)[0], lambda x, u: evaluate(x, u)[1], x0, u0)
@@ -149,16 +149,16 @@ def identify_fmu(path: Path, *, step: float = 0.01, samples: int = 120, amplitud
             comp.set_state(saved)
             comp.time = 0.0
             u_port.values[:] = list(u0 + pulse)
-            u_port.set()
-            y_port.get()
+            u_port.transfer()
+            y_port.transfer()
             y_first = np.array(y_port.values[:])
             rows = []
             for k in range(samples):
                 comp.do_step(k * step, step)
                 if k == 0:
                     u_port.values[:] = list(u0)
-                    u_port.set()
-                y_port.get()
+                    u_port.transfer()
+                y_port.transfer()
                 rows.append(y_port.values[:])
             return y_first, np.array(rows)
 

@@ -26,6 +26,8 @@ from fmus.core.params import ControllerParams, PlantParams
 
 from .system import default_system
 
+NX = len(PLANT_STATE)  # plant states; the closed loop's state is the plant's, then the controller's
+
 __all__ = ["LOOPS", "OperatingPoint", "closed_loop_system", "controller_system", "jacobians", "linearize",
            "loop_margins", "plant_system", "poles_table", "structure", "trim_closed_loop", "trim_plant"]
 
@@ -85,22 +87,22 @@ def trim_plant(p: PlantParams | None = None, *, speed: float = 0.0, heading: flo
     pitch and the four rotor speeds free; the six accelerations zero.
     """
     p = p or PlantParams()
-    sys = plant_system(p)
+    model = plant_system(p)
     ix = PLANT_STATE.index
-    x0 = np.zeros(12)
+    x0 = np.zeros(NX)
     x0[ix["z"]] = height
     x0[ix["psi"]] = heading
     x0[ix["xdot"]], x0[ix["ydot"]] = speed * math.cos(heading), speed * math.sin(heading)
-    dx = np.zeros(12)
+    dx = np.zeros(NX)
     dx[ix["x"]], dx[ix["y"]] = x0[ix["xdot"]], x0[ix["ydot"]]
     free = [ix["phi"], ix["theta"]]
-    fixed = [i for i in range(12) if i not in free]
+    fixed = [i for i in range(NX) if i not in free]
     # the first six derivatives are the velocities and rates, fixed with the states; the six
     # accelerations must vanish: six equations for roll, pitch and the four rotor speeds
     with warnings.catch_warnings():  # it counts the fixed states as constraints and warns; the residual tells
         warnings.simplefilter("ignore", UserWarning)
-        op = ct.find_operating_point(sys, x0, [plant.hover_speed(p)] * 4, state_indices=fixed, derivs=dx,
-                                     deriv_indices=list(range(6, 12)), return_result=True)
+        op = ct.find_operating_point(model, x0, [plant.hover_speed(p)] * 4, state_indices=fixed, derivs=dx,
+                                     deriv_indices=list(range(NX // 2, NX)), return_result=True)
     states, inputs = np.asarray(op.states), np.asarray(op.inputs)
     residual = float(np.max(np.abs(np.array(plant.derivatives(0.0, states, inputs, p)) - dx)))
     return OperatingPoint(states, inputs, residual)
@@ -109,16 +111,16 @@ def trim_plant(p: PlantParams | None = None, *, speed: float = 0.0, heading: flo
 def trim_closed_loop(pp: PlantParams | None = None, cp: ControllerParams | None = None, *,
                      height: float = 4.0) -> OperatingPoint:
     """The closed loop hovering at ``height`` [m], its reference constant there."""
-    sys = closed_loop_system(pp, cp)
-    ref = np.zeros(12)
+    model = closed_loop_system(pp, cp)
+    ref = np.zeros(len(REFERENCE))
     ref[REFERENCE.index["z_d"]] = height
-    x0 = np.zeros(sys.nstates)
+    x0 = np.zeros(model.nstates)
     x0[PLANT_STATE.index["z"]] = height
     with warnings.catch_warnings():  # as in trim_plant
         warnings.simplefilter("ignore", UserWarning)
-        op = ct.find_operating_point(sys, x0, ref, input_indices=list(range(12)), return_result=True)
+        op = ct.find_operating_point(model, x0, ref, input_indices=list(range(len(REFERENCE))), return_result=True)
     states = np.asarray(op.states)
-    residual = float(np.max(np.abs(sys._rhs(0.0, states, ref))))
+    residual = float(np.max(np.abs(model._rhs(0.0, states, ref))))
     return OperatingPoint(states, ref, residual)
 
 
@@ -146,12 +148,12 @@ def jacobians(f: Callable[[np.ndarray, np.ndarray], np.ndarray], g: Callable[[np
     return columns(f, "x"), columns(f, "u"), columns(g, "x"), columns(g, "u")
 
 
-def linearize(sys: ct.NonlinearIOSystem, point: OperatingPoint, name: str | None = None) -> ct.StateSpace:
-    """The linearisation of ``sys`` at ``point``, with the signal names of ``sys``."""
-    A, B, C, D = jacobians(lambda x, u: sys._rhs(0.0, x, u), lambda x, u: sys._out(0.0, x, u),
+def linearize(model: ct.NonlinearIOSystem, point: OperatingPoint, name: str | None = None) -> ct.StateSpace:
+    """The linearisation of ``model`` at ``point``, with the signal names of ``model``."""
+    A, B, C, D = jacobians(lambda x, u: model._rhs(0.0, x, u), lambda x, u: model._out(0.0, x, u),
                            point.states, point.inputs)
-    return ct.ss(A, B, C, D, states=sys.state_labels, inputs=sys.input_labels, outputs=sys.output_labels,
-                 name=name or f"{sys.name}_lin")
+    return ct.ss(A, B, C, D, states=model.state_labels, inputs=model.input_labels, outputs=model.output_labels,
+                 name=name or f"{model.name}_lin")
 
 
 def structure(lin: ct.StateSpace, tol: float = 1e-8) -> dict[str, object]:
@@ -214,7 +216,7 @@ def loop_margins(pp: PlantParams | None = None, cp: ControllerParams | None = No
     """
     pp, cp = pp or PlantParams(), cp or ControllerParams()
     op = trim_closed_loop(pp, cp, height=height)
-    xp, xc = op.states[:12], op.states[12:]
+    xp, xc = op.states[:NX], op.states[NX:]
     ref = op.inputs
     psys, csys = plant_system(pp), controller_system(cp)
     omega0 = np.array(controller.outputs(0.0, xc, tuple(xp) + tuple(ref), cp)[:4])
@@ -232,7 +234,7 @@ def loop_margins(pp: PlantParams | None = None, cp: ControllerParams | None = No
     plant_u = ct.ss(plin.A, plin.B @ M, plin.C, plin.D @ M, states=plin.state_labels,
                     inputs=["U1", "U2", "U3", "U4"], outputs=list(PLANT_STATE.names), name="plantU")
     ci = [CONTROLLER_OUTPUTS.index[f"U{k}"] for k in range(1, 5)]
-    ctrl_u = ct.ss(clin.A, clin.B[:, :12], clin.C[ci, :], clin.D[ci, :12], states=clin.state_labels,
+    ctrl_u = ct.ss(clin.A, clin.B[:, :NX], clin.C[ci, :], clin.D[ci, :NX], states=clin.state_labels,
                    inputs=list(PLANT_STATE.names), outputs=["c1", "c2", "c3", "c4"], name="ctrlU")
     out = {}
     for axis, channel in LOOPS.items():

@@ -155,7 +155,7 @@ class _Plan:
 
     def puller(self, name: str) -> Callable[[], None]:
         """``pull()``: copy the connected outputs into ``name``'s input buffer and set them."""
-        copies, send = self.copies[name], self.inp[name].set
+        copies, send = self.copies[name], self.inp[name].transfer
 
         def pull() -> None:
             for dst, src in copies:
@@ -363,11 +363,11 @@ class _Run:
                 rec = self.rec = stack.enter_context(CsvRecorder(self.out_dir / "results.csv", plan.columns))
                 metrics = self.metrics = MissionMetrics(plan.columns)
                 for port in plan.out.values():
-                    port.get()
+                    port.transfer()
                 _sample(plan, metrics, rec, self.last, g.start, options, record=True)
                 bar = stack.enter_context(Progress(g.n, "simulate", enabled=options.progress))
                 jacobi = options.algorithm == "jacobi"
-                sequence = [(plan.puller(name), self._stepper(name), plan.out[name].get)
+                sequence = [(plan.puller(name), self._stepper(name), plan.out[name].transfer)
                             for name in (list(comps) if jacobi else self.order)]
                 self.loop_started = time.perf_counter()
                 for k in range(g.n):
@@ -419,9 +419,9 @@ def _sample(plan: _Plan, metrics: MissionMetrics, rec: CsvRecorder, last: _Last,
     tilt = metrics.tilt_beyond(options.max_tilt_deg)
     if tilt is not None:
         raise _Stop("diverged", f"tilt {tilt:.3g} deg beyond {options.max_tilt_deg:g} deg at t = {t:.9g} s")
-    distance = metrics.distance(row)
-    if distance is not None and distance > options.box:
-        raise _Stop("diverged", f"position {distance:.4g} m from the origin beyond {options.box:g} m "
-                                f"at t = {t:.9g} s")
+    extent = metrics.box_extent(row)
+    if extent is not None and extent > options.box:
+        raise _Stop("diverged", f"position {extent:.4g} m from the origin along an axis, outside the box of "
+                                f"+-{options.box:g} m, at t = {t:.9g} s")
 
 

@@ -180,8 +180,9 @@ class MissionMetrics:
         tilt = self._degrees(self.cos_tilt)
         return tilt if tilt > limit_deg else None
 
-    def distance(self, s: Sequence[float]) -> float | None:
-        """Largest absolute world coordinate of the vehicle [m], or ``None`` when unknown."""
+    def box_extent(self, s: Sequence[float]) -> float | None:
+        """Largest absolute world coordinate of the vehicle [m] (the half-width of the smallest box
+        around the origin that holds it), or ``None`` when unknown."""
         return max(map(abs, self._pos(s)), default=None)
 
     def summary(self) -> dict:

@@ -22,10 +22,9 @@ def messages(system, mds):
     return [str(p) for p in check_system(system, mds)]
 
 
-def found(expect, system, mds):
+def assert_found(expect, system, mds):
     got = messages(system, mds)
     assert any(expect in m for m in got), got
-    return True
 
 
 def test_the_default_system_is_clean(built_fmus, mds):
@@ -49,7 +48,7 @@ def test_the_default_system_is_clean(built_fmus, mds):
 def test_connection_problems_name_the_component_and_variable(built_fmus, mds, change, expect):
     system = default_system(built_fmus)
     system.connections.append(change)
-    assert found(expect, system, mds)
+    assert_found(expect, system, mds)
 
 
 def test_unconnected_input_is_a_warning(built_fmus, mds):
@@ -69,7 +68,7 @@ def test_unconnected_input_is_a_warning(built_fmus, mds):
 def test_parameter_problems(built_fmus, mds, comp, name, value, expect):
     system = default_system(built_fmus)
     system.components[comp].parameters[name] = value
-    assert found(expect, system, mds)
+    assert_found(expect, system, mds)
 
 
 def _fake(name, inputs, outputs, feedthrough):
@@ -85,7 +84,7 @@ def test_algebraic_loop_is_refused_with_its_path():
     system = System("loop", {"a": Component("a", Path("a.fmu")), "b": Component("b", Path("b.fmu"))},
                     [Connection("a", "y", "b", "u"), Connection("b", "y", "a", "u")])
     assert algebraic_loop(system, mds) == ["a.u", "a.y", "b.u", "b.y"]
-    assert found("error: a: algebraic loop: a.u -> a.y -> b.u -> b.y -> a.u", system, mds)
+    assert_found("error: a: algebraic loop: a.u -> a.y -> b.u -> b.y -> a.u", system, mds)
     mds["b"] = _fake("b", ["u"], ["y"], False)  # a state in the loop breaks it
     assert algebraic_loop(system, mds) == [] and messages(system, mds) == []
     assert step_order(system, mds) == ["b", "a"]

@@ -4,6 +4,7 @@ and docs/model.md's figures; fixed-step RK4 against solve_ivp."""
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ import pytest
 from cosim.recording import read_csv
 from cosim.reference import run_reference
 from fmus.core.closed_loop import ClosedLoop
-from fmus.core.params import ControllerParams, PlantParams
+from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission
 
 pytestmark = pytest.mark.slow
@@ -39,19 +40,52 @@ def test_mission_within_the_papers_bounds(runs, method):
     assert s["clipped_samples"] == 0 and s["rotor_speed_sq_min_rpm2"] > 0.0
 
 
-def test_mission_matches_the_model_notes(runs):
+def test_rotor_speeds_span_the_climbs_acceleration(runs):
+    """Independent: in the climb the thrust is m (g + z''_d); the S-curve's peak acceleration is
+    2 V / Ta with V = D / (T - Ta) (docs/model.md §5), so the squared rotor speeds span
+    m (g -+ a) / (4 Cf). The attitude and the circle need less than that."""
     s, _ = runs["rk4"]
-    # docs/model.md §6: w_i^2 within [1.5234e6, 1.6261e6] rpm^2 in the nominal run
+    p, m = PlantParams(), MissionParams()
+    a = 2.0 * (m.climb_height / (m.climb_time - m.climb_ramp)) / m.climb_ramp  # 0.32 m/s²
+    assert s["rotor_speed_sq_min_rpm2"] == pytest.approx(p.m * (p.g - a) / (4 * p.Cf), rel=1e-6)
+    assert s["rotor_speed_sq_max_rpm2"] == pytest.approx(p.m * (p.g + a) / (4 * p.Cf), rel=1e-6)
+    # regression guard: the figures docs/model.md §6 gives for this implementation
     assert s["rotor_speed_sq_min_rpm2"] == pytest.approx(1.5234e6, rel=1e-4)
     assert s["rotor_speed_sq_max_rpm2"] == pytest.approx(1.6261e6, rel=1e-4)
-    # docs/model.md §6: with Gamma = 7e-5 the estimate is 0.022 of the true angle at t = 50 s
+
+
+def test_cruise_tilt_balances_the_flapping_drag(runs):
+    """Independent: cruising the circle at V = 2 pi R / (T - Ta) the controller must cancel the flapping
+    drag kc V along the path and ks V across it (docs/model.md §2.5), with the centripetal
+    acceleration V²/R across; the tilt is atan(|a| / g), between the two ways the across terms add."""
+    s, _ = runs["rk4"]
+    p, m = PlantParams(), MissionParams()
+    kc = ks = 2 * p.A1c * math.sqrt(p.Cf * p.g) / (p.k_w * math.sqrt(p.m) * p.r)
+    v = 2 * math.pi * m.circle_radius / (m.circle_time - m.circle_ramp)
+    centripetal = v**2 / m.circle_radius
+    low, high = (math.degrees(math.atan(math.hypot(kc * v, ks * v + sign * centripetal) / p.g)) for sign in (-1, 1))
+    assert low <= s["max_tilt_deg"] <= high  # 6.04 to 6.85 degrees
+    assert s["max_tilt_deg"] == pytest.approx(6.17, abs=0.01)  # regression guard (docs/model.md §6)
+
+
+def test_the_slow_estimate_grows_in_proportion_to_the_adaptation_gain(runs, tmp_path):
+    """Independent: with a small Γ the estimate barely feeds back, so the errors driving eq 27 do not
+    depend on Γ and the estimate at 50 s is proportional to it: half the gain, half the ratio."""
+    s, _ = runs["rk4"]
     ratio = s["flapping_estimate_ratio"]
     assert ratio["t"] == 50.0
-    assert ratio["beta"] == pytest.approx(0.022, abs=0.001)
-    assert ratio["beta_perp"] == pytest.approx(0.022, abs=0.001)
-    # docs/model.md §6: errors of 1-2 cm per axis, tilt about 6 degrees in cruise
+    half = ControllerParams().Gamma1 / 2
+    loop = ClosedLoop(PlantParams(), ControllerParams(Gamma1=half, Gamma2=half), Mission())
+    halved = run_reference(loop, tmp_path, step=2e-3, stop=50.0, output_interval=0.1)["flapping_estimate_ratio"]
+    for angle in ("beta", "beta_perp"):
+        assert halved[angle] / ratio[angle] == pytest.approx(0.5, rel=0.02)
+        assert ratio[angle] == pytest.approx(0.022, abs=0.001)  # regression guard (docs/model.md §6)
+
+
+def test_errors_within_two_centimetres(runs):
+    """The paper's bounds (above) are loose; docs/model.md §6 gives this implementation's 1-2 cm (regression guard)."""
+    s, _ = runs["rk4"]
     assert all(0.005 < s["max_abs_error"][a] < 0.02 for a in "xyz")
-    assert 5.5 < s["max_tilt_deg"] < 6.5
 
 
 def test_rk4_and_solve_ivp_agree(runs):

@@ -9,9 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fmus.core import controller, plant
-from fmus.core.mixer import controls_from_speeds_sq, speeds_sq_from_controls
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
-from fmus.core.rotation import rotation
 from fmus.core.trajectory import Mission
 
 SETTINGS = settings(max_examples=60, deadline=None)
@@ -55,24 +53,6 @@ def test_controller_returns_finite_values(x, ref, xc, gamma, wn):
     dxc, y = controller.evaluate(0.0, xc, tuple(x) + tuple(ref), p)
     assert all(math.isfinite(v) for v in dxc) and all(math.isfinite(v) for v in y)
     assert all(w >= 0.0 for w in y[:4])
-
-
-@SETTINGS
-@given(plant_params(), st.tuples(st.floats(0.0, 50.0), st.floats(-5.0, 5.0), st.floats(-5.0, 5.0),
-                                 st.floats(-1e-3, 1e-3)))
-def test_mixer_and_eq7_invert_each_other(p, u):
-    w = speeds_sq_from_controls(*u, p)
-    back = controls_from_speeds_sq(*w, p)
-    scale = [50.0, 5.0, 5.0, 1e-3]
-    assert all(abs(a - b) <= 1e-9 * s for a, b, s in zip(back, u, scale, strict=True))
-
-
-@SETTINGS
-@given(st.floats(-math.pi, math.pi), st.floats(-math.pi, math.pi), st.floats(-math.pi, math.pi))
-def test_rotation_stays_orthonormal(phi, theta, psi):
-    r = np.array(rotation(phi, theta, psi)).reshape(3, 3)
-    np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-14)
-    assert abs(np.linalg.det(r) - 1.0) < 1e-14
 
 
 @st.composite

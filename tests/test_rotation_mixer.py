@@ -27,8 +27,8 @@ def test_rotation_is_orthonormal_with_unit_determinant():
         np.testing.assert_allclose(r, _rz_ry_rx(phi, theta, psi), atol=1e-14)
 
 
-def test_mixer_and_eq7_invert_each_other():
-    p = PlantParams()
+@pytest.mark.parametrize("p", [PlantParams(), PlantParams(Cf=2.2e-5, Cq=4e-7, l=0.25)], ids=["paper", "other"])
+def test_mixer_and_eq7_invert_each_other(p):
     rng = np.random.default_rng(3)
     for w in rng.uniform(0.0, 4e6, size=(200, 4)):
         u = controls_from_speeds_sq(*w, p)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -11,8 +12,8 @@ from pythonfmu.enums import Fmi2Status
 from fmus.controller_slave import QuadController
 from fmus.core import plant
 from fmus.core.integrators import rk4_step
-from fmus.core.layout import CONTROLLER_OUTPUTS, PLANT_OUTPUTS, PLANT_STATE, REFERENCE
-from fmus.core.params import PlantParams
+from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATE, REFERENCE
+from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission
 from fmus.plant_slave import HOVER_RPM, QuadPlant
 from fmus.trajectory_slave import QuadTrajectory
@@ -35,10 +36,22 @@ def messages(s):
     return [m.msg for m in s.log_queue]
 
 
+def _fields(cls) -> int:
+    return len(dataclasses.fields(cls))
+
+
+# from the layouts: outputs are the signals (plus the state and one der_<state> per state where the
+# component integrates one), parameters every parameter field, one <state>_start per state, and
+# max_step (the trajectory has its waypoint table instead)
+NP, NC = len(PLANT_STATE), len(CONTROLLER_STATE)
+
+
 @pytest.mark.parametrize(("cls", "counts"), [
-    (QuadPlant, {"input": 4, "output": 30, "parameter": 27}),
-    (QuadController, {"input": 24, "output": 33, "parameter": 47}),
-    (QuadTrajectory, {"input": 0, "output": 12, "parameter": 14}),
+    (QuadPlant, {"input": len(PLANT_INPUTS), "output": NP + len(PLANT_OUTPUTS) + NP,
+                 "parameter": _fields(PlantParams) + NP + 1}),
+    (QuadController, {"input": NP + len(REFERENCE), "output": len(CONTROLLER_OUTPUTS) + NC,
+                      "parameter": _fields(ControllerParams) + NC + 1}),
+    (QuadTrajectory, {"input": 0, "output": len(REFERENCE), "parameter": _fields(MissionParams) + 1}),
 ])
 def test_variables(cls, counts):
     s = cls(instance_name="unit")

@@ -43,7 +43,10 @@ def test_libcosim_flies_the_closed_loop(built_fmus):
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     result = json.loads(proc.stdout.strip().splitlines()[-1])
     assert result["ok"] and result["time"] == pytest.approx(15.0)
-    assert result["variables"] == {"plant": 61, "controller": 104, "trajectory": 26}
+    # libcosim's count of each FMU's variables equals fmpy's reading of the model description
+    from fmpy import read_model_description
+
+    assert result["variables"] == {n: len(read_model_description(str(p)).modelVariables) for n, p in built_fmus.items()}
     assert max(abs(e) for e in result["errors"]) < 0.02  # tracking mid-circle, as in the reference run
     assert result["position"][2] == pytest.approx(4.0, abs=0.02)
 

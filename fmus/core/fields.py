@@ -32,7 +32,8 @@ def param(
     default
         Default value (the paper's value where it gives one).
     unit
-        SI unit as a string (``"kg"``, ``"N/rpm2"``, ``"1"`` for dimensionless).
+        Unit as a string: SI (``"kg"``, ``"1"`` for dimensionless) except for rotor speeds, in rpm
+        (``"N/rpm2"``).
     description
         One line saying what the parameter is.
     gt, ge, le

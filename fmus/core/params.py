@@ -1,6 +1,6 @@
 """Parameters of the plant, the controller and the mission, with the paper's values as defaults.
 
-Every field carries its SI unit, a description and its admissible range (see
+Every field carries its unit (SI, but rotor speeds in rpm), a description and its admissible range (see
 :mod:`fmus.core.fields`); construction validates them and raises :class:`ValueError` naming the
 parameter, the value and the unit. Rotor speeds are in rpm throughout, as the paper gives
 ``Cf`` and ``Cq`` per rpm squared.
