@@ -274,6 +274,6 @@ def test_build_command_refuses_an_unwritable_folder(tmp_path):
     (tmp_path / "file").write_text("")
     proc = subprocess.run([sys.executable, "-m", "cosim", "build", "--out", str(tmp_path / "file" / "x")],
                           capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 1
+    assert proc.returncode == 2  # bad input, refused before anything is built
     target = tmp_path / "file" / "x"
-    assert proc.stderr.strip() == f"quadfmu build: error: plant: cannot write to {target}: Not a directory"
+    assert proc.stderr.strip() == f"quadfmu build: error: --out {target}: cannot create the folder (Not a directory)"

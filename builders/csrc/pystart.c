@@ -184,7 +184,7 @@ static void *start(const char *resources, const char *library, pystart_report re
         PyEval_SaveThread_(); /* the GIL is taken per call by pythonfmu */
         started_here = 1;
     }
-    char prelude[2 * LINE_SIZE + 64], folder[2 * LINE_SIZE + 64], code[4 * LINE_SIZE + 512];
+    char prelude[2 * sizeof path + 1], folder[2 * LINE_SIZE + 1], code[sizeof prelude + sizeof folder + 256];
     snprintf(path, sizeof path, "%s/quadfmu_prelude.py", resources);
     hex(path, prelude, sizeof prelude);
     hex(resources, folder, sizeof folder);
