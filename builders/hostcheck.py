@@ -16,8 +16,6 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from fmpy import extract
-
 from . import native
 
 __all__ = ["CheckResult", "HostRun", "check_fmu", "clean_environment", "find_fmusim", "run_c_host", "run_fmusim"]
@@ -104,6 +102,7 @@ def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: d
 
     ``rounds`` times, ``alive`` instances at once; rows are ``round, instance, time, *outputs``.
     """
+    from cosim.archive import safe_extract
     from cosim.fmu import inspect_fmu
 
     md = inspect_fmu(Path(fmu).stem, Path(fmu))
@@ -113,7 +112,7 @@ def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: d
         raise KeyError(f"{fmu}: no variable {unknown[0]!r}")
     host = host or native.compile_host()
     with tempfile.TemporaryDirectory(prefix="quadfmu-chost-") as tmp:
-        extract(str(fmu), unzipdir=tmp)
+        safe_extract(fmu, Path(tmp), str(fmu))
         binary = Path(tmp, "binaries", "linux64", md.coSimulation.modelIdentifier + ".so")
         args = [str(host), "-l", "-r", str(rounds), "-a", str(alive)]
         for name, value in (start or {}).items():

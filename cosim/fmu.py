@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 from xml.etree import ElementTree
 
-from fmpy import extract, platform, read_model_description, sharedLibraryExtension
+from fmpy import platform, read_model_description, sharedLibraryExtension
 from fmpy.fmi1 import calloc, free
 from fmpy.fmi2 import (
     FMU2Slave,
@@ -43,6 +43,8 @@ from fmpy.fmi2 import (
     fmi2ValueReference,
     printLogMessage,
 )
+
+from .archive import safe_extract, unsafe_entry
 
 __all__ = ["STATUS", "FmiError", "FmuComponent", "FmuLoadError", "LogRouter", "inspect_fmu"]
 
@@ -161,11 +163,13 @@ def inspect_fmu(name: str, path: Path):
     if not zipfile.is_zipfile(path):
         raise FmuLoadError(f"{where}: not an FMU (not a zip archive)")
     with zipfile.ZipFile(path) as zf:
-        names = set(zf.namelist())
-    for member in sorted(names):
-        parts = member.replace("\\", "/").split("/")
-        if member.startswith(("/", "\\")) or ":" in parts[0] or ".." in parts:
-            raise FmuLoadError(f"{where}: refused: the archive entry {member!r} points outside the extraction folder")
+        infos = zf.infolist()
+    names = {i.filename for i in infos}
+    for info in infos:
+        reason = unsafe_entry(info)
+        if reason:
+            raise FmuLoadError(f"{where}: refused: the archive entry {info.filename!r} is {reason}, outside the "
+                               "extraction folder")
     if "modelDescription.xml" not in names:
         raise FmuLoadError(f"{where}: not an FMU (no modelDescription.xml in the archive)")
     try:
@@ -225,7 +229,7 @@ class FmuComponent:
         """
         self._dir = tempfile.mkdtemp(prefix=f"quadfmu-{self.name}-")
         try:
-            extract(str(self.path), unzipdir=self._dir)
+            safe_extract(self.path, Path(self._dir), f"{self.name}: {self.path}")
             self._fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
                                   modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
         except Exception as exc:

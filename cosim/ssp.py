@@ -17,6 +17,7 @@ from xml.etree import ElementTree as ET
 
 from fmus.units import unit_elements
 
+from .archive import ArchiveError, inside, safe_extract
 from .fmu import inspect_fmu
 from .system import Component, Connection, System
 
@@ -177,20 +178,15 @@ def read_ssp(path: Path) -> tuple[System, Path | None]:
     if zipfile.is_zipfile(path):
         extracted = Path(tempfile.mkdtemp(prefix="quadfmu-ssp-"))
         try:
-            with zipfile.ZipFile(path) as zf:
-                for member in zf.namelist():
-                    target = (extracted / member).resolve()
-                    if not str(target).startswith(str(extracted.resolve())):
-                        raise SspError(f"{path}: archive entry {member!r} points outside the archive")
-                zf.extractall(extracted)
-        except (SspError, zipfile.BadZipFile) as exc:
+            safe_extract(path, extracted, str(path))
+        except (ArchiveError, zipfile.BadZipFile) as exc:
             shutil.rmtree(extracted, ignore_errors=True)
             raise SspError(str(exc)) from None
         ssd = extracted / "SystemStructure.ssd"
     else:
         ssd = path
     try:
-        system = _parse_ssd(ssd)
+        system = _parse_ssd(ssd, confined=extracted is not None)
         system.extracted = extracted
         return system, extracted
     except Exception:
@@ -199,7 +195,17 @@ def read_ssp(path: Path) -> tuple[System, Path | None]:
         raise
 
 
-def _parse_ssd(ssd: Path) -> System:
+def _source(ssd: Path, name: str, source: str, confined: bool) -> Path:
+    """The file of a component's ``source``: relative to the SSD's folder; in an archive, inside it."""
+    base = ssd.parent
+    target = (base / source).resolve()
+    if confined and (Path(source).is_absolute() or not inside(base, target)):
+        raise SspError(f"{ssd.name}: component {name}: refused: its source {source!r} lies outside the archive "
+                       f"(an .ssp may only run FMUs it holds)")
+    return target
+
+
+def _parse_ssd(ssd: Path, confined: bool = False) -> System:
     try:
         root = ET.parse(ssd).getroot()
     except (OSError, ET.ParseError) as exc:
@@ -221,7 +227,7 @@ def _parse_ssd(ssd: Path) -> System:
         params: dict[str, Any] = {}
         for b in el.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
             params.update(_read_parameters(b, base, f"{ssd}: component {name}"))
-        comps[name] = Component(name, (base / source).resolve(), params)
+        comps[name] = Component(name, _source(ssd, name, source, confined), params)
     conns = []
     for c in sys_el.findall("ssd:Connections/ssd:Connection", NS):
         attrs = [c.get(k) for k in ("startElement", "startConnector", "endElement", "endConnector")]

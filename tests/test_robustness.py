@@ -111,11 +111,19 @@ def _edit_fmu(src: Path, dst: Path, edit=None, extra=()) -> Path:
     return dst
 
 
+def _link(name: str) -> zipfile.ZipInfo:
+    info = zipfile.ZipInfo(name)
+    info.external_attr = 0o120777 << 16  # the mode of a symbolic link
+    return info
+
+
 @pytest.mark.parametrize(("make", "expect"), [
     (lambda src, dst: _edit_fmu(src, dst, extra=[("../evil.txt", "x")]),
-     "refused: the archive entry '../evil.txt' points outside the extraction folder"),
+     "refused: the archive entry '../evil.txt' is a path with '..', outside the extraction folder"),
     (lambda src, dst: _edit_fmu(src, dst, extra=[("/tmp/evil.txt", "x")]),
-     "refused: the archive entry '/tmp/evil.txt' points outside the extraction folder"),
+     "refused: the archive entry '/tmp/evil.txt' is an absolute path, outside the extraction folder"),
+    (lambda src, dst: _edit_fmu(src, dst, extra=[(_link("resources/evil"), "/etc")]),
+     "refused: the archive entry 'resources/evil' is a symbolic link, outside the extraction folder"),
     (lambda src, dst: _edit_fmu(src, dst, lambda n, d: d.replace(b'fmiVersion="2.0"', b'fmiVersion="1.0"')
                                 if n == "modelDescription.xml" else d),
      "FMI 1.0 is not supported; only FMI 2.0 co-simulation FMUs are"),
