@@ -28,7 +28,6 @@ import shutil
 import sys
 import tempfile
 import warnings
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,6 +35,7 @@ import pythonfmu
 
 from . import native
 from .model_description import model_description
+from .reproducible import content_digest, write_reproducible_zip
 from .structure import measure
 
 __all__ = ["COMPONENTS", "BuildError", "BuildWarning", "Component", "build", "build_all", "runtime_needs",
@@ -182,39 +182,6 @@ def _binaries(component: Component) -> dict[str, Path]:
     return {main: launcher, f"binaries/{PLATFORM}/{native.LAUNCHED_BINARY}": pythonfmu_binary}
 
 
-# zip entries carry this date (the earliest a zip can hold) unless SOURCE_DATE_EPOCH says otherwise
-_ZIP_EPOCH = (1980, 1, 1, 0, 0, 0)
-
-
-def _content_digest(members: dict[str, bytes]) -> str:
-    """Hash of every archive member but the model description: with it, the GUID follows the content."""
-    h = hashlib.sha256()
-    for name in sorted(members):
-        h.update(name.encode() + b"\0" + hashlib.sha256(members[name]).digest())
-    return h.hexdigest()
-
-
-def _zip_date() -> tuple[int, int, int, int, int, int]:
-    epoch = os.environ.get("SOURCE_DATE_EPOCH")
-    if not epoch:
-        return _ZIP_EPOCH
-    import datetime
-
-    when = datetime.datetime.fromtimestamp(max(int(epoch), 315532800), datetime.UTC)
-    return (when.year, when.month, when.day, when.hour, when.minute, when.second)
-
-
-def _write_archive(path: Path, members: dict[str, bytes]) -> None:
-    """A zip whose bytes depend on ``members`` only: sorted names, one date, fixed modes and compression."""
-    date = _zip_date()
-    with zipfile.ZipFile(path, "w") as zf:
-        for name in sorted(members):
-            info = zipfile.ZipInfo(name, date_time=date)
-            info.external_attr = (0o755 if name.endswith(".so") else 0o644) << 16
-            info.compress_type = zipfile.ZIP_DEFLATED
-            zf.writestr(info, members[name], compresslevel=9)
-
-
 def _load_slave_class(component: Component, resources: Path, entry: str, digest: str) -> type:
     """Import the staged slave class (the very code the FMU will run), then forget the import."""
     sys.path.insert(0, str(resources))
@@ -278,10 +245,10 @@ def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bo
             for f in sorted(resources.rglob("*")):
                 if f.is_file() and "__pycache__" not in f.parts:  # the import above may leave bytecode
                     members[f"resources/{f.relative_to(resources).as_posix()}"] = f.read_bytes()
-            xml = model_description(slave, component.cls, _content_digest(members), outputs, initial,
+            xml = model_description(slave, component.cls, content_digest(members), outputs, initial,
                                     version=_version())
             members["modelDescription.xml"] = xml
-            _write_archive(partial, members)
+            write_reproducible_zip(partial, members)
         if validate:
             from fmpy.validation import validate_fmu
 

@@ -15,7 +15,7 @@ from fmus.core.params import COMPONENT_PARAMETERS as COMPONENTS
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission, WaypointTrajectory
 
-from .paths import input_file, output_file, output_folder
+from .arguments import check_paths, check_times, with_negative_values
 from .reference import IVP_METHODS, run_reference
 from .settings import split_setting
 
@@ -106,49 +106,6 @@ def _run_output_arguments(p: argparse.ArgumentParser, out: Path) -> None:
 
 
 _SYSTEM_PATHS = {"system": ("in", "SYSTEM"), "fmu_dir": ("folder", "--fmu-dir")}
-_CHECK = {"in": input_file, "file": output_file, "folder": output_folder}
-
-
-def _check_paths(args: argparse.Namespace) -> None:
-    """Every path argument of the command, checked before any work (raises UsageError)."""
-    for dest, (kind, flag) in getattr(args, "paths", {}).items():
-        value = getattr(args, dest, None)
-        for path in value if isinstance(value, list) else [value]:
-            if path is not None:
-                try:
-                    _CHECK[kind](path, flag)
-                except ValueError as exc:
-                    raise UsageError(str(exc)) from None
-
-
-_POSITIVE_TIMES = ("step", "stop", "output_interval", "step_timeout", "timeout")
-
-
-def _check_times(args: argparse.Namespace) -> None:
-    """The time arguments the command has must be > 0 s (checked before any FMU is built or loaded)."""
-    for dest in _POSITIVE_TIMES:
-        value = getattr(args, dest, None)
-        if value is not None and not value > 0.0:
-            raise UsageError(f"{dest.replace('_', ' ')} = {value!r} s is invalid: expected > 0 s")
-
-
-def _with_negative_values(argv: Sequence[str]) -> list[str]:
-    """``--step -1e-3`` as ``--step=-1e-3``: argparse reads a value like -1e-3 as an unknown option."""
-    out: list[str] = []
-    for token in argv:
-        if out and out[-1].startswith("--") and "=" not in out[-1] and token.startswith("-") and _is_number(token):
-            out[-1] = f"{out[-1]}={token}"
-        else:
-            out.append(token)
-    return out
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def _system_arguments(p: argparse.ArgumentParser) -> None:
@@ -549,10 +506,13 @@ def _cmd_params(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``quadfmu``; returns the exit code (0 ok, 1 run failed or diverged, 2 bad input, 130 interrupted)."""
     parser = _parser()
-    args = parser.parse_args(_with_negative_values(sys.argv[1:] if argv is None else argv))
+    args = parser.parse_args(with_negative_values(sys.argv[1:] if argv is None else argv))
     try:
-        _check_times(args)
-        _check_paths(args)
+        try:
+            check_times(args)
+            check_paths(args)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
         return args.func(args)
     except UsageError as exc:
         print(f"quadfmu {args.command}: error: {exc}", file=sys.stderr)
