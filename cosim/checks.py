@@ -14,13 +14,14 @@ from typing import Any
 from fmus.core.fields import check_range, parse_bool
 
 from .system import Connection, System
+from .units import Scale, connection_scale, connector_unit
 
 __all__ = ["Problem", "algebraic_loop", "check_system", "coerce_value", "init_order", "step_order"]
 
 
 @dataclass(frozen=True)
 class Problem:
-    """One finding: ``level`` is ``error`` or ``warning``."""
+    """One finding: ``level`` is ``error`` (the run is refused), ``warning`` or ``note`` (said once at the start)."""
 
     level: str
     component: str
@@ -58,17 +59,20 @@ def coerce_value(var, value: Any) -> Any:
     return number
 
 
-def _unit_key(md, unit: str | None):
-    if unit is None:
-        return None
-    for u in md.unitDefinitions:
-        if u.name == unit:
-            b = u.baseUnit
-            if b is None:
-                return (unit,)
-            return tuple(getattr(b, k, 0) for k in ("kg", "m", "s", "A", "K", "mol", "cd", "rad")) + (
-                float(getattr(b, "factor", 1.0)), float(getattr(b, "offset", 0.0)))
-    return (unit,)
+_TYPE = {"Enumeration": "Integer"}  # enumerations are connected as integers
+
+
+def transfer_type(var) -> str:
+    """The type a variable's value moves as: Real, Integer (enumerations too), Boolean or String."""
+    return _TYPE.get(var.type, var.type)
+
+
+def real_scale(system: System, mds: dict[str, Any], c: Connection) -> Scale:
+    """How the Real connection ``c`` moves its value (units and linear transformation)."""
+    a = next(v for v in mds[c.src].modelVariables if v.name == c.src_var)
+    b = next(v for v in mds[c.dst].modelVariables if v.name == c.dst_var)
+    return connection_scale(connector_unit(system, c.src, a, mds[c.src]), connector_unit(system, c.dst, b, mds[c.dst]),
+                            c.transform)
 
 
 def check_system(system: System, mds: dict[str, Any]) -> list[Problem]:
@@ -97,11 +101,19 @@ def check_system(system: System, mds: dict[str, Any]) -> list[Problem]:
             problems.append(Problem("error", c.dst, c.dst_var,
                                     f"connection {c} ends at a variable of causality {b.causality}; "
                                     "connections go to an input"))
-        if a.type != b.type:
+        if transfer_type(a) != transfer_type(b):
             problems.append(Problem("error", c.dst, c.dst_var, f"type mismatch in {c}: {a.type} to {b.type}"))
-        elif a.type == "Real" and _unit_key(mds[c.src], a.unit) != _unit_key(mds[c.dst], b.unit):
+        elif transfer_type(a) == "Real":
+            scale = real_scale(system, mds, c)
+            if scale.kind == "mismatch":
+                problems.append(Problem("error", c.dst, c.dst_var, f"unit mismatch in {c}: {scale.text}"))
+            elif scale.kind == "unitless":
+                problems.append(Problem("warning", c.dst, c.dst_var, f"{c}: {scale.text}"))
+            elif scale.kind in ("convert", "transform"):
+                problems.append(Problem("note", c.dst, c.dst_var, f"{c}: {scale.text}"))
+        elif c.transform is not None:
             problems.append(Problem("error", c.dst, c.dst_var,
-                                    f"unit mismatch in {c}: {a.unit or 'no unit'} to {b.unit or 'no unit'}"))
+                                    f"{c}: a linear transformation applies to Real connections, not {a.type}"))
         key = (c.dst, c.dst_var)
         if key in drivers:
             problems.append(Problem("error", c.dst, c.dst_var,

@@ -254,7 +254,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         record = [r.strip() for r in args.record.split(",") if r.strip()] if args.record else None
         options = RunOptions(stop=args.stop, step=args.step, algorithm=args.algorithm,
                              output_interval=args.output_interval, record=record,
-                             progress=not args.quiet and sys.stderr.isatty(), step_timeout=args.step_timeout)
+                             progress=not args.quiet and sys.stderr.isatty(), step_timeout=args.step_timeout,
+                             report=lambda line: print(f"quadfmu simulate: {line}", file=sys.stderr))
         try:
             summary = simulate(system, args.out, options)
         except SystemCheckError as exc:
@@ -266,8 +267,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     finally:
         for folder in cleanup:
             shutil.rmtree(folder, ignore_errors=True)
-    for w in summary.get("warnings", []):
-        print(f"quadfmu simulate: {w}", file=sys.stderr)
     plots: list[Path] = []
     if not args.no_plots and summary.get("rows"):
         from .plots import plot_run

@@ -31,12 +31,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .checks import Problem, check_system, coerce_value, init_order, step_order
-from .fmu import FmiError, FmuComponent, FmuLoadError, LogRouter
+from .checks import Problem, check_system, coerce_value, init_order, real_scale, step_order, transfer_type
+from .fmu import FmiError, FmuComponent, FmuLoadError, LogRouter, Port
 from .progress import Progress
 from .recording import CsvRecorder, MissionMetrics
-from .system import System
+from .system import Connection, System
 from .timegrid import time_grid
+from .units import Scale
 
 __all__ = ["ALGORITHMS", "FmuLoadError", "RunOptions", "SystemCheckError", "simulate"]
 
@@ -64,6 +65,7 @@ class RunOptions:
     box: float = 1000.0  # half-width of the allowed region around the origin [m]
     progress: bool = False
     step_timeout: float | None = None  # wall-clock limit of one fmi2DoStep [s]
+    report: Callable[[str], None] | None = None  # told each warning and note of the checks, before the first step
 
 
 class _Stop(Exception):  # noqa: N818  (an outcome, not an error)
@@ -102,9 +104,16 @@ class _Signals:
 
 
 class _Plan:
-    """Preallocated ports and the transfers between them."""
+    """Preallocated ports and the transfers between them.
 
-    def __init__(self, system: System, comps: dict[str, FmuComponent], record: list[str] | None) -> None:
+    Real values move as slices of memoryviews where a connection copies them as they are, and one
+    by one as ``f * value + o`` where units or a linear transformation scale them (``scales``,
+    computed once). Integer and Boolean values move through ports of their own; strings one by one.
+    A component's outputs are read by :meth:`getter`, its inputs written by :meth:`puller`.
+    """
+
+    def __init__(self, system: System, comps: dict[str, FmuComponent], record: list[str] | None,
+                 scales: dict[Connection, Scale]) -> None:
         self.comps = comps
         recorded: dict[str, list[str]] = {n: [] for n in comps}
         if record is None:  # every Real output but the state derivatives of the linearisation convention
@@ -119,50 +128,98 @@ class _Plan:
                 if comps[comp].variables[var].type != "Real":
                     raise SystemCheckError([Problem("error", comp, var, "cannot record: not a Real variable")])
                 recorded[comp].append(var)
-        outputs = {n: list(v) for n, v in recorded.items()}
-        inputs: dict[str, list[str]] = {n: [] for n in comps}
-        real = [c for c in system.connections if comps[c.src].variables[c.src_var].type == "Real"]
-        for c in real:
-            if c.src_var not in outputs[c.src]:
-                outputs[c.src].append(c.src_var)
-            inputs[c.dst].append(c.dst_var)
-        for n, names in inputs.items():  # in value-reference order: a slave can take them as one slice
-            names.sort(key=lambda v, comp=comps[n]: comp.variables[v].valueReference)
-        self.out = {n: comps[n].port(outputs[n], "Real", "get") for n in comps}
-        self.inp = {n: comps[n].port(inputs[n], "Real", "set") for n in comps}
-        transfers: dict[str, list[tuple[int, str, int]]] = {n: [] for n in comps}
-        for c in real:
-            transfers[c.dst].append((inputs[c.dst].index(c.dst_var), c.src, outputs[c.src].index(c.src_var)))
-        self.copies = {n: self._runs(n, sorted(t)) for n, t in transfers.items()}
+        by_type: dict[str, list[Connection]] = {}
+        for c in system.connections:
+            by_type.setdefault(transfer_type(comps[c.src].variables[c.src_var]), []).append(c)
+        self.out: dict[str, dict[str, Port]] = {n: {} for n in comps}
+        self.inp: dict[str, dict[str, Port]] = {n: {} for n in comps}
+        transfers: dict[str, dict[str, list]] = {n: {} for n in comps}
+        for kind in ("Real", "Integer", "Boolean"):
+            conns = by_type.get(kind, [])
+            outputs = {n: list(recorded[n]) if kind == "Real" else [] for n in comps}
+            inputs: dict[str, list[str]] = {n: [] for n in comps}
+            for c in conns:
+                if c.src_var not in outputs[c.src]:
+                    outputs[c.src].append(c.src_var)
+                inputs[c.dst].append(c.dst_var)
+            for n, names in inputs.items():  # in value-reference order: a slave can take them as one slice
+                names.sort(key=lambda v, comp=comps[n]: comp.variables[v].valueReference)
+            for n in comps:
+                if outputs[n] or kind == "Real":
+                    self.out[n][kind] = comps[n].port(outputs[n], kind, "get")
+                if inputs[n] or kind == "Real":
+                    self.inp[n][kind] = comps[n].port(inputs[n], kind, "set")
+            for c in conns:
+                scale = scales.get(c)
+                f, o = (scale.factor, scale.offset) if scale is not None else (1.0, 0.0)
+                transfers[c.dst].setdefault(kind, []).append(
+                    (inputs[c.dst].index(c.dst_var), c.src, outputs[c.src].index(c.src_var), f, o))
+        self.strings = {n: [(c.dst_var, comps[c.src], c.src_var) for c in by_type.get("String", []) if c.dst == n]
+                        for n in comps}
+        self.copies = {n: self._runs(n, "Real", sorted(t for t in transfers[n].get("Real", []) if t[3:] == (1.0, 0.0)))
+                       for n in comps}
+        self.scaled = {n: [(self.inp[n]["Real"].view, i, self.out[src]["Real"].view, j, f, o)
+                           for i, src, j, f, o in transfers[n].get("Real", []) if (f, o) != (1.0, 0.0)] for n in comps}
+        self.discrete = {n: [(self.inp[n][k], self._runs(n, k, sorted(transfers[n][k]))) for k in ("Integer", "Boolean")
+                             if k in transfers[n]] for n in comps}
         self.columns = [f"{n}.{v}" for n in comps for v in recorded[n]]
-        # the recorded outputs come first in each port: a row is the head of every port
-        self._heads = [self.out[n].view[:len(recorded[n])] for n in comps if recorded[n]]
+        # the recorded outputs come first in each Real port: a row is the head of every port
+        self._heads = [self.out[n]["Real"].view[:len(recorded[n])] for n in comps if recorded[n]]
 
-    def _runs(self, name: str, transfers: list[tuple[int, str, int]]) -> list[tuple[memoryview, memoryview]]:
+    def _runs(self, name: str, kind: str, transfers: list[tuple]) -> list[tuple[memoryview, memoryview]]:
         """Group ``name``'s transfers into runs of consecutive inputs fed by consecutive outputs.
 
         Each run is a pair of memoryviews (destination, source): one slice assignment copies it.
         """
         runs: list[list] = []
-        for i, src, j in transfers:
+        for i, src, j, *_ in transfers:
             last = runs[-1] if runs else None
             if last is not None and last[1] == src and last[0] + last[3] == i and last[2] + last[3] == j:
                 last[3] += 1
             else:
                 runs.append([i, src, j, 1])
-        dst = self.inp[name].view
-        return [(dst[i:i + n], self.out[src].view[j:j + n]) for i, src, j, n in runs]
+        dst = self.inp[name][kind].view
+        return [(dst[i:i + n], self.out[src][kind].view[j:j + n]) for i, src, j, n in runs]
 
     def puller(self, name: str) -> Callable[[], None]:
-        """``pull()``: copy the connected outputs into ``name``'s input buffer and set them."""
-        copies, send = self.copies[name], self.inp[name].transfer
+        """``pull()``: copy the connected outputs into ``name``'s input buffers and set them."""
+        copies, send = self.copies[name], self.inp[name]["Real"].transfer
+        scaled, discrete, strings = self.scaled[name], self.discrete[name], self.strings[name]
+        if not (scaled or discrete or strings):  # the common case: plain copies only
+            def pull() -> None:
+                for dst, src in copies:
+                    dst[:] = src
+                send()
 
-        def pull() -> None:
+            return pull
+        comp = self.comps[name]
+
+        def pull_all() -> None:
             for dst, src in copies:
                 dst[:] = src
+            for dst, i, src, j, f, o in scaled:
+                dst[i] = f * src[j] + o
             send()
+            for port, runs in discrete:
+                for dst, src in runs:
+                    dst[:] = src
+                port.transfer()
+            for var, source, src_var in strings:
+                comp.set_value(var, source.get_value(src_var))
 
-        return pull
+        return pull_all
+
+    def getter(self, name: str) -> Callable[[], None]:
+        """``get()``: read ``name``'s connected and recorded outputs, of every type."""
+        ports = [p.transfer for p in self.out[name].values()]
+        if len(ports) == 1:
+            return ports[0]
+
+        def get() -> None:
+            for transfer in ports:
+                transfer()
+
+        return get
 
     def row(self) -> list[float]:
         """The recorded values, in the order of :attr:`columns`."""
@@ -212,6 +269,10 @@ def simulate(system: System, out_dir: Path, options: RunOptions | None = None) -
         if errors:
             raise SystemCheckError(errors)
         warnings = [str(p) for p in problems if p.level == "warning"]
+        notes = [str(p) for p in problems if p.level == "note"]
+        if options.report is not None:
+            for line in warnings + notes:
+                options.report(line)
         router = LogRouter()
         stack.callback(router.release)
         for c in comps.values():
@@ -220,19 +281,25 @@ def simulate(system: System, out_dir: Path, options: RunOptions | None = None) -
         run = _Run(system, comps, options, out_dir, _Grid(start, step, n, every), step_order(system, mds), mds)
         summary = run.execute(stack)
     summary["warnings"] = warnings
+    summary["notes"] = notes
     summary["wall_time_s"] = time.perf_counter() - started
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     return summary
 
 
-def _initialise(system: System, comps: dict[str, FmuComponent], mds, start: float, stop: float) -> None:
+def _initialise(system: System, comps: dict[str, FmuComponent], mds, scales: dict[Connection, Scale], start: float,
+                stop: float) -> None:
     for name, comp in system.components.items():
         for pname, value in comp.parameters.items():
             comps[name].set_value(pname, coerce_value(comps[name].variables[pname], value))
     for c in comps.values():
         c.setup(start, stop)
     for conn in init_order(system, mds):
-        comps[conn.dst].set_value(conn.dst_var, comps[conn.src].get_value(conn.src_var))
+        value = comps[conn.src].get_value(conn.src_var)
+        scale = scales.get(conn)
+        if scale is not None and not scale.identity:
+            value = scale.factor * value + scale.offset
+        comps[conn.dst].set_value(conn.dst_var, value)
     for c in comps.values():
         c.exit_initialization()
 
@@ -358,16 +425,18 @@ class _Run:
         comps, options, g = self.comps, self.options, self.grid
         try:
             try:
-                _initialise(self.system, comps, self.mds, g.start, g.start + g.n * g.step)
-                plan = self.plan = _Plan(self.system, comps, options.record)
+                scales = {c: real_scale(self.system, self.mds, c) for c in self.system.connections
+                          if transfer_type(comps[c.src].variables[c.src_var]) == "Real"}
+                _initialise(self.system, comps, self.mds, scales, g.start, g.start + g.n * g.step)
+                plan = self.plan = _Plan(self.system, comps, options.record, scales)
                 rec = self.rec = stack.enter_context(CsvRecorder(self.out_dir / "results.csv", plan.columns))
                 metrics = self.metrics = MissionMetrics(plan.columns)
-                for port in plan.out.values():
-                    port.transfer()
+                for name in comps:
+                    plan.getter(name)()
                 _sample(plan, metrics, rec, self.last, g.start, options, record=True)
                 bar = stack.enter_context(Progress(g.n, "simulate", enabled=options.progress))
                 jacobi = options.algorithm == "jacobi"
-                sequence = [(plan.puller(name), self._stepper(name), plan.out[name].transfer)
+                sequence = [(plan.puller(name), self._stepper(name), plan.getter(name))
                             for name in (list(comps) if jacobi else self.order)]
                 self.loop_started = time.perf_counter()
                 for k in range(g.n):

@@ -20,6 +20,7 @@ from fmus.units import unit_elements
 from .archive import ArchiveError, inside, safe_extract
 from .fmu import inspect_fmu
 from .system import Component, Connection, System
+from .units import BASE_UNITS, Unit, connector_unit
 
 __all__ = ["SspError", "read_ssp", "write_ssp"]
 
@@ -58,15 +59,27 @@ def _parameter_set(name: str, values: dict[str, Any], types: dict[str, str]) -> 
     return root
 
 
-def _units_element(units: set[str]) -> ET.Element:
-    return unit_elements(units, _q("ssd", "Units"), _q("ssc", "Unit"), _q("ssc", "BaseUnit"))
+def _units_element(units: dict[str, Unit]) -> ET.Element:
+    defined = {n: (dict(zip(BASE_UNITS, u.exponents, strict=True)), u.factor, u.offset)
+               for n, u in units.items() if u.exponents is not None}
+    return unit_elements(defined, _q("ssd", "Units"), _q("ssc", "Unit"), _q("ssc", "BaseUnit"))
+
+
+def _read_units(root: ET.Element) -> dict[str, Unit]:
+    out = {}
+    for u in root.findall("ssd:Units/ssc:Unit", NS):
+        b = u.find("ssc:BaseUnit", NS)
+        attrib = b.attrib if b is not None else {}
+        out[u.get("name")] = Unit(u.get("name"), tuple(int(attrib.get(k, 0)) for k in BASE_UNITS),
+                                  float(attrib.get("factor", 1.0)), float(attrib.get("offset", 0.0)))
+    return out
 
 
 def _ssd(system: System, sources: dict[str, str], ssv: dict[str, str], mds: dict[str, Any]) -> ET.Element:
     root = ET.Element(_q("ssd", "SystemStructureDescription"), {"version": "1.0", "name": system.name})
     sys_el = ET.SubElement(root, _q("ssd", "System"), {"name": system.name})
     elements = ET.SubElement(sys_el, _q("ssd", "Elements"))
-    units: set[str] = set()
+    units: dict[str, Unit] = {}
     for name in system.components:
         el = ET.SubElement(elements, _q("ssd", "Component"),
                            {"name": name, "type": _FMU_TYPE, "source": sources[name]})
@@ -76,17 +89,21 @@ def _ssd(system: System, sources: dict[str, str], ssv: dict[str, str], mds: dict
                 continue
             c = ET.SubElement(connectors, _q("ssd", "Connector"), {"name": v.name, "kind": v.causality})
             attrib = {}
-            if v.type == "Real" and v.unit:
-                attrib["unit"] = v.unit
-                units.add(v.unit)
+            unit = connector_unit(system, name, v, mds[name]) if v.type == "Real" else None
+            if unit is not None:
+                attrib["unit"] = unit.name
+                units.setdefault(unit.name, unit)
             ET.SubElement(c, _q("ssc", v.type if v.type != "Enumeration" else "Integer"), attrib)
         if name in ssv:
             bindings = ET.SubElement(el, _q("ssd", "ParameterBindings"))
             ET.SubElement(bindings, _q("ssd", "ParameterBinding"), {"source": ssv[name]})
     conns = ET.SubElement(sys_el, _q("ssd", "Connections"))
     for c in system.connections:
-        ET.SubElement(conns, _q("ssd", "Connection"), {"startElement": c.src, "startConnector": c.src_var,
-                                                       "endElement": c.dst, "endConnector": c.dst_var})
+        conn = ET.SubElement(conns, _q("ssd", "Connection"), {"startElement": c.src, "startConnector": c.src_var,
+                                                              "endElement": c.dst, "endConnector": c.dst_var})
+        if c.transform is not None:
+            ET.SubElement(conn, _q("ssc", "LinearTransformation"),
+                          {"factor": repr(float(c.transform[0])), "offset": repr(float(c.transform[1]))})
     if units:
         root.append(_units_element(units))
     exp = {"startTime": repr(float(system.start))}
@@ -216,6 +233,7 @@ def _parse_ssd(ssd: Path, confined: bool = False) -> System:
     if sys_el is None:
         raise SspError(f"{ssd}: no ssd:System element")
     base = ssd.parent
+    connector_units: dict[tuple[str, str], str] = {}
     comps: dict[str, Component] = {}
     for el in sys_el.findall("ssd:Elements/ssd:Component", NS):
         name, source = el.get("name"), el.get("source")
@@ -228,12 +246,18 @@ def _parse_ssd(ssd: Path, confined: bool = False) -> System:
         for b in el.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
             params.update(_read_parameters(b, base, f"{ssd}: component {name}"))
         comps[name] = Component(name, _source(ssd, name, source, confined), params)
+        for conn in el.findall("ssd:Connectors/ssd:Connector", NS):
+            typed = conn.find("ssc:Real", NS)
+            if typed is not None and typed.get("unit"):
+                connector_units[(name, conn.get("name"))] = typed.get("unit")
     conns = []
     for c in sys_el.findall("ssd:Connections/ssd:Connection", NS):
         attrs = [c.get(k) for k in ("startElement", "startConnector", "endElement", "endConnector")]
         if not all(attrs):
             raise SspError(f"{ssd}: a connection without startElement/startConnector/endElement/endConnector")
-        conns.append(Connection(*attrs))
+        lt = c.find("ssc:LinearTransformation", NS)
+        transform = None if lt is None else (float(lt.get("factor", 1.0)), float(lt.get("offset", 0.0)))
+        conns.append(Connection(*attrs, transform=transform))
     start, stop, step = 0.0, None, None
     de = root.find("ssd:DefaultExperiment", NS)
     if de is not None:
@@ -242,4 +266,5 @@ def _parse_ssd(ssd: Path, confined: bool = False) -> System:
         fixed = de.find(".//osp:FixedStepAlgorithm", NS)
         if fixed is not None and fixed.get("baseStepSize"):
             step = float(fixed.get("baseStepSize"))
-    return System(root.get("name", sys_el.get("name", "system")), comps, conns, start, stop, step)
+    return System(root.get("name", sys_el.get("name", "system")), comps, conns, start, stop, step,
+                  connector_units=connector_units, units=_read_units(root))

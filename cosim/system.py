@@ -5,6 +5,7 @@ This is the in-memory form of an SSP system structure description (see :mod:`cos
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,12 +27,17 @@ class Component:
 
 @dataclass(frozen=True)
 class Connection:
-    """An output of one component driving an input of another."""
+    """An output of one component driving an input of another.
+
+    ``transform`` is an SSP ``ssc:LinearTransformation`` ``(factor, offset)``: the input gets
+    ``factor * output + offset`` (Real connections only).
+    """
 
     src: str
     src_var: str
     dst: str
     dst_var: str
+    transform: tuple[float, float] | None = None
 
     def __str__(self) -> str:
         return f"{self.src}.{self.src_var} -> {self.dst}.{self.dst_var}"
@@ -48,6 +54,10 @@ class System:
     stop: float | None = None
     step: float | None = None
     extracted: Path | None = None  # folder an archive was unpacked into, removed with the run's files
+    # from the SSD: connector units that override the FMUs' ((component, variable) -> unit name), and
+    # the definitions of ssd:Units (name -> cosim.units.Unit)
+    connector_units: dict[tuple[str, str], str] = field(default_factory=dict)
+    units: dict[str, Any] = field(default_factory=dict)
 
     def with_fmu(self, name: str, path: Path) -> System:
         """A copy with component ``name`` taken from another FMU file (parameters kept)."""
@@ -55,7 +65,7 @@ class System:
             raise KeyError(f"no component {name!r} in system {self.name!r}; components: {', '.join(self.components)}")
         comps = dict(self.components)
         comps[name] = Component(name, Path(path), dict(self.components[name].parameters))
-        return System(self.name, comps, list(self.connections), self.start, self.stop, self.step, self.extracted)
+        return dataclasses.replace(self, components=comps, connections=list(self.connections))
 
 
 def default_system(fmus: dict[str, Path]) -> System:

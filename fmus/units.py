@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Mapping
 from xml.etree.ElementTree import Element, SubElement
 
 __all__ = ["BASE", "si_of", "unit_elements"]
@@ -58,18 +59,23 @@ def si_of(unit: str) -> tuple[dict[str, int], float]:
     return {n: e for n, e in exps.items() if e != 0}, factor
 
 
-def unit_elements(units: set[str], container: str = "UnitDefinitions", unit_tag: str = "Unit",
-                  base_tag: str = "BaseUnit") -> Element:
-    """The element ``container`` with one ``unit_tag`` per unit string, each holding its ``base_tag``.
+def unit_elements(units: set[str] | Mapping[str, tuple[Mapping[str, int], float, float]],
+                  container: str = "UnitDefinitions", unit_tag: str = "Unit", base_tag: str = "BaseUnit") -> Element:
+    """The element ``container`` with one ``unit_tag`` per unit, each holding its ``base_tag``.
 
-    The defaults give FMI's ``UnitDefinitions``; the SSD passes its namespaced tag names.
+    ``units`` are the project's unit strings (decomposed by :func:`si_of`) or a mapping from unit
+    names to their definitions ``(base-unit exponents, factor, offset)``. The defaults give FMI's
+    ``UnitDefinitions``; the SSD passes its namespaced tag names.
     """
+    definitions = units if isinstance(units, Mapping) else {u: (*si_of(u), 0.0) for u in units}
     root = Element(container)
-    for name in sorted(units):
-        exps, factor = si_of(name)
+    for name in sorted(definitions):
+        exps, factor, offset = definitions[name]
         unit = SubElement(root, unit_tag, name=name)
-        attrib = {n: str(exps[n]) for n in _ORDER if n in exps}
+        attrib = {n: str(exps[n]) for n in _ORDER if exps.get(n)}
         if factor != 1.0:
             attrib["factor"] = repr(factor)
+        if offset != 0.0:
+            attrib["offset"] = repr(offset)
         SubElement(unit, base_tag, attrib)
     return root

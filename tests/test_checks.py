@@ -41,7 +41,7 @@ def test_the_default_system_is_clean(built_fmus, mds):
     (Connection("plant", "x", "controller", "e_x"), "error: controller.e_x: connection plant.x -> controller.e_x "
                                                     "ends at a variable of causality output"),
     (Connection("plant", "phi", "controller", "y"), "error: controller.y: unit mismatch in plant.phi -> "
-                                                    "controller.y: rad to m"),
+                                                    "controller.y: rad to m: different dimensions"),
     (Connection("trajectory", "x_d", "controller", "x"), "error: controller.x: input driven by two sources: "
                                                          "plant.x -> controller.x and trajectory.x_d -> controller.x"),
 ])

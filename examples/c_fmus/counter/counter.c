@@ -1,0 +1,83 @@
+/* Integer and Boolean signals as an FMI 2.0 co-simulation FMU, for connections that are not Real.
+ *
+ * Outputs: n (Integer) the number of steps taken, even (Boolean) whether n is even, echo (Real) the
+ * inputs as a number, m + b, computed from the current inputs. Inputs: m (Integer), b (Boolean).
+ * Value references: Integer 0 n, 1 m; Boolean 0 even, 1 b; Real 0 echo.
+ */
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "../common/trivial.h"
+
+typedef struct {
+    fmi2CallbackFunctions cb;
+    int n, m, b;
+    double time;
+} Counter;
+
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
+                              const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
+    (void)name; (void)guid; (void)resources; (void)visible; (void)logging;
+    if (type != fmi2CoSimulation) return NULL;
+    Counter *k = calloc(1, sizeof(Counter));
+    if (k) k->cb = *cb;
+    return k;
+}
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2Real tol, fmi2Real start,
+                               fmi2Boolean stopDef, fmi2Real stop) {
+    (void)tolDef; (void)tol; (void)stopDef; (void)stop;
+    ((Counter *)c)->time = start;
+    return fmi2OK;
+}
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
+    Counter *k = c;
+    for (size_t i = 0; i < nvr; i++) {
+        if (vr[i] > 1) return fmi2Error;
+        value[i] = vr[i] == 0 ? k->n : k->m;
+    }
+    return fmi2OK;
+}
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
+    for (size_t i = 0; i < nvr; i++) {
+        if (vr[i] != 1) return fmi2Error;
+        ((Counter *)c)->m = value[i];
+    }
+    return fmi2OK;
+}
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
+    Counter *k = c;
+    for (size_t i = 0; i < nvr; i++) {
+        if (vr[i] > 1) return fmi2Error;
+        value[i] = vr[i] == 0 ? (k->n % 2 == 0) : k->b;
+    }
+    return fmi2OK;
+}
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
+    for (size_t i = 0; i < nvr; i++) {
+        if (vr[i] != 1) return fmi2Error;
+        ((Counter *)c)->b = value[i] ? 1 : 0;
+    }
+    return fmi2OK;
+}
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    Counter *k = c;
+    for (size_t i = 0; i < nvr; i++) {
+        if (vr[i] != 0) return fmi2Error;
+        value[i] = k->m + k->b;
+    }
+    return fmi2OK;
+}
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    (void)c; (void)vr; (void)value;
+    return nvr ? fmi2Error : fmi2OK;
+}
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetPrior) {
+    (void)noSetPrior;
+    Counter *k = c;
+    k->n += 1;
+    k->time = t + h;
+    return fmi2OK;
+}
+#define TEST_FMU_HAS_DISCRETE
+#include "../common/unsupported.h"
