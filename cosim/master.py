@@ -115,11 +115,14 @@ class _Plan:
     def __init__(self, system: System, comps: dict[str, FmuComponent], record: list[str] | None,
                  scales: dict[Connection, Scale]) -> None:
         self.comps = comps
+        # watched: read after every step, for the metrics and the guards, whatever is recorded: every
+        # Real output but the der_<state> outputs of the linearisation convention (computed when read)
+        watched = {n: [v.name for v in c.md.modelVariables
+                       if v.causality == "output" and v.type == "Real" and not v.name.startswith("der_")]
+                   for n, c in comps.items()}
         recorded: dict[str, list[str]] = {n: [] for n in comps}
-        if record is None:  # every Real output but the state derivatives of the linearisation convention
-            for n, c in comps.items():
-                recorded[n] = [v.name for v in c.md.modelVariables
-                               if v.causality == "output" and v.type == "Real" and not v.name.startswith("der_")]
+        if record is None:
+            recorded = {n: list(names) for n, names in watched.items()}
         else:
             for name in record:
                 comp, _, var = name.partition(".")
@@ -128,6 +131,8 @@ class _Plan:
                 if comps[comp].variables[var].type != "Real":
                     raise SystemCheckError([Problem("error", comp, var, "cannot record: not a Real variable")])
                 recorded[comp].append(var)
+                if var not in watched[comp]:
+                    watched[comp].append(var)
         by_type: dict[str, list[Connection]] = {}
         for c in system.connections:
             by_type.setdefault(transfer_type(comps[c.src].variables[c.src_var]), []).append(c)
@@ -136,7 +141,7 @@ class _Plan:
         transfers: dict[str, dict[str, list]] = {n: {} for n in comps}
         for kind in ("Real", "Integer", "Boolean"):
             conns = by_type.get(kind, [])
-            outputs = {n: list(recorded[n]) if kind == "Real" else [] for n in comps}
+            outputs = {n: list(watched[n]) if kind == "Real" else [] for n in comps}
             inputs: dict[str, list[str]] = {n: [] for n in comps}
             for c in conns:
                 if c.src_var not in outputs[c.src]:
@@ -162,9 +167,13 @@ class _Plan:
                            for i, src, j, f, o in transfers[n].get("Real", []) if (f, o) != (1.0, 0.0)] for n in comps}
         self.discrete = {n: [(self.inp[n][k], self._runs(n, k, sorted(transfers[n][k]))) for k in ("Integer", "Boolean")
                              if k in transfers[n]] for n in comps}
-        self.columns = [f"{n}.{v}" for n in comps for v in recorded[n]]
-        # the recorded outputs come first in each Real port: a row is the head of every port
-        self._heads = [self.out[n]["Real"].view[:len(recorded[n])] for n in comps if recorded[n]]
+        self.columns = [f"{n}.{v}" for n in comps for v in watched[n]]
+        self.recorded_columns = [f"{n}.{v}" for n in comps for v in recorded[n]]
+        index = {c: i for i, c in enumerate(self.columns)}
+        picks = [index[c] for c in self.recorded_columns]
+        self._picks = None if picks == list(range(len(self.columns))) else picks
+        # the watched outputs come first in each Real port: a row is the head of every port
+        self._heads = [self.out[n]["Real"].view[:len(watched[n])] for n in comps if watched[n]]
 
     def _runs(self, name: str, kind: str, transfers: list[tuple]) -> list[tuple[memoryview, memoryview]]:
         """Group ``name``'s transfers into runs of consecutive inputs fed by consecutive outputs.
@@ -221,8 +230,12 @@ class _Plan:
 
         return get
 
+    def recorded(self, row: list[float]) -> list[float]:
+        """The values of a row that go to the results file, in the order of :attr:`recorded_columns`."""
+        return row if self._picks is None else [row[i] for i in self._picks]
+
     def row(self) -> list[float]:
-        """The recorded values, in the order of :attr:`columns`."""
+        """The watched values, in the order of :attr:`columns`."""
         out: list[float] = []
         for head in self._heads:
             out += head.tolist()
@@ -349,7 +362,7 @@ class _Run:
 
     def keep_last_sample(self) -> None:
         if self.rec is not None and not self.last.written:
-            self.rec.write(self.last.t, self.last.row)
+            self.rec.write(self.last.t, self.plan.recorded(self.last.row))
             self.last.written = True
 
     def summary(self) -> dict:
@@ -429,7 +442,7 @@ class _Run:
                           if transfer_type(comps[c.src].variables[c.src_var]) == "Real"}
                 _initialise(self.system, comps, self.mds, scales, g.start, g.start + g.n * g.step)
                 plan = self.plan = _Plan(self.system, comps, options.record, scales)
-                rec = self.rec = stack.enter_context(CsvRecorder(self.out_dir / "results.csv", plan.columns))
+                rec = self.rec = stack.enter_context(CsvRecorder(self.out_dir / "results.csv", plan.recorded_columns))
                 metrics = self.metrics = MissionMetrics(plan.columns)
                 for name in comps:
                     plan.getter(name)()
@@ -481,7 +494,7 @@ def _sample(plan: _Plan, metrics: MissionMetrics, rec: CsvRecorder, last: _Last,
     metrics.update(t, row)
     last.t, last.row, last.written = t, row, record
     if record:
-        rec.write(t, row)
+        rec.write(t, plan.recorded(row))
     if not math.isfinite(sum(row)):
         bad = [c for c, v in zip(plan.columns, row, strict=True) if not math.isfinite(v)]
         raise _Stop("diverged", f"non-finite value at t = {t:.9g} s: {', '.join(bad[:6])}", bad[0].split(".")[0])

@@ -186,3 +186,23 @@ def test_transfers_follow_the_connections_whatever_their_order(built_fmus, tmp_p
         np.testing.assert_allclose(col[dst][1:], col[src][:-1], rtol=1e-11)
     np.testing.assert_allclose(col["controller.z_d"], col["trajectory.z_d"], rtol=1e-11)
     np.testing.assert_allclose(col["controller.z"], col["plant.z"], rtol=1e-11, atol=1e-15)
+
+
+def test_status_and_metrics_do_not_depend_on_what_is_recorded(built_fmus, tmp_path):
+    """The guards and metrics read every output; --record only chooses the columns of results.csv."""
+    runs = {}
+    for label, record in (("all", None), ("one", ["controller.omega1"])):
+        s = simulate(default_system(built_fmus), tmp_path / label, RunOptions(stop=2.0, step=1e-3, record=record))
+        runs[label] = s
+    assert runs["one"]["max_abs_error"] == runs["all"]["max_abs_error"]
+    assert runs["one"]["max_tilt_deg"] == runs["all"]["max_tilt_deg"]
+    names, data = read_csv(tmp_path / "one" / "results.csv")
+    assert names == ["time", "controller.omega1"] and data.shape == (201, 2)
+    diverging = default_system(built_fmus)
+    diverging.components["controller"].parameters["m"] = 1e30  # a controller that believes in a huge mass
+    for label, record in (("all-div", None), ("one-div", ["controller.omega1"])):
+        s = simulate(diverging, tmp_path / label, RunOptions(stop=2.0, step=1e-3, record=record))
+        runs[label] = s
+    assert runs["all-div"]["status"] == runs["one-div"]["status"] == "diverged"
+    assert runs["all-div"]["message"] == runs["one-div"]["message"]
+    assert runs["all-div"]["t_end"] == runs["one-div"]["t_end"]

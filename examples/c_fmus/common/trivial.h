@@ -14,4 +14,22 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK
 fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
 fmi2Status fmi2Reset(fmi2Component c) { (void)c; return fmi2Error; }
 
+/* fmi2SetupExperiment for an instance type T with a `double time` field: the clock starts at `start`. */
+#define TEST_FMU_SETUP_EXPERIMENT(T)                                                                         \
+    fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2Real tol, fmi2Real start,      \
+                                   fmi2Boolean stopDef, fmi2Real stop) {                                   \
+        (void)tolDef; (void)tol; (void)stopDef; (void)stop;                                                \
+        ((T *)c)->time = start;                                                                            \
+        return fmi2OK;                                                                                     \
+    }
+
+/* fmi2Instantiate's checks for an instance type T with a callbacks field `cb`: co-simulation only; a
+ * zeroed instance `self` that holds the host's callbacks, or NULL. */
+#define TEST_FMU_NEW_INSTANCE(T, self)                                                                       \
+    (void)guid; (void)resources; (void)visible; (void)logging;                                              \
+    if (type != fmi2CoSimulation) return NULL;                                                             \
+    T *self = calloc(1, sizeof(T));                                                                        \
+    if (!self) return NULL;                                                                                \
+    self->cb = *cb
+
 #endif

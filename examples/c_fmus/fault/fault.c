@@ -25,22 +25,13 @@ static void say(Fault *f, fmi2Status status, const char *msg) {
 
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
                               const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
-    (void)guid; (void)resources; (void)visible; (void)logging;
-    if (type != fmi2CoSimulation) return NULL;
-    Fault *f = calloc(1, sizeof(Fault));
-    if (!f) return NULL;
-    f->cb = *cb;
+    TEST_FMU_NEW_INSTANCE(Fault, f);
     strncpy(f->name, name ? name : "fault", sizeof(f->name) - 1);
     f->fail_at = 1.0;
     f->mode = 1.0;
     return f;
 }
-fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2Real tol, fmi2Real start,
-                               fmi2Boolean stopDef, fmi2Real stop) {
-    (void)tolDef; (void)tol; (void)stopDef; (void)stop;
-    ((Fault *)c)->time = start;
-    return fmi2OK;
-}
+TEST_FMU_SETUP_EXPERIMENT(Fault)
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) { Fault *f = c; f->y = f->u; return fmi2OK; }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {

@@ -28,23 +28,14 @@ static void say(Motor *m, fmi2Status status, const char *msg) {
 
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
                               const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
-    (void)guid; (void)resources; (void)visible; (void)logging;
-    if (type != fmi2CoSimulation) return NULL;
-    Motor *m = calloc(1, sizeof(Motor));
-    if (!m) return NULL;
-    m->cb = *cb;
+    TEST_FMU_NEW_INSTANCE(Motor, m);
     strncpy(m->name, name ? name : "motor", sizeof(m->name) - 1);
     for (int i = 0; i < N_ROTORS; i++) m->cmd[i] = m->omega[i] = 1254.8965016901793;
     m->tau = 0.01;
     return m;
 }
 
-fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2Real tol, fmi2Real start,
-                               fmi2Boolean stopDef, fmi2Real stop) {
-    (void)tolDef; (void)tol; (void)stopDef; (void)stop;
-    ((Motor *)c)->time = start;
-    return fmi2OK;
-}
+TEST_FMU_SETUP_EXPERIMENT(Motor)
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     Motor *m = c;
     if (!(m->tau > 0.0)) { say(m, fmi2Error, "parameter tau must be > 0"); return fmi2Error; }

@@ -13,18 +13,11 @@ typedef struct {
 
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
                               const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
-    (void)name; (void)guid; (void)resources; (void)visible; (void)logging;
-    if (type != fmi2CoSimulation) return NULL;
-    Pass *p = calloc(1, sizeof(Pass));
-    if (p) p->cb = *cb;
+    (void)name;
+    TEST_FMU_NEW_INSTANCE(Pass, p);
     return p;
 }
-fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2Real tol, fmi2Real start,
-                               fmi2Boolean stopDef, fmi2Real stop) {
-    (void)tolDef; (void)tol; (void)stopDef; (void)stop;
-    ((Pass *)c)->time = start;
-    return fmi2OK;
-}
+TEST_FMU_SETUP_EXPERIMENT(Pass)
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     for (size_t k = 0; k < nvr; k++) {
