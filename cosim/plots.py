@@ -1,7 +1,9 @@
 """PNG plots of a run from its ``results.csv``: path, tracking, errors, attitude, rotors, flapping.
 
 Each plot is drawn only when its columns are in the file, so runs of other component sets
-get the plots that apply to them.
+get the plots that apply to them. A results file with none of the mission's plots gets one figure
+per component instead (``signals_<component>.png``): each recorded output against time, in a grid
+of small panels.
 """
 
 from __future__ import annotations
@@ -85,4 +87,32 @@ def plot_run(results: Path, out_dir: Path) -> list[Path]:
             ("beta [deg]", [("plant.beta", "true", deg), ("controller.beta_hat", "estimate", deg)]),
             ("beta_perp [deg]", [("plant.beta_perp", "true", deg),
                                  ("controller.beta_perp_hat", "estimate", deg)])]))
+    if not written:
+        written = _per_component(c, out_dir)
+    return written
+
+
+def _per_component(c: dict[str, np.ndarray], out: Path) -> list[Path]:
+    """One figure per component of every recorded signal against time, up to 4 panels a row."""
+    groups: dict[str, list[str]] = {}
+    for name in c:
+        if name != "time":
+            groups.setdefault(name.split(".", 1)[0], []).append(name)
+    written = []
+    for comp, names in groups.items():
+        cols = min(4, len(names))
+        rows = -(-len(names) // cols)
+        fig = Figure(figsize=(3.2 * cols, 1.9 * rows + 0.6))
+        axes = fig.subplots(rows, cols, sharex=True, squeeze=False)
+        for ax, name in zip(axes.flat, names, strict=False):
+            ax.plot(c["time"], c[name], lw=1.0)
+            ax.set_title(name.split(".", 1)[1], fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.grid(alpha=0.3)
+        for ax in list(axes.flat)[len(names):]:
+            ax.set_visible(False)
+        for ax in axes[-1]:
+            ax.set_xlabel("time [s]", fontsize=8)
+        fig.suptitle(f"{comp}: outputs", fontsize=10)
+        written.append(_save(fig, out / f"signals_{comp}.png"))
     return written

@@ -11,6 +11,7 @@ import pytest
 from cosim.checks import check_system
 from cosim.fmu import inspect_fmu
 from cosim.master import RunOptions, simulate
+from cosim.plots import plot_run
 from cosim.recording import read_csv
 from cosim.ssp import read_ssp, write_ssp
 from cosim.system import Component, Connection, System, default_system
@@ -143,6 +144,10 @@ def test_integer_and_boolean_connections(foreign, tmp_path):
         steps = [max(k - lag, 0) for k in range(11)]
         assert list(echo) == [float(n + (n % 2 == 0)) for n in steps], algorithm
         assert t[-1] == pytest.approx(1.0)
+    # a system the mission's plots know nothing about gets one figure per component
+    written = plot_run(tmp_path / "jacobi" / "results.csv", tmp_path / "jacobi")
+    assert sorted(p.name for p in written) == ["signals_a.png", "signals_b.png"]
+    assert all(p.stat().st_size > 5_000 for p in written)
 
 
 def test_an_integer_cannot_drive_a_real(built_fmus, foreign):
