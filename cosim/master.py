@@ -33,8 +33,9 @@ from typing import Any
 
 from .checks import Problem, check_system, coerce_value, init_order, real_scale, step_order, transfer_type
 from .fmu import FmiError, FmuComponent, FmuLoadError, LogRouter, Port
+from .mission import MissionObserver, mission_observer
 from .progress import Progress
-from .recording import CsvRecorder, MissionMetrics
+from .recording import CsvRecorder
 from .system import Connection, System
 from .timegrid import time_grid
 from .units import Scale
@@ -61,8 +62,8 @@ class RunOptions:
     algorithm: str = "gauss-seidel"
     output_interval: float = 0.01
     record: list[str] | None = None  # comp.var names; default every Real output but der_*
-    max_tilt_deg: float = 80.0
-    box: float = 1000.0  # half-width of the allowed region around the origin [m]
+    max_tilt_deg: float = 80.0  # the mission observer's tilt guard [deg] (systems with the quadrotor's signals)
+    box: float = 1000.0  # the mission observer's box guard: half-width around the origin [m]
     progress: bool = False
     step_timeout: float | None = None  # wall-clock limit of one fmi2DoStep [s]
     report: Callable[[str], None] | None = None  # told each warning and note of the checks, before the first step
@@ -352,7 +353,7 @@ class _Run:
         self.k_done = 0
         self.plan: _Plan | None = None
         self.rec: CsvRecorder | None = None
-        self.metrics: MissionMetrics | None = None
+        self.observers: list[MissionObserver] = []
         self.last = _Last()
         self.loop_started: float | None = None
         self.loop_ended: float | None = None
@@ -369,8 +370,8 @@ class _Run:
         out = {"status": self.status, "message": self.message, "failed_component": self.failed,
                "algorithm": self.options.algorithm, "step": self.step, "steps": self.k_done,
                "t_end": self.start + self.k_done * self.step}
-        if self.metrics is not None:
-            out.update(self.metrics.summary())
+        for observer in self.observers:
+            out.update(observer.summary())
         if self.loop_started is not None:
             end = self.loop_ended if self.loop_ended is not None else time.perf_counter()
             out["step_loop_wall_time_s"] = end - self.loop_started  # stepping alone, without setup
@@ -443,10 +444,11 @@ class _Run:
                 _initialise(self.system, comps, self.mds, scales, g.start, g.start + g.n * g.step)
                 plan = self.plan = _Plan(self.system, comps, options.record, scales)
                 rec = self.rec = stack.enter_context(CsvRecorder(self.out_dir / "results.csv", plan.recorded_columns))
-                metrics = self.metrics = MissionMetrics(plan.columns)
+                mission = mission_observer(plan.columns, options.max_tilt_deg, options.box)
+                observers = self.observers = [mission] if mission is not None else []
                 for name in comps:
                     plan.getter(name)()
-                _sample(plan, metrics, rec, self.last, g.start, options, record=True)
+                _sample(plan, observers, rec, self.last, g.start, record=True)
                 bar = stack.enter_context(Progress(g.n, "simulate", enabled=options.progress))
                 jacobi = options.algorithm == "jacobi"
                 sequence = [(plan.puller(name), self._stepper(name), plan.getter(name))
@@ -467,7 +469,7 @@ class _Run:
                             advance(t, g.step)
                             get()
                     self.k_done = k + 1
-                    _sample(plan, metrics, rec, self.last, g.start + self.k_done * g.step, options,
+                    _sample(plan, observers, rec, self.last, g.start + self.k_done * g.step,
                             record=self.k_done % g.every == 0 or self.k_done == g.n)
                     bar.update(self.k_done)
                     if signals.caught is not None:
@@ -487,23 +489,18 @@ class _Run:
                 self.keep_last_sample()
 
 
-def _sample(plan: _Plan, metrics: MissionMetrics, rec: CsvRecorder, last: _Last, t: float,
-            options: RunOptions, record: bool) -> None:
-    """Account for the sample at ``t``: metrics, the results file, the divergence guard."""
+def _sample(plan: _Plan, observers: list[MissionObserver], rec: CsvRecorder, last: _Last, t: float,
+            record: bool) -> None:
+    """Account for the sample at ``t``: the results file, the non-finite guard on every watched
+    output, and the observers (which may end the run)."""
     row = plan.row()
-    metrics.update(t, row)
     last.t, last.row, last.written = t, row, record
     if record:
         rec.write(t, plan.recorded(row))
     if not math.isfinite(sum(row)):
         bad = [c for c, v in zip(plan.columns, row, strict=True) if not math.isfinite(v)]
         raise _Stop("diverged", f"non-finite value at t = {t:.9g} s: {', '.join(bad[:6])}", bad[0].split(".")[0])
-    tilt = metrics.tilt_beyond(options.max_tilt_deg)
-    if tilt is not None:
-        raise _Stop("diverged", f"tilt {tilt:.3g} deg beyond {options.max_tilt_deg:g} deg at t = {t:.9g} s")
-    extent = metrics.box_extent(row)
-    if extent is not None and extent > options.box:
-        raise _Stop("diverged", f"position {extent:.4g} m from the origin along an axis, outside the box of "
-                                f"+-{options.box:g} m, at t = {t:.9g} s")
-
-
+    for observer in observers:
+        why = observer.update(t, row)
+        if why is not None:
+            raise _Stop("diverged", why)

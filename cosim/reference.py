@@ -22,8 +22,9 @@ from scipy.integrate import solve_ivp
 from fmus.core.closed_loop import ClosedLoop
 from fmus.core.integrators import rk4_kernel
 
+from .mission import MissionMetrics
 from .progress import Progress
-from .recording import CsvRecorder, MissionMetrics
+from .recording import CsvRecorder
 from .timegrid import time_grid
 
 __all__ = ["IVP_METHODS", "run_reference"]
@@ -120,7 +121,7 @@ def run_reference(
     dict
         The summary also written to ``summary.json``: ``status`` (``completed``, ``diverged``,
         ``failed`` or ``interrupted``), ``message``, ``t_end`` and the metrics of
-        :class:`~cosim.recording.MissionMetrics`, with ``wall_time_s``.
+        :class:`~cosim.mission.MissionMetrics`, with ``wall_time_s``.
     """
     if method != "rk4" and method not in IVP_METHODS:
         raise ValueError(f"reference: method = {method!r} is unknown; use rk4 or one of {', '.join(IVP_METHODS)}")

@@ -139,6 +139,9 @@ def test_integer_and_boolean_connections(foreign, tmp_path):
     for algorithm, lag in (("gauss-seidel", 0), ("jacobi", 1)):
         s = simulate(system, tmp_path / algorithm, RunOptions(algorithm=algorithm, output_interval=0.1))
         assert s["status"] == "completed", s["message"]
+        # the engine's generic facts, and none of the quadrotor mission's fields
+        assert {"status", "message", "t_end", "steps", "rows", "fmus", "parameters", "wall_time_s"} <= set(s)
+        assert not {"max_abs_error", "max_tilt_deg", "clipped_samples", "flapping_estimate_ratio"} & set(s)
         t, (echo,) = _columns(tmp_path / algorithm, "b.echo")
         # by hand: after step k, a has n = k and even = (k % 2 == 0); b echoes them, a step later in Jacobi
         steps = [max(k - lag, 0) for k in range(11)]
