@@ -132,20 +132,22 @@ def test_a_linear_transformation_on_a_connection(built_fmus, tmp_path):
         shutil.rmtree(extracted)
 
 
-def test_integer_and_boolean_connections(foreign, tmp_path):
+def test_integer_boolean_and_string_connections(foreign, tmp_path):
     comps = {n: Component(n, foreign["counter"]) for n in ("a", "b")}
-    system = System("counters", comps, [Connection("a", "n", "b", "m"), Connection("a", "even", "b", "b")],
-                    0.0, 1.0, 0.1)
+    system = System("counters", comps, [Connection("a", "n", "b", "m"), Connection("a", "even", "b", "b"),
+                                        Connection("a", "parity", "b", "said")], 0.0, 1.0, 0.1)
     for algorithm, lag in (("gauss-seidel", 0), ("jacobi", 1)):
         s = simulate(system, tmp_path / algorithm, RunOptions(algorithm=algorithm, output_interval=0.1))
         assert s["status"] == "completed", s["message"]
         # the engine's generic facts, and none of the quadrotor mission's fields
         assert {"status", "message", "t_end", "steps", "rows", "fmus", "parameters", "wall_time_s"} <= set(s)
         assert not {"max_abs_error", "max_tilt_deg", "clipped_samples", "flapping_estimate_ratio"} & set(s)
-        t, (echo,) = _columns(tmp_path / algorithm, "b.echo")
-        # by hand: after step k, a has n = k and even = (k % 2 == 0); b echoes them, a step later in Jacobi
+        t, (echo, heard) = _columns(tmp_path / algorithm, "b.echo", "b.heard")
+        # by hand: after step k, a has n = k, even = (k % 2 == 0) and parity "even" or "odd"; b echoes
+        # n + even and the length of the word, a step later in Jacobi
         steps = [max(k - lag, 0) for k in range(11)]
         assert list(echo) == [float(n + (n % 2 == 0)) for n in steps], algorithm
+        assert list(heard) == [float(len("even" if n % 2 == 0 else "odd")) for n in steps], algorithm
         assert t[-1] == pytest.approx(1.0)
     # a system the mission's plots know nothing about gets one figure per component
     written = plot_run(tmp_path / "jacobi" / "results.csv", tmp_path / "jacobi")

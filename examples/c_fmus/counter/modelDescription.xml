@@ -12,16 +12,22 @@
     <ScalarVariable name="m" valueReference="1" causality="input" variability="discrete" description="an integer input"><Integer start="0"/></ScalarVariable>
     <ScalarVariable name="even" valueReference="0" causality="output" variability="discrete" initial="exact" description="whether n is even"><Boolean start="true"/></ScalarVariable>
     <ScalarVariable name="b" valueReference="1" causality="input" variability="discrete" description="a boolean input"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="parity" valueReference="0" causality="output" variability="discrete" initial="exact" description="even or odd"><String start="even"/></ScalarVariable>
+    <ScalarVariable name="said" valueReference="1" causality="input" variability="discrete" description="a string input"><String start=""/></ScalarVariable>
     <ScalarVariable name="echo" valueReference="0" causality="output" variability="discrete" initial="calculated" description="m + b"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="heard" valueReference="1" causality="output" variability="discrete" initial="calculated" description="the length of said"><Real unit="1"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
       <Unknown index="1" dependencies=""/>
       <Unknown index="3" dependencies=""/>
-      <Unknown index="5" dependencies="2 4"/>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="7" dependencies="2 4"/>
+      <Unknown index="8" dependencies="6"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="5" dependencies="2 4"/>
+      <Unknown index="7" dependencies="2 4"/>
+      <Unknown index="8" dependencies="6"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
