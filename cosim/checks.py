@@ -16,7 +16,7 @@ from fmus.core.fields import check_range, parse_bool
 from .system import Connection, System
 from .units import Scale, connection_scale, connector_unit
 
-__all__ = ["Problem", "algebraic_loop", "check_system", "coerce_value", "init_order", "step_order"]
+__all__ = ["Problem", "SystemCheckError", "algebraic_loop", "check_system", "coerce_value", "init_order", "step_order"]
 
 
 @dataclass(frozen=True)
@@ -31,6 +31,14 @@ class Problem:
     def __str__(self) -> str:
         where = f"{self.component}.{self.variable}" if self.variable else self.component
         return f"{self.level}: {where}: {self.message}"
+
+
+class SystemCheckError(Exception):
+    """The system cannot run: its problems, each naming the component and the variable."""
+
+    def __init__(self, problems: list[Problem]) -> None:
+        self.problems = problems
+        super().__init__("; ".join(str(p) for p in problems))
 
 
 def coerce_value(var, value: Any) -> Any:
