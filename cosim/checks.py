@@ -16,7 +16,8 @@ from fmus.core.fields import check_range, parse_bool
 from .system import Connection, System
 from .units import Scale, connection_scale, connector_unit
 
-__all__ = ["Problem", "SystemCheckError", "algebraic_loop", "check_system", "coerce_value", "init_order", "step_order"]
+__all__ = ["Problem", "SystemCheckError", "algebraic_loop", "check_system", "coerce_value", "init_order", "real_scale",
+           "step_order", "transfer_type"]
 
 
 @dataclass(frozen=True)

@@ -202,7 +202,6 @@ class _Run:
                  grid: _Grid, order: list[str], mds: dict[str, Any]) -> None:
         self.system, self.comps, self.options, self.out_dir = system, comps, options, out_dir
         self.grid, self.order, self.mds = grid, order, mds
-        self.start, self.step = grid.start, grid.step
         self.status, self.message, self.failed = "completed", "", None
         self.k_done = 0
         self.plan: Plan | None = None
@@ -222,8 +221,8 @@ class _Run:
 
     def summary(self) -> dict:
         out = {"status": self.status, "message": self.message, "failed_component": self.failed,
-               "algorithm": self.options.algorithm, "step": self.step, "steps": self.k_done,
-               "t_end": self.start + self.k_done * self.step}
+               "algorithm": self.options.algorithm, "step": self.grid.step, "steps": self.k_done,
+               "t_end": self.grid.start + self.k_done * self.grid.step}
         for observer in self.observers:
             out.update(observer.summary())
         if self.loop_started is not None:

@@ -39,6 +39,7 @@ class Unit:
     offset: float = 0.0
 
     def same_dimension(self, other: Unit) -> bool:
+        """Equal base-unit exponents (both defined), or, where one is defined nowhere, the same name."""
         if self.exponents is None or other.exponents is None:
             return self.name == other.name
         return self.exponents == other.exponents
@@ -97,10 +98,10 @@ def connection_scale(src: Unit | None, dst: Unit | None, transform: tuple[float,
         return Scale("unitless", text=f"{_describe(src)} to {_describe(dst)}: connected as is")
     if src.name == dst.name:
         return Scale("same")
+    if src.exponents is None or dst.exponents is None:  # different names, at least one defined nowhere
+        return Scale("mismatch", text=f"{src.name} to {dst.name}: no definition to convert by")
     if not src.same_dimension(dst):
         return Scale("mismatch", text=f"{src.name} to {dst.name}: different dimensions")
-    if src.exponents is None:  # two names defined nowhere, and equal: handled above
-        return Scale("mismatch", text=f"{src.name} to {dst.name}: no definitions to convert by")
     factor = src.factor / dst.factor
     offset = (src.offset - dst.offset) / dst.factor
     if math.isclose(factor, 1.0, rel_tol=1e-15) and offset == 0.0:

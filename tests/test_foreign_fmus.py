@@ -162,3 +162,20 @@ def test_an_integer_cannot_drive_a_real(built_fmus, foreign):
     mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
     assert "error: controller.z_d: type mismatch in k.n -> controller.z_d: Integer to Real" in [
         str(p) for p in check_system(system, mds)]
+
+
+def test_unit_conversions_from_their_definitions():
+    from cosim.units import Unit, connection_scale
+
+    kelvin = Unit("K", (0, 0, 0, 0, 1, 0, 0, 0))
+    celsius = Unit("degC", (0, 0, 0, 0, 1, 0, 0, 0), 1.0, 273.15)
+    deg = Unit("deg", (0, 0, 0, 0, 0, 0, 0, 1), math.pi / 180)
+    rad = Unit("rad", (0, 0, 0, 0, 0, 0, 0, 1))
+    to_k = connection_scale(celsius, kelvin)
+    assert to_k.kind == "convert" and to_k.factor == 1.0 and to_k.offset == pytest.approx(273.15)
+    back = connection_scale(kelvin, celsius)
+    assert back.factor * 300.0 + back.offset == pytest.approx(26.85)  # 300 K is 26.85 degC
+    assert connection_scale(deg, rad).factor == pytest.approx(math.pi / 180)
+    assert connection_scale(deg, kelvin).text == "deg to K: different dimensions"
+    assert connection_scale(Unit("furlong"), rad).text == "furlong to rad: no definition to convert by"
+    assert connection_scale(Unit("furlong"), Unit("furlong")).kind == "same"
