@@ -17,11 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.defaults import default_fmus
-from cosim.master import RunOptions, simulate
-from cosim.recording import read_csv
-from cosim.reference import run_reference
-from cosim.system import default_system
+from cosim import RunOptions, read_csv, simulate
+from cosim.quadrotor import default_fmus, default_system, run_reference
 from fmus.core.closed_loop import ClosedLoop
 from fmus.core.params import ControllerParams, PlantParams
 from fmus.core.trajectory import Mission

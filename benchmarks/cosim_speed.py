@@ -30,10 +30,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from cosim.defaults import default_fmus, quadrotor_system
-from cosim.master import RunOptions, simulate
-from cosim.ssp import write_ssp
-from cosim.system import default_system
+from cosim import RunOptions, simulate, write_ssp
+from cosim.quadrotor import default_fmus, default_system, quadrotor_system
 from fmus.core import controller, plant
 from fmus.core.integrators import rk4
 from fmus.core.params import ControllerParams, PlantParams
@@ -71,7 +69,7 @@ def naive(fmus: dict[str, Path], stop: float, h: float) -> float:
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
-    from cosim.system import default_system as system_of
+    from cosim.quadrotor import default_system as system_of
 
     slaves, vrs, dirs = {}, {}, []
     for name, path in fmus.items():

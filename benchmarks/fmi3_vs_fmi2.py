@@ -5,7 +5,7 @@ Usage::
     python benchmarks/fmi3_vs_fmi2.py [--steps 5000] [--missions 3] [--out build/bench-fmi]
 
 Builds the three FMUs for both versions (into ``--out``), loads each with the master's component
-(``cosim.fmu.open_fmu``), and times ``doStep`` and the batched get of the outputs and set of the
+(``cosim.fmi.open_fmu``), and times ``doStep`` and the batched get of the outputs and set of the
 inputs through the same ports the master uses: medians over blocks of 500 calls, the two versions
 alternating block by block so that both see the same machine. Then flies the mission for 5 s with
 each version (medians of ``--missions`` runs, alternating) and compares the results. Not a test.
@@ -22,11 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from builders.fmu import COMPONENTS, build
-from cosim.fmu import open_fmu
-from cosim.kinds import kind
-from cosim.master import RunOptions, simulate
-from cosim.recording import read_csv
-from cosim.system import default_system
+from cosim import RunOptions, read_csv, simulate
+from cosim.fmi import open_fmu
+from cosim.fmi.kinds import kind
+from cosim.quadrotor import default_system
 
 BLOCK = 500
 

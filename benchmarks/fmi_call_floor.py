@@ -5,7 +5,7 @@ Usage::
     python benchmarks/fmi_call_floor.py [--reps 25]
 
 Builds a pythonfmu FMU whose ``do_step`` returns at once and whose ``get_real``/``set_real``
-return a constant list or store nothing, loads it with the master's :class:`~cosim.fmu.FmuComponent`
+return a constant list or store nothing, loads it with the master's :class:`~cosim.fmi.FmuComponent`
 and times ``fmi2DoStep`` and batched ``fmi2GetReal``/``fmi2SetReal`` of 1, 12, 24 and 30 values
 through the same ports the master uses. Best of ``--reps`` blocks of 5000 calls (the machine is
 noisy; the best block is the cost without interference). Not a test.
@@ -20,7 +20,7 @@ from pathlib import Path
 
 from pythonfmu.builder import FmuBuilder
 
-from cosim.fmu import LogRouter, open_fmu
+from cosim.fmi import LogRouter, open_fmu
 
 SLAVE = '''
 from pythonfmu import Fmi2Causality, Fmi2Slave, Real

@@ -22,8 +22,8 @@ from unittest import mock
 
 from builders import fmu as builder
 from builders import native
-from cosim.master import RunOptions, simulate
-from cosim.system import default_system
+from cosim import RunOptions, simulate
+from cosim.quadrotor import default_system
 
 
 def _build(folder: Path, launcher: bool) -> dict[str, Path]:

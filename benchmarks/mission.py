@@ -16,10 +16,8 @@ import statistics
 import tempfile
 from pathlib import Path
 
-from cosim.defaults import default_fmus
-from cosim.master import RunOptions, simulate
-from cosim.reference import run_reference
-from cosim.system import default_system
+from cosim import RunOptions, simulate
+from cosim.quadrotor import default_fmus, default_system, run_reference
 from fmus.core.closed_loop import ClosedLoop
 from fmus.core.params import ControllerParams, PlantParams
 from fmus.core.trajectory import Mission

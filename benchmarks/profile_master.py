@@ -20,9 +20,8 @@ import pstats
 import tempfile
 from pathlib import Path
 
-from cosim.defaults import default_fmus
-from cosim.master import RunOptions, simulate
-from cosim.system import default_system
+from cosim import RunOptions, simulate
+from cosim.quadrotor import default_fmus, default_system
 
 
 def main() -> None:

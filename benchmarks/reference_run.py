@@ -17,7 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from cosim.reference import run_reference
+from cosim.quadrotor import run_reference
 from fmus.core.closed_loop import ClosedLoop
 from fmus.core.integrators import rk4_step
 from fmus.core.params import ControllerParams, PlantParams

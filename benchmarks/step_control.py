@@ -25,12 +25,9 @@ import numpy as np
 from scipy.linalg import expm
 
 from builders.c_fmu import build_c_fmu
-from cosim.defaults import default_fmus
-from cosim.master import RunOptions, simulate
-from cosim.mission import MISSION
-from cosim.recording import read_csv
-from cosim.reference import run_reference
-from cosim.system import Component, Connection, System, default_system
+from cosim import RunOptions, read_csv, simulate
+from cosim.quadrotor import MISSION, default_fmus, default_system, run_reference
+from cosim.system import Component, Connection, System
 from fmus.core.closed_loop import ClosedLoop
 from fmus.core.params import ControllerParams, PlantParams
 from fmus.core.trajectory import Mission

@@ -28,10 +28,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from cosim.defaults import default_fmus
-from cosim.master import RunOptions, Session
-from cosim.mission import MISSION
-from cosim.system import default_system
+from cosim import RunOptions, Session
+from cosim.quadrotor import MISSION, default_fmus, default_system
 
 
 def loop_time(fmus: dict, stop: float, repeat: int) -> float:
@@ -49,9 +47,8 @@ _LOOP = """
 import sys, tempfile
 from pathlib import Path
 sys.path[:0] = [{root!r}]
-from cosim.master import RunOptions, Session
-from cosim.mission import MISSION
-from cosim.system import default_system
+from cosim import RunOptions, Session
+from cosim.quadrotor import MISSION, default_system
 fmus = {{n: Path({folder!r}) / f"{{n}}.fmu" for n in ("plant", "controller", "trajectory")}}
 with tempfile.TemporaryDirectory() as tmp, Session(default_system(fmus)) as s:
     o = RunOptions(stop={stop!r}, step=1e-3, output_interval={stop!r}, observers=(MISSION,))

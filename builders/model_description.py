@@ -16,9 +16,10 @@ from xml.dom.minidom import parseString
 from xml.etree.ElementTree import Element, SubElement, tostring
 
 from fmus.core.params import MISSION_EXPERIMENT
+from fmus.core.units import unit_elements
 from fmus.fmi3_slave import TIME_VR
-from fmus.slave import ComponentSlave, VarSpec
-from fmus.units import unit_elements
+from fmus.slave import ComponentSlave
+from fmus.variables import VarSpec
 
 from .structure import Structure
 

@@ -13,15 +13,8 @@ import math
 from .core import controller
 from .core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_STATE, REFERENCE
 from .core.params import ControllerParams
-from .slave import (
-    ComponentSlave,
-    derivative_specs,
-    max_step_spec,
-    non_finite,
-    parameter_specs,
-    signal_specs,
-    start_specs,
-)
+from .slave import ComponentSlave, non_finite
+from .variables import derivative_specs, max_step_spec, parameter_specs, signal_specs, start_specs
 
 __all__ = ["QuadController"]
 

@@ -11,7 +11,8 @@ from __future__ import annotations
 from .core import plant
 from .core.layout import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATE
 from .core.params import PlantParams
-from .slave import ComponentSlave, derivative_specs, max_step_spec, parameter_specs, signal_specs, start_specs
+from .slave import ComponentSlave
+from .variables import derivative_specs, max_step_spec, parameter_specs, signal_specs, start_specs
 
 __all__ = ["QuadPlant"]
 

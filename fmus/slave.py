@@ -1,7 +1,8 @@
 """The common FMI 2.0 co-simulation slave of the three components, on pythonfmu.
 
-A component subclass declares its variables (:class:`VarSpec`, built from the core's layouts
-and parameter metadata) and implements four hooks; this base does the FMI bookkeeping:
+A component subclass declares its variables (:class:`~fmus.variables.VarSpec`, built from the
+core's layouts and parameter metadata by :mod:`fmus.variables`) and implements four hooks; this
+base does the FMI bookkeeping:
 
 * every value lives in one list indexed by value reference, so ``get_real``/``set_real`` are a
   slice or a list comprehension, not pythonfmu's per-variable getter calls; the references of the
@@ -35,109 +36,19 @@ from __future__ import annotations
 import ctypes
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
-from .core.fields import check_range, describe
+from .core.fields import check_range
 from .core.integrators import rk4
-from .core.layout import Layout
+from .variables import VarSpec
 
-__all__ = ["ComponentSlave", "VarSpec", "derivative_specs", "max_step_spec", "non_finite", "parameter_specs",
-           "signal_specs", "start_specs"]
+__all__ = ["ComponentSlave", "non_finite"]
 
-_KINDS = {float: "Real", int: "Integer", bool: "Boolean", str: "String"}
 _PY = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
 _TIME_TOL = 1e-9  # relative tolerance on the communication point
-
-
-@dataclass(frozen=True)
-class VarSpec:
-    """One FMI variable: what the model description says about it."""
-
-    name: str
-    kind: str  # Real, Integer, Boolean or String
-    causality: str  # input, output, parameter
-    description: str
-    start: Any = None
-    unit: str = ""
-    min: float | None = None
-    max: float | None = None
-    variability: str = ""  # default from causality and kind
-    group: str = ""  # which dataclass a parameter belongs to, or "start", or "option"
-    gt: bool = False  # min is exclusive
-
-    @property
-    def fmi_variability(self) -> str:
-        if self.variability:
-            return self.variability
-        if self.causality == "parameter":
-            return "fixed"
-        return "continuous" if self.kind == "Real" else "discrete"
-
-
-def signal_specs(layout: Layout, causality: str, *, starts: Sequence[float] | None = None,
-                 bounds: dict[str, tuple[float | None, float | None]] | None = None,
-                 discrete: Sequence[str] = ()) -> list[VarSpec]:
-    """Input or output specs for every signal of a core layout."""
-    bounds = bounds or {}
-    out = []
-    for i, s in enumerate(layout):
-        lo, hi = bounds.get(s.name, (None, None))
-        out.append(VarSpec(
-            s.name, "Real", causality, s.description,
-            start=None if starts is None else float(starts[i]), unit="" if s.unit == "" else s.unit,
-            min=lo, max=hi, variability="discrete" if s.name in discrete else ""))
-    return out
-
-
-def parameter_specs(cls: type, group: str, defaults: Any = None) -> list[VarSpec]:
-    """Parameter specs for every field of a parameter dataclass, with its unit and range."""
-    out = []
-    for name, meta in describe(cls).items():
-        kind = _KINDS[meta["type"]]
-        start = getattr(defaults, name) if defaults is not None else meta["default"]
-        lo = meta["gt"] if meta["gt"] is not None else meta["ge"]
-        desc = meta["description"]
-        if meta["gt"] is not None:
-            desc += f" (> {meta['gt']:g})"
-        if meta["choices"]:
-            desc += f" (one of: {', '.join(meta['choices'])})"
-        out.append(VarSpec(name, kind, "parameter", desc, start=start,
-                           unit=meta["unit"] if kind == "Real" else "", min=lo, max=meta["le"], group=group,
-                           gt=meta["gt"] is not None))
-    return out
-
-
-def _per_second(unit: str) -> str:
-    return unit[:-2] + "/s2" if unit.endswith("/s") else f"{unit}/s"
-
-
-def derivative_specs(layout: Layout) -> list[VarSpec]:
-    """``der_<name>`` outputs: the time derivative of each state of a layout, at the current inputs.
-
-    With the ``<name>_start`` parameters (:func:`start_specs`) they let a tool linearise the FMU
-    through its interface: set the start values and the inputs in initialisation mode, read the
-    derivatives and the outputs.
-    """
-    return [VarSpec(f"der_{s.name}", "Real", "output", f"time derivative of: {s.description}",
-                    unit=_per_second(s.unit)) for s in layout]
-
-
-def start_specs(layout: Layout, starts: Sequence[float] | None = None) -> list[VarSpec]:
-    """``<name>_start`` parameters: the initial value of each state of a layout."""
-    return [VarSpec(f"{s.name}_start", "Real", "parameter", f"initial value of: {s.description}",
-                    start=0.0 if starts is None else float(starts[i]), unit=s.unit, group="start")
-            for i, s in enumerate(layout)]
-
-
-def max_step_spec(default: float = 1e-3) -> VarSpec:
-    """The largest internal RK4 step; communication steps are split into equal sub-steps."""
-    return VarSpec("max_step", "Real", "parameter",
-                   "largest internal integration step; a communication step is split into equal RK4 steps (> 0)",
-                   start=default, unit="s", min=0.0, gt=True, group="option")
 
 
 class ComponentSlave(Fmi2Slave):

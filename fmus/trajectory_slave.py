@@ -5,7 +5,8 @@ from __future__ import annotations
 from .core.layout import REFERENCE
 from .core.params import MissionParams
 from .core.trajectory import Mission, WaypointTrajectory
-from .slave import ComponentSlave, VarSpec, parameter_specs, signal_specs
+from .slave import ComponentSlave
+from .variables import VarSpec, parameter_specs, signal_specs
 
 __all__ = ["QuadTrajectory"]
 

@@ -84,7 +84,7 @@ def c_fmus(tmp_path_factory):
 def mission_reference(tmp_path_factory):
     """The paper's 70 s mission flown by the monolithic reference (RK4 at 1 ms, rows every 10 ms):
     ``(summary, folder)``. Computed once for the suite (about 10 s)."""
-    from cosim.reference import run_reference
+    from cosim.quadrotor import run_reference
     from fmus.core.closed_loop import ClosedLoop
     from fmus.core.trajectory import Mission
 

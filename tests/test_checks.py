@@ -8,9 +8,12 @@ from types import SimpleNamespace
 
 import pytest
 
-from cosim.checks import algebraic_loop, check_system, init_order, step_order
-from cosim.fmu import FmuLoadError, inspect_fmu
-from cosim.system import Component, Connection, System, default_system
+from cosim.errors import FmuLoadError
+from cosim.fmi import inspect_fmu
+from cosim.quadrotor import default_system
+from cosim.system import Component, Connection, System
+from cosim.system.checks import check_system
+from cosim.system.graph import algebraic_loop, init_order, step_order
 
 
 @pytest.fixture(scope="module")

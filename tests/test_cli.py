@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
+from cosim import read_csv
 from cosim.cli import main
-from cosim.recording import read_csv
-from cosim.reference import run_reference
+from cosim.quadrotor import run_reference
 from fmus.core.closed_loop import ClosedLoop
 from fmus.core.params import ControllerParams, PlantParams
 from fmus.core.trajectory import Mission

@@ -13,15 +13,14 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from builders.hostcheck import check_fmu, run_c_host, run_fmusim
-from cosim.fmu import FmiError, inspect_fmu, open_fmu
-from cosim.fmu_linear import linearize_fmu
-from cosim.kinds import kind
-from cosim.master import RunOptions, Session, simulate
-from cosim.mission import MISSION
-from cosim.recording import read_csv
-from cosim.ssp import read_ssp, write_ssp
-from cosim.system import Component, System, default_system
+from cosim import RunOptions, Session, read_csv, read_ssp, simulate, write_ssp
+from cosim.errors import FmiError
+from cosim.fmi import inspect_fmu, open_fmu
+from cosim.fmi.kinds import kind
+from cosim.hosts import check_fmu, run_c_host, run_fmusim
+from cosim.quadrotor import MISSION, default_system
+from cosim.quadrotor.fmu_linear import linearize_fmu
+from cosim.system import Component, System
 from fmus.fmi3_slave import TIME_VR
 
 from .conftest import HOVER_RPM
@@ -245,7 +244,7 @@ def test_the_launcher_clears_the_step_flags_that_pythonfmu3_leaves(built_fmus3):
         comp.exit_initialization()
         flags = [fmi3Boolean(True), fmi3Boolean(True), fmi3Boolean(True)]
         reached = fmi3Float64(-1.0)
-        status = comp._functions["fmi3DoStep"](comp._component, 0.0, 0.01, True, *map(byref, flags), byref(reached))
+        status = comp.function("DoStep")(comp.handle, 0.0, 0.01, True, *map(byref, flags), byref(reached))
         assert status == 0 and [f.value for f in flags] == [False, False, False]  # no event, no end, no early return
         assert reached.value == 0.01
     finally:

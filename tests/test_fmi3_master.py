@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from cosim.checks import SystemCheckError, check_system
-from cosim.fmu import inspect_fmu, open_fmu
-from cosim.kinds import kind
-from cosim.master import RunOptions, Session, simulate
-from cosim.mission import MISSION
-from cosim.recording import read_csv
-from cosim.system import Component, Connection, System, default_system
+from cosim import RunOptions, Session, read_csv, simulate
+from cosim.errors import SystemCheckError
+from cosim.fmi import inspect_fmu, open_fmu
+from cosim.fmi.kinds import kind
+from cosim.quadrotor import MISSION, default_system
+from cosim.system import Component, Connection, System
+from cosim.system.checks import check_system
 
 from .c_fmus import build_c_fmu
 

@@ -10,11 +10,9 @@ import control as ct
 import numpy as np
 import pytest
 
-from cosim import linear
-from cosim.fmu_linear import identify_fmu, linearize_fmu
-from cosim.master import RunOptions, simulate
-from cosim.recording import read_csv
-from cosim.system import default_system
+from cosim import RunOptions, read_csv, simulate
+from cosim.quadrotor import default_system, linear
+from cosim.quadrotor.fmu_linear import identify_fmu, linearize_fmu
 from fmus.core.params import PlantParams
 
 from .test_plant import _closed_form

@@ -8,14 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from cosim.checks import check_system
-from cosim.fmu import inspect_fmu
-from cosim.master import GENERIC_FIELDS, RunOptions, simulate
-from cosim.mission import MISSION
-from cosim.plots import plot_run
-from cosim.recording import read_csv
-from cosim.ssp import read_ssp, write_ssp
-from cosim.system import Component, Connection, System, default_system
+from cosim import GENERIC_FIELDS, RunOptions, read_csv, read_ssp, simulate, write_ssp
+from cosim.fmi import inspect_fmu
+from cosim.quadrotor import MISSION, default_system
+from cosim.quadrotor.plots import plot_run
+from cosim.system import Component, Connection, System
+from cosim.system.checks import check_system
 
 from .c_fmus import build_c_fmu
 
@@ -167,7 +165,7 @@ def test_an_integer_cannot_drive_a_real(built_fmus, foreign):
 
 
 def test_unit_conversions_from_their_definitions():
-    from cosim.units import Unit, connection_scale
+    from cosim.system.units import Unit, connection_scale
 
     kelvin = Unit("K", (0, 0, 0, 0, 1, 0, 0, 0))
     celsius = Unit("degC", (0, 0, 0, 0, 1, 0, 0, 0), 1.0, 273.15)

@@ -11,7 +11,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from cosim import linear
+from cosim.quadrotor import linear
 from fmus.core.closed_loop import ClosedLoop
 from fmus.core.params import ControllerParams, PlantParams
 from fmus.core.trajectory import WaypointTrajectory

@@ -13,12 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.defaults import quadrotor_system
-from cosim.master import RunOptions, simulate
-from cosim.mission import MISSION
-from cosim.recording import read_csv
-from cosim.ssp import read_ssp, write_ssp
-from cosim.system import Component, Connection, default_system
+from cosim import RunOptions, read_csv, read_ssp, simulate, write_ssp
+from cosim.quadrotor import MISSION, default_system, quadrotor_system
+from cosim.system import Component, Connection
 
 HOSTS = Path(__file__).resolve().parent / "hosts"
 

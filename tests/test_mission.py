@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from cosim.recording import read_csv
-from cosim.reference import run_reference
+from cosim import read_csv
+from cosim.quadrotor import run_reference
 from fmus.core.closed_loop import ClosedLoop
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission

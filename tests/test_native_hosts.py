@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from builders import native
-from builders.hostcheck import check_fmu, clean_environment, run_c_host, run_fmusim
+from cosim.hosts import check_fmu, clean_environment, run_c_host, run_fmusim
 
 from .conftest import HOVER_RPM
 
@@ -221,8 +221,8 @@ def test_in_a_python_host_the_launcher_leaves_the_interpreter_alone(built_fmus):
 def test_libcosim_with_no_python_flies_the_climb(built_fmus, c_host, tmp_path):
     """libcosim's C API (the libcosimc.so that libcosimpy ships) in a C program runs the mission's SSP."""
     libcosimpy = pytest.importorskip("libcosimpy")
-    from cosim.defaults import quadrotor_system
-    from cosim.ssp import write_ssp
+    from cosim import write_ssp
+    from cosim.quadrotor import quadrotor_system
 
     lib = Path(libcosimpy.__file__).resolve().parent / "libcosimc"
     host = tmp_path / "cosim_host"

@@ -15,10 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.master import RunOptions, simulate
-from cosim.recording import read_csv
-from cosim.ssp import write_ssp
-from cosim.system import Component, Connection, default_system
+from cosim import RunOptions, read_csv, simulate, write_ssp
+from cosim.quadrotor import default_system
+from cosim.system import Component, Connection
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from cosim.recording import read_csv
+from cosim import read_csv
 
 
 def quadfmu(*args, timeout=600):

@@ -10,8 +10,9 @@ import pytest
 from fmpy.ssp.ssd import read_ssd, validate_tree
 from lxml import etree
 
-from cosim.defaults import quadrotor_system
-from cosim.ssp import SspError, read_ssp, write_ssp
+from cosim import read_ssp, write_ssp
+from cosim.errors import SspError
+from cosim.quadrotor import quadrotor_system
 
 
 @pytest.fixture

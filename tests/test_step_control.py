@@ -10,11 +10,10 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from cosim.master import RunOptions, simulate
-from cosim.mission import MISSION
-from cosim.recording import read_csv
-from cosim.stepcontrol import StepControl, error_norm
-from cosim.system import Component, Connection, System, default_system
+from cosim import RunOptions, read_csv, simulate
+from cosim.engine.stepcontrol import StepControl, error_norm
+from cosim.quadrotor import MISSION, default_system
+from cosim.system import Component, Connection, System
 
 from .c_fmus import build_c_fmu
 

@@ -11,9 +11,11 @@ from pathlib import Path
 
 import pytest
 
-from cosim.ssp import write_ssp
-from cosim.sweep import SweepError, parse_grid, parse_sample, plan
-from cosim.system import Component, Connection, default_system
+from cosim import write_ssp
+from cosim.errors import SweepError
+from cosim.quadrotor import default_system
+from cosim.sweeps.spec import parse_grid, parse_sample, plan
+from cosim.system import Component, Connection
 
 
 def quadfmu(*args, timeout=900):

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import pytest
 
-from cosim.master import RunOptions, Session
-from cosim.ssp import write_ssp
-from cosim.system import Component, Connection, default_system
-from cosim.workers import Job, WorkerProcess
+from cosim import RunOptions, Session, write_ssp
+from cosim.quadrotor import default_system
+from cosim.sweeps.workers import Job, WorkerProcess
+from cosim.system import Component, Connection
 
 HOSTS = Path(__file__).resolve().parent / "hosts"
 STOP = 0.5

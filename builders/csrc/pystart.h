@@ -1,7 +1,9 @@
 /* Starting the Python runtime of a pythonfmu FMU inside a host that may not be Python.
  *
- * See pystart.c. One function: pystart_ensure(), called by the FMI launchers before they
- * forward the first call to pythonfmu's binary.
+ * See pystart.c. Four functions: pystart_launch(), which every FMI launcher calls before it forwards
+ * its first call to pythonfmu's binary, and the three it is made of: pystart_ensure() (start Python
+ * and load the binary), pystart_uri_to_path() and pystart_library_folder(). Two X-macros bind the
+ * forwarded calls.
  */
 #ifndef QUADFMU_PYSTART_H
 #define QUADFMU_PYSTART_H
@@ -24,17 +26,17 @@ int pystart_uri_to_path(const char *uri, char *out, size_t size);
 /* The folder that holds the shared library containing `symbol`, into `out`; returns 0 or -1. */
 int pystart_library_folder(const void *symbol, char *out, size_t size);
 
-/* What every launcher does before it forwards its first call: finds `binary` (pythonfmu's or
- * pythonfmu3's) in the folder of the launcher that holds `symbol`, makes sure Python runs
- * (pystart_ensure) and, until `*bound` is set, binds the forwarded functions with `bind`, which
- * returns the name of a missing one or NULL. Returns the binary's handle, or NULL after one message
- * to `report`. */
 /* For a launcher's X-macro list of forwarded calls X(name, params, args): a pointer real_<name> per
  * call, and, inside a function `const char *bind(void *lib)`, its lookup in the binary `lib`. */
 #define PYSTART_POINTER(name, params, args) static name##TYPE *real_##name;
 #define PYSTART_BIND(name, params, args) \
     if (!(real_##name = (name##TYPE *)dlsym(lib, #name))) return #name;
 
+/* What every launcher does before it forwards its first call: finds `binary` (pythonfmu's or
+ * pythonfmu3's) in the folder of the launcher that holds `symbol`, makes sure Python runs
+ * (pystart_ensure) and, until `*bound` is set, binds the forwarded functions with `bind`, which
+ * returns the name of a missing one or NULL. Returns the binary's handle, or NULL after one message
+ * to `report`. */
 void *pystart_launch(const char *resources, const void *symbol, const char *binary, const char *(*bind)(void *),
                      int *bound, pystart_report report, void *context);
 

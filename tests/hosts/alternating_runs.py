@@ -13,9 +13,8 @@ import resource
 import sys
 from pathlib import Path
 
-from cosim.master import RunOptions, Session
-from cosim.mission import MISSION
-from cosim.system import default_system
+from cosim import RunOptions, Session
+from cosim.quadrotor import MISSION, default_system
 
 
 def main(fmu_dir: Path, runs: int, out: Path) -> int:

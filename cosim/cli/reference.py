@@ -1,0 +1,78 @@
+"""``quadfmu reference``: the mission flown by plant, controller and trajectory as one ODE, without FMI."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from pathlib import Path
+
+from fmus.core.closed_loop import ClosedLoop
+from fmus.core.fields import with_changes
+from fmus.core.params import COMPONENT_PARAMETERS, ControllerParams, MissionParams, PlantParams
+from fmus.core.trajectory import Mission, WaypointTrajectory
+
+from ..errors import CosimError, UsageError
+from ..quadrotor.reference import IVP_METHODS, run_reference
+from ..system.settings import group_settings
+from .common import exit_code, report, run_output_arguments
+
+__all__ = ["add", "build_loop", "run"]
+
+
+def add(sub: argparse._SubParsersAction) -> None:
+    ref = sub.add_parser(
+        "reference", help="fly the mission with plant, controller and trajectory as one ODE",
+        description="Monolithic reference run: writes results.csv, summary.json and plots into --out.")
+    ref.add_argument("--method", default="rk4", choices=("rk4", *IVP_METHODS),
+                     help="rk4 (fixed step) or a scipy solve_ivp method (default rk4)")
+    ref.add_argument("--step", type=float, default=1e-3, help="RK4 step and metric sampling [s]")
+    ref.add_argument("--stop", type=float, default=None, help="end time [s] (default: the mission's)")
+    ref.add_argument("--set", action="append", default=[], metavar="COMP.PARAM=VALUE",
+                     help="set a parameter of plant, controller or trajectory (repeatable)")
+    ref.add_argument("--waypoints", type=Path, default=None,
+                     help="fly through a waypoint table (rows: t x y z psi) instead of the mission")
+    run_output_arguments(ref, Path("results/reference"))
+    ref.set_defaults(func=run, paths={"out": ("folder", "--out"), "waypoints": ("in", "--waypoints")})
+
+
+def build_loop(settings: Sequence[str], waypoints: Path | None) -> ClosedLoop:
+    """The closed loop from the defaults, ``--set`` items and an optional waypoint table.
+
+    Raises
+    ------
+    UsageError
+        An unknown component or parameter, a value out of range, a table that cannot be read.
+    """
+    try:
+        groups = group_settings(settings, COMPONENT_PARAMETERS)
+        plant = with_changes(PlantParams(), groups["plant"])
+        ctrl = with_changes(ControllerParams(), groups["controller"])
+        if waypoints is None:
+            return ClosedLoop(plant, ctrl, Mission(with_changes(MissionParams(), groups["trajectory"])))
+        if groups["trajectory"]:
+            raise UsageError("--waypoints replaces the mission: trajectory.* settings do not apply")
+        try:
+            text = Path(waypoints).read_text(encoding="utf-8")
+        except OSError as exc:
+            raise UsageError(f"--waypoints {waypoints}: cannot read the file ({exc.strerror})") from None
+        return ClosedLoop(plant, ctrl, WaypointTrajectory.from_table(text))
+    except UsageError:
+        raise
+    except (CosimError, KeyError, ValueError) as exc:
+        raise UsageError(exc.args[0] if exc.args else str(exc)) from None
+
+
+def run(args: argparse.Namespace) -> int:
+    loop = build_loop(args.set, args.waypoints)
+    try:
+        summary = run_reference(loop, args.out, method=args.method, step=args.step, stop=args.stop,
+                                output_interval=args.output_interval, progress=not args.quiet)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    plots: list[Path] = []
+    if not args.no_plots:
+        from ..quadrotor.plots import plot_run
+
+        plots = plot_run(Path(args.out) / "results.csv", Path(args.out))
+    report(summary, Path(args.out), plots)
+    return exit_code(summary["status"])

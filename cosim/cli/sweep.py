@@ -1,0 +1,95 @@
+"""``quadfmu sweep``: many co-simulations over parameter grids or random samples, in long-lived workers."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import CosimError, UsageError
+from .common import EXIT_INTERRUPTED, EXIT_OK, SYSTEM_PATHS, loaded_system, system_arguments
+
+__all__ = ["add", "run"]
+
+
+def add(sub: argparse._SubParsersAction) -> None:
+    sw = sub.add_parser(
+        "sweep", help="run many co-simulations over parameter grids or random samples",
+        description="Runs one full co-simulation per parameter set in long-lived worker processes that "
+                    "keep the FMUs loaded, on the local machine or a Dask cluster, and writes runs.csv "
+                    "(parameters, status and metrics of each run, appended as runs finish), sweep.json and "
+                    "plots into --out. An interrupted sweep keeps its finished runs: --resume continues it.")
+    system_arguments(sw)
+    sw.add_argument("--param", action="append", default=[], metavar="COMP.PAR=START:STOP:COUNT|A,B,C",
+                    help="a grid over a parameter (repeatable; grids multiply)")
+    sw.add_argument("--sample", action="append", default=[], metavar="COMP.PAR=DIST:A:B",
+                    help="a random parameter: uniform:lo:hi, normal:mean:sd, loguniform:lo:hi (repeatable)")
+    sw.add_argument("--runs", type=int, default=1, help="random draws per grid point (with --sample)")
+    sw.add_argument("--seed", type=int, default=0, help="seed of the random draws")
+    sw.add_argument("--workers", type=int, default=None, help="parallel runs (default: the number of cores)")
+    sw.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on this Dask scheduler")
+    sw.add_argument("--dask-local", action="store_true", help="start a local Dask cluster for the sweep")
+    sw.add_argument("--timeout", type=float, default=3600.0, help="wall-clock limit of one run [s]")
+    sw.add_argument("--keep-results", action="store_true", help="keep each run's results.csv under --out/runs")
+    sw.add_argument("--out", type=Path, default=Path("results/sweep"), help="output folder")
+    sw.add_argument("--resume", action="store_true",
+                    help="continue the sweep in --out: run only the runs runs.csv does not hold yet")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.set_defaults(func=run, paths=SYSTEM_PATHS | {"out": ("folder", "--out")})
+
+
+def _plan(args: argparse.Namespace) -> tuple[list[dict[str, str]], list[str]]:
+    """The settings of every run, and the sampled parameters' names."""
+    from ..sweeps.spec import parse_grid, parse_sample, plan
+
+    grid = [parse_grid(p) for p in args.param]
+    samples = [parse_sample(s) for s in args.sample]
+    if not grid and not samples:
+        raise UsageError("nothing to sweep: give --param or --sample")
+    if args.runs < 1 or (args.workers is not None and args.workers < 1):
+        raise UsageError("--runs and --workers must be at least 1")
+    return plan(grid, samples, args.runs, args.seed), [n for n, _, _ in samples]
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..fmi.loader import inspect_fmu
+    from ..sweeps.runs import sweep
+    from ..system.checks import check_system, setting_problems
+    from ..system.ssp import write_ssp
+
+    try:
+        settings, sampled = _plan(args)
+        with loaded_system(args) as system:
+            stop = args.stop if args.stop is not None else system.stop
+            step = args.step if args.step is not None else system.step
+            if stop is None or step is None:
+                raise UsageError("the system gives no stop time or step; pass --stop and --step")
+            # every name and the system itself must pass before hundreds of runs start; the values
+            # are each run's own, checked by its session
+            mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
+            names = sorted({n for s in settings for n in s})
+            errors = [p for p in setting_problems(system, mds, names) + check_system(system, mds) if p.level == "error"]
+            if errors:
+                raise UsageError("; ".join(str(p) for p in errors))
+            Path(args.out).mkdir(parents=True, exist_ok=True)
+            ssp = write_ssp(system, Path(args.out) / "system.ssp")
+            result = sweep(ssp, settings, args.out, stop=stop, step=step, algorithm=args.algorithm,
+                           timeout=args.timeout, workers=args.workers, scheduler=args.scheduler,
+                           dask_local=args.dask_local, keep_results=args.keep_results,
+                           progress=not args.quiet and sys.stderr.isatty(), sampled=sampled, resume=args.resume)
+    except UsageError:
+        raise
+    except (CosimError, OSError) as exc:
+        raise UsageError(str(exc)) from None
+    s = result.summary
+    print(f"runs: {s['runs']} ({', '.join(f'{k} {v}' for k, v in sorted(s['statuses'].items()))}) "
+          f"on {s['execution']} with {s['workers']} workers in {s['wall_time_s']:.1f} s"
+          + (f"; {s['resumed_from']} were done before" if s["resumed_from"] else ""))
+    print(f"table: {result.runs}")
+    for p in result.plots:
+        print(f"plot: {p}")
+    if s["status"] == "interrupted":
+        print(f"quadfmu sweep: interrupted with {s['runs']} of {s['planned']} runs done; the same command with "
+              "--resume runs the others", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return EXIT_OK

@@ -1,0 +1,19 @@
+"""The engine: runs a system of co-simulation FMUs, once or many times.
+
+* :mod:`~cosim.engine.options` and :mod:`~cosim.engine.grid`: how to run, and the time grid;
+* :mod:`~cosim.engine.plan`: the transfers between components;
+* :mod:`~cosim.engine.schedule` and :mod:`~cosim.engine.algorithms`: the calls of a macro step, and
+  the algorithms that advance a run (fixed steps, step doubling with :mod:`~cosim.engine.stepcontrol`);
+* :mod:`~cosim.engine.wiring`: what the runs take from a system's structure, and initialisation;
+* :mod:`~cosim.engine.run`: one run and how it ends; :mod:`~cosim.engine.signals` and
+  :mod:`~cosim.engine.watchdog`: interruptions and step timeouts;
+* :mod:`~cosim.engine.session`: :class:`Session` (load once, run many times) and :func:`simulate`.
+
+The engine names no signal of any model: what a model adds comes as observers
+(:mod:`cosim.observe`).
+"""
+
+from .options import ALGORITHMS, GENERIC_FIELDS, RunOptions
+from .session import POLICIES, Session, simulate
+
+__all__ = ["ALGORITHMS", "GENERIC_FIELDS", "POLICIES", "RunOptions", "Session", "simulate"]

@@ -1,0 +1,136 @@
+"""The time grid of a run: ``t = start + k*step`` for integer ``k``, with every option about time checked.
+
+A run of fixed steps has ``n`` base steps and a row every ``every`` steps; a component with a
+rate of its own steps every ``rates[name]`` base steps. An error-controlled run counts in quanta of
+half its smallest step (:mod:`cosim.engine.stepcontrol`), so that every step and its halves land
+on the grid.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..errors import OptionsError
+from ..system.model import System
+from .options import ALGORITHMS, GENERIC_FIELDS, RunOptions
+from .stepcontrol import StepControl
+
+__all__ = ["Grid", "grid_of", "time_grid"]
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The run's time grid: ``t = start + k*step`` for ``k = 0..n``, a row every ``every`` steps."""
+
+    start: float
+    step: float
+    n: int
+    every: int
+    rates: dict[str, int] = field(default_factory=dict)  # component -> base steps per step of its own
+    control: StepControl | None = None  # error-controlled steps: ``step`` is then the quantum of time
+
+    def time(self, k: int) -> float:
+        """The time of grid point ``k`` [s]: ``start + k*step``, never accumulated."""
+        return self.start + k * self.step
+
+    @property
+    def stop(self) -> float:
+        """The time of the last grid point [s]."""
+        return self.start + self.n * self.step
+
+
+def time_grid(start: float, stop: float, step: float, interval: float) -> tuple[int, int]:
+    """The number of steps from ``start`` to ``stop`` and the number of steps between output rows.
+
+    Times are ``start + k*step`` with an integer ``k``; both counts are checked to 1e-9 relative.
+
+    Raises
+    ------
+    OptionsError
+        A step that is not positive, a stop time or an output interval that is not a whole
+        number of steps; the message gives the values in s.
+    """
+    if not step > 0.0:
+        raise OptionsError(f"step = {step!r} s is invalid: expected > 0 s")
+    n = round((stop - start) / step)
+    if n < 1 or abs(start + n * step - stop) > 1e-9 * max(1.0, abs(stop)):
+        raise OptionsError(f"stop = {stop!r} s is not a whole number of steps of {step!r} s from {start!r} s")
+    every = round(interval / step)
+    if every < 1 or abs(every * step - interval) > 1e-9 * interval:
+        raise OptionsError(f"output interval {interval!r} s is not a whole number of steps of {step!r} s")
+    return n, every
+
+
+def grid_of(system: System, options: RunOptions) -> Grid:
+    """The time grid of a run of ``system``, with every option checked.
+
+    Raises
+    ------
+    OptionsError
+        An unknown algorithm, a step or stop time that does not fit, a bad step timeout, or
+        observers whose names clash.
+    """
+    if options.algorithm not in ALGORITHMS:
+        raise OptionsError(f"algorithm {options.algorithm!r} is unknown; use {' or '.join(ALGORITHMS)}")
+    stop = options.stop if options.stop is not None else system.stop
+    step = options.step if options.step is not None else system.step
+    if stop is None or step is None:
+        raise OptionsError("the system gives no stop time or step; pass them")
+    names = [spec.name for spec in options.observers]
+    if len(set(names)) != len(names) or set(GENERIC_FIELDS) & set(names):
+        raise OptionsError(f"observer names {names} must differ from each other and from the summary's own fields")
+    if options.step_timeout is not None and not options.step_timeout > 0.0:
+        raise OptionsError(f"step timeout {options.step_timeout!r} s is invalid: expected > 0 s")
+    if options.tolerance is not None:
+        return _controlled_grid(system, options, stop, step)
+    n, every = time_grid(system.start, stop, step, options.output_interval)
+    rates = _decimations(system, {**system.rates, **(options.rates or {})}, step, n)
+    return Grid(system.start, step, n, every, rates)
+
+
+def _controlled_grid(system: System, options: RunOptions, stop: float, step: float) -> Grid:
+    """The grid of an error-controlled run: quanta of half the smallest step (:mod:`cosim.engine.stepcontrol`)."""
+    tol = options.tolerance
+    if not (isinstance(tol, int | float) and math.isfinite(tol) and tol > 0.0):
+        raise OptionsError(f"tolerance {tol!r} is invalid: expected a number > 0")
+    if options.rates or system.rates:
+        raise OptionsError("error-controlled steps (a tolerance) and per-component rates cannot be combined")
+    min_step = options.min_step if options.min_step is not None else step / 10.0
+    max_step = options.max_step if options.max_step is not None else options.output_interval
+    for label, value in (("minimum step", min_step), ("maximum step", max_step)):
+        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
+            raise OptionsError(f"{label} {value!r} s is invalid: expected > 0 s")
+    if not min_step <= step <= max_step:
+        raise OptionsError(f"the first step {step!r} s must lie between the minimum step {min_step!r} s and the "
+                           f"maximum step {max_step!r} s")
+    whole = (f"with a tolerance, the run and the output interval ({options.output_interval!r} s) must be whole "
+             f"numbers of minimum steps ({min_step!r} s)")
+    try:
+        n, every = time_grid(system.start, stop, min_step / 2.0, options.output_interval)
+    except OptionsError:
+        raise OptionsError(whole) from None
+    if n % 2 or every % 2:
+        raise OptionsError(whole)
+    n_max = 2 * int(max_step / min_step + 1e-9)
+    control = StepControl(float(tol), min_step / 2.0, 2, n_max, 2 * int(step / min_step + 1e-9))
+    return Grid(system.start, min_step / 2.0, n, every, control=control)
+
+
+def _decimations(system: System, rates: dict[str, float], step: float, n: int) -> dict[str, int]:
+    """Each component's step as a whole number of base steps (1 when not given)."""
+    out = {}
+    for name, rate in rates.items():
+        if name not in system.components:
+            raise OptionsError(f"rate of {name}: no such component; components: {', '.join(system.components)}")
+        if not (isinstance(rate, int | float) and math.isfinite(rate) and rate > 0.0):
+            raise OptionsError(f"{name}: communication step {rate!r} s is invalid: expected > 0 s")
+        m = round(rate / step)
+        if m < 1 or abs(m * step - rate) > 1e-9 * rate:
+            raise OptionsError(f"{name}: communication step {rate!r} s is not a whole multiple of the base step "
+                               f"{step!r} s")
+        if n % m:
+            raise OptionsError(f"{name}: communication step {rate!r} s does not divide the run's "
+                               f"{n * step:.9g} s ({n} base steps of {step!r} s)")
+        out[name] = m
+    return out

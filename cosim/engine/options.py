@@ -1,0 +1,34 @@
+"""How to run a system: :class:`RunOptions`, and the names the engine gives to what a run reports."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from ..observe.protocol import ObserverSpec
+
+__all__ = ["ALGORITHMS", "GENERIC_FIELDS", "RunOptions"]
+
+ALGORITHMS = ("gauss-seidel", "jacobi")
+GENERIC_FIELDS = ("status", "message", "failed_component", "algorithm", "step", "rates", "steps", "t_end",
+                  "step_control", "step_loop_wall_time_s", "rows", "results", "fmus", "parameters", "warnings", "notes",
+                  "wall_time_s")  # what summary.json holds for any system; observers add sections beside
+
+
+@dataclass
+class RunOptions:
+    """How to run a system (times in s)."""
+
+    stop: float | None = None
+    step: float | None = None
+    algorithm: str = "gauss-seidel"
+    output_interval: float = 0.01
+    record: list[str] | None = None  # comp.var names; default every Real output but der_*
+    observers: Sequence[ObserverSpec] = ()  # e.g. (cosim.quadrotor.MISSION,): each adds its section to the summary
+    progress: bool = False
+    step_timeout: float | None = None  # wall-clock limit of one FMU step [s]
+    rates: dict[str, float] | None = None  # component -> its communication step [s], over the system's rates
+    tolerance: float | None = None  # error-controlled steps (cosim.engine.stepcontrol); step is then the first step
+    min_step: float | None = None  # smallest step with a tolerance [s] (default step / 10)
+    max_step: float | None = None  # largest step with a tolerance [s] (default the output interval)
+    report: Callable[[str], None] | None = None  # told each warning and note of the checks, before the first step

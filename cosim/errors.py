@@ -1,0 +1,141 @@
+"""Every error of the engine and its tools, on one base class, and how a run ends.
+
+All of them derive from :class:`CosimError`; the ones that mean bad input also derive from
+``ValueError`` (as python-control's do), so ``except ValueError`` keeps catching them. Each message
+names the component, the variable or the file, and the value.
+
+A run ends one way: with an :class:`Outcome` (a status, a message, the component at fault). Anything
+that ends a run early raises :class:`RunEnded` carrying its outcome: the engine's non-finite guard,
+an observer's guard, an FMU that asks to terminate, a step that overran its time limit, an
+interruption, and the monolithic reference run's failures alike. An :class:`FmiError` inside a run
+ends it too, with the outcome :attr:`FmiError.outcome`.
+
+This module imports nothing of the project: every room of :mod:`cosim` may import it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["FMI_STATUS", "STATUSES", "ArchiveError", "CosimError", "FmiError", "FmuLoadError", "OptionsError",
+           "Outcome", "Problem", "RunEnded", "SessionError", "SspError", "SweepError", "SystemCheckError",
+           "UsageError", "status_label"]
+
+FMI_STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
+"""The FMI status codes 0 to 5 by name (``fmi2Status`` and ``fmi3Status`` share them)."""
+
+STATUSES = ("completed", "diverged", "discarded", "error", "terminated", "interrupted", "timeout", "failed")
+"""How a run can end (:attr:`Outcome.status`)."""
+
+
+def status_label(code: int) -> str:
+    """The name of an FMI status code (``"discard"`` for 2), or ``"illegal status N"``."""
+    return FMI_STATUS[code] if 0 <= code < len(FMI_STATUS) else f"illegal status {code}"
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """How a run ended.
+
+    Attributes
+    ----------
+    status : str
+        One of :data:`STATUSES`.
+    message : str
+        What happened, where and when; empty for a completed run.
+    component : str or None
+        The component at fault, when there is one.
+    """
+
+    status: str
+    message: str = ""
+    component: str | None = None
+
+
+COMPLETED = Outcome("completed")
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One finding of the checks: ``level`` is ``error`` (the run is refused), ``warning`` or ``note``."""
+
+    level: str
+    component: str
+    variable: str
+    message: str
+
+    def __str__(self) -> str:
+        where = f"{self.component}.{self.variable}" if self.variable else self.component
+        return f"{self.level}: {where}: {self.message}"
+
+
+class CosimError(Exception):
+    """The base of every error raised by :mod:`cosim`."""
+
+
+class FmuLoadError(CosimError):
+    """An FMU file that cannot be used; the message names the component and the file."""
+
+
+class ArchiveError(CosimError, ValueError):
+    """An archive entry that would reach outside the folder it is extracted into."""
+
+
+class SspError(CosimError, ValueError):
+    """A system description that cannot be read; the message names the file and the element."""
+
+
+class OptionsError(CosimError, ValueError):
+    """Run options that do not fit the system (a step, stop time, rate or tolerance); nothing has run."""
+
+
+class SweepError(CosimError, ValueError):
+    """A sweep specification that cannot be read or resumed; the message quotes it."""
+
+
+class UsageError(CosimError, ValueError):
+    """Bad input on the command line; the message says what and where."""
+
+
+class SessionError(CosimError, RuntimeError):
+    """A session that cannot run again (an instance of its last run cannot be called)."""
+
+
+class SystemCheckError(CosimError):
+    """The system cannot run: its problems, each naming the component and the variable."""
+
+    def __init__(self, problems: list[Problem]) -> None:
+        self.problems = problems
+        super().__init__("; ".join(str(p) for p in problems))
+
+
+class FmiError(CosimError):
+    """An FMI call that did not return OK.
+
+    Attributes
+    ----------
+    component, function : str
+    status : str
+        ``discard``, ``error``, ``fatal`` (or ``pending``).
+    time : float
+        Simulation time of the call [s].
+    """
+
+    def __init__(self, component: str, function: str, status: int, time: float, detail: str = "") -> None:
+        self.component, self.function, self.time = component, function, time
+        self.status = status_label(status)
+        text = f"{component}: {function} returned {self.status} at t = {time:.9g} s"
+        super().__init__(text + (f": {detail}" if detail else ""))
+
+    @property
+    def outcome(self) -> Outcome:
+        """The run's outcome when this error ends it: ``discarded`` for a discard, else ``error``."""
+        return Outcome("discarded" if self.status == "discard" else "error", str(self), self.component)
+
+
+class RunEnded(CosimError):  # noqa: N818  (an outcome, not a fault: the run reports it in its summary)
+    """Ends a run with :attr:`outcome` (raised between steps, or by an FMU call that asks to end)."""
+
+    def __init__(self, outcome: Outcome) -> None:
+        super().__init__(outcome.message)
+        self.outcome = outcome

@@ -1,0 +1,139 @@
+"""Batched transfers of values between the engine's buffers and an FMU, whatever its FMI version.
+
+The engine moves each kind of value in a buffer of one C type (:data:`BUFFERS`): ``double`` for
+Real, ``int`` for Integer, enumerations and Boolean. A :class:`Port` calls the FMU's getter or
+setter on that buffer directly, which is the case of every FMI 2.0 variable and of FMI 3.0's
+Float64 and Int32. A :class:`ConvertingPort` serves the FMI 3.0 types that differ from the buffer
+(Float32, Boolean, the other integer widths): one call per type on a buffer of the FMU's type,
+converted element by element. An integer that does not fit the 32 bits that connections carry is
+refused, naming the variable.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from collections.abc import Sequence
+from typing import Any, Protocol
+
+from ..errors import FmiError
+
+__all__ = ["BUFFERS", "ConvertingPort", "Port", "PortOwner"]
+
+BUFFERS = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int, "Enumeration": ctypes.c_int}
+"""The engine's buffer type of each kind."""
+
+_FORMAT = {ctypes.c_double: "d", ctypes.c_int: "i"}
+_INT32 = (-(2**31), 2**31 - 1)
+_WIDE = (ctypes.c_int64, ctypes.c_uint32, ctypes.c_uint64)
+
+
+class PortOwner(Protocol):
+    """What a port needs of its component."""
+
+    name: str
+    time: float
+    handle: int | None
+
+    def direct(self, address: int, argtypes: Sequence[Any] | None = None, restype: Any = ctypes.c_int) -> Any: ...
+
+    def check(self, function: str, status: int) -> None: ...
+
+
+class Port:
+    """Preallocated value references and values for one batched get or set.
+
+    The FMI function is called through a prototype without argument types, with its arguments
+    (FMI 3.0 adds ``nValues``: ``counted``) made into ctypes objects once: a call converts
+    nothing. :attr:`view` is a memoryview of :attr:`values` (slicing it copies in C).
+
+    Parameters
+    ----------
+    owner : PortOwner
+        The component.
+    address : int or None
+        The FMI function's address (``None`` for a port with no variables, which calls nothing).
+    vrs : list of int
+        Value references.
+    ctype
+        The buffer's C type.
+    function : str
+        The FMI function's name, for messages.
+    counted : bool
+        Pass ``nValues`` after the values (FMI 3.0).
+    """
+
+    def __init__(self, owner: PortOwner, address: int | None, vrs: list[int], ctype: Any, function: str,
+                 counted: bool = False) -> None:
+        self.owner, self.function = owner, function
+        self.n = len(vrs)
+        self.vrs = (ctypes.c_uint32 * self.n)(*vrs)
+        self.values = (ctype * self.n)()
+        self.view = memoryview(self.values).cast("B").cast(_FORMAT[ctype])
+        self._call = owner.direct(address) if self.n else None
+        self._args = (ctypes.c_void_p(owner.handle), self.vrs, ctypes.c_size_t(self.n), self.values)
+        if counted:
+            self._args += (ctypes.c_size_t(self.n),)
+
+    def transfer(self) -> None:
+        """Call the function: read into :attr:`values` (a getter's port) or write them (a setter's)."""
+        if self.n:
+            status = self._call(*self._args)
+            if status:
+                self.owner.check(self.function, status)
+
+
+class ConvertingPort(Port):
+    """A port over variables whose FMU types differ from its buffer's: one call per type, converted.
+
+    :attr:`values` and :attr:`view` are the engine's buffer, as for :class:`Port`.
+
+    Parameters
+    ----------
+    owner : PortOwner
+    names : list of str
+        The variables, for messages.
+    vrs : list of int
+        Their value references.
+    buffer
+        The engine's buffer type.
+    getting : bool
+        A getter's port (else a setter's).
+    groups : list of (address, ctype, function, indices)
+        One call per FMU type: the function's address, the FMU's C type, the function's name and
+        the positions of its variables in ``names``.
+    """
+
+    def __init__(self, owner: PortOwner, names: list[str], vrs: list[int], buffer: Any, getting: bool,
+                 groups: list[tuple[int, Any, str, list[int]]]) -> None:
+        self.owner, self.function = owner, groups[0][2] if groups else ""
+        self.n = len(vrs)
+        self.values = (buffer * self.n)()
+        self.view = memoryview(self.values).cast("B").cast(_FORMAT[buffer])
+        self._getting, self._names = getting, names
+        self._calls = []
+        handle = ctypes.c_void_p(owner.handle)
+        for address, ctype, function, index in groups:
+            native = (ctype * len(index))()
+            group_vrs = (ctypes.c_uint32 * len(index))(*(vrs[i] for i in index))
+            count = ctypes.c_size_t(len(index))
+            self._calls.append((owner.direct(address), (handle, group_vrs, count, native, count), native, index,
+                                function, ctype in _WIDE))
+
+    def transfer(self) -> None:
+        """Read every type's values and convert them into :attr:`values`, or convert and write them."""
+        values = self.values
+        for call, args, native, index, function, wide in self._calls:
+            if not self._getting:
+                for j, i in enumerate(index):
+                    native[j] = values[i]
+            status = call(*args)
+            if status:
+                self.owner.check(function, status)
+            if self._getting:
+                for j, i in enumerate(index):
+                    x = native[j]
+                    if wide and not _INT32[0] <= x <= _INT32[1]:
+                        raise FmiError(self.owner.name, function, 3, self.owner.time,
+                                       f"{self._names[i]} = {x} does not fit the 32-bit integers that connections "
+                                       "carry")
+                    values[i] = x

@@ -1,0 +1,159 @@
+"""Running FMUs in hosts that are not Python: fmusim and the project's C host (``quadfmu check``).
+
+Each run is a fresh process with a clean environment (``PATH``, ``HOME``, ``TMPDIR`` and ``LANG`` only),
+so that a pass means the FMU needs no set-up by the user. The C host is compiled from the builder's
+sources (:func:`builders.native.compile_host`); the FMU is read with the FMI layer.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from builders import native
+
+from .fmi.archive import safe_extract
+from .fmi.kinds import kind
+from .fmi.loader import inspect_fmu
+
+__all__ = ["CheckResult", "HostRun", "check_fmu", "clean_environment", "find_fmusim", "run_c_host", "run_fmusim"]
+
+
+_ERROR_PREFIXES = ("[3]", "[4]", "[Error]", "[Fatal]")  # the C host's and fmusim's error lines
+
+
+@dataclass(frozen=True)
+class HostRun:
+    """One run of a host process: its exit code, what it printed on both streams, the result rows."""
+
+    host: str
+    returncode: int
+    log: str
+    columns: list[str]
+    rows: list[list[float]]
+
+    @property
+    def why(self) -> str:
+        """The errors the FMU logged, then the host's last line."""
+        lines = [line.strip() for line in self.log.splitlines() if line.strip()]
+        errors = [line for line in lines if line.startswith(_ERROR_PREFIXES)]
+        return " / ".join(dict.fromkeys(errors + lines[-1:])) or "no message"
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    """What :func:`check_fmu` found for one FMU."""
+
+    fmu: Path
+    host: str
+    ok: bool
+    detail: str
+    seconds: float
+
+    def __str__(self) -> str:
+        verdict = "works" if self.ok else "does not work"
+        return f"{self.fmu}: {verdict} in {self.host} ({self.seconds:.2f} s): {self.detail}"
+
+
+def clean_environment() -> dict[str, str]:
+    """The environment of a user who set nothing up: no ``PYTHON*``, no ``LD_*`` variables."""
+    env = {"PATH": "/usr/local/bin:/usr/bin:/bin", "HOME": os.environ.get("HOME", "/"), "LANG": "C.UTF-8"}
+    if "TMPDIR" in os.environ:
+        env["TMPDIR"] = os.environ["TMPDIR"]
+    return env
+
+
+def find_fmusim(explicit: Path | None = None) -> Path | None:
+    """``explicit`` if given (it must be an executable file), else ``fmusim`` on the PATH, else ``None``."""
+    if explicit is not None:
+        path = Path(explicit)
+        if not (path.is_file() and os.access(path, os.X_OK)):
+            raise FileNotFoundError(f"--host {explicit}: not an executable file")
+        return path
+    found = shutil.which("fmusim")
+    return Path(found) if found else None
+
+
+def _read_rows(text: str, header: bool) -> tuple[list[str], list[list[float]]]:
+    lines = list(csv.reader(text.splitlines()))
+    columns = [c.strip() for c in lines[0]] if header and lines else []
+    return columns, [[float(v) for v in line] for line in lines[1 if header else 0:] if line]
+
+
+def run_fmusim(fmusim: Path, fmu: Path, stop: float, step: float, start: dict[str, float] | None = None,
+               timeout: float = 120.0) -> HostRun:
+    """Simulate ``fmu`` (co-simulation) in fmusim from 0 to ``stop``, output every ``step``."""
+    with tempfile.TemporaryDirectory(prefix="quadfmu-fmusim-") as tmp:
+        out = Path(tmp) / "out.csv"
+        args = [str(fmusim), "--interface-type", "cs", "--logging-on", "--stop-time", repr(stop),
+                "--output-interval", repr(step), "--output-file", str(out)]
+        for name, value in (start or {}).items():
+            args += ["--start-value", name, repr(value)]
+        proc = _run([*args, str(fmu)], timeout)
+        columns, rows = _read_rows(out.read_text(encoding="utf-8"), True) if out.is_file() else ([], [])
+    return HostRun(f"fmusim ({fmusim})", proc.returncode, proc.stdout + proc.stderr, columns, rows)
+
+
+def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: dict[str, float] | None = None,
+               rounds: int = 1, alive: int = 1, timeout: float = 120.0, host: Path | None = None) -> HostRun:
+    """Run ``fmu`` in the project's C host (``builders/csrc/fmi_host.c``, of the FMU's FMI version).
+
+    ``rounds`` times, ``alive`` instances at once; rows are ``round, instance, time, *outputs``.
+    """
+    md = inspect_fmu(Path(fmu).stem, Path(fmu))
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    unknown = [n for n in [*outputs, *(start or {})] if n not in refs]
+    if unknown:
+        raise KeyError(f"{fmu}: no variable {unknown[0]!r}")
+    fmi3 = md.fmiVersion.startswith("3.")
+    host = host or native.compile_host(fmi=3 if fmi3 else 2)
+    with tempfile.TemporaryDirectory(prefix="quadfmu-chost-") as tmp:
+        safe_extract(fmu, Path(tmp), str(fmu))
+        binary = Path(tmp, "binaries", "x86_64-linux" if fmi3 else "linux64", md.coSimulation.modelIdentifier + ".so")
+        resources = str(Path(tmp, "resources")) + "/" if fmi3 else Path(tmp, "resources").as_uri()
+        args = [str(host), "-l", "-r", str(rounds), "-a", str(alive)]
+        for name, value in (start or {}).items():
+            args += ["-s", f"{refs[name]}={value!r}"]
+        args += [str(binary), resources, md.guid, repr(stop), repr(step)]
+        proc = _run(args + [str(refs[n]) for n in outputs], timeout)
+    _, rows = _read_rows(proc.stdout, False)
+    return HostRun(f"the C host ({host})", proc.returncode, proc.stderr, ["round", "instance", "time", *outputs], rows)
+
+
+def _run(args: list[str], timeout: float) -> subprocess.CompletedProcess:
+    try:
+        return subprocess.run(args, capture_output=True, text=True, timeout=timeout, env=clean_environment())
+    except subprocess.TimeoutExpired as exc:
+        out = (exc.stdout or b"").decode(errors="replace") if isinstance(exc.stdout, bytes) else (exc.stdout or "")
+        return subprocess.CompletedProcess(args, -9, out, f"timed out after {timeout:g} s")
+
+
+def check_fmu(fmu: Path, fmusim: Path | None = None, stop: float = 1.0, step: float = 0.01) -> CheckResult:
+    """Run ``fmu`` once in a fresh non-Python host: fmusim when given, else the project's C host.
+
+    It works when the host exits 0 having written a finite row for every step.
+    """
+    fmu = Path(fmu)
+    started = time.perf_counter()
+    if fmusim is not None:
+        run = run_fmusim(fmusim, fmu, stop, step)
+    else:
+        md = inspect_fmu(fmu.stem, fmu)
+        outputs = [v.name for v in md.modelVariables if v.causality == "output" and kind(v) == "Real"][:8]
+        run = run_c_host(fmu, stop, step, outputs)
+    seconds = time.perf_counter() - started
+    steps = round(stop / step)
+    values = [v for row in run.rows for v in row]
+    if run.returncode == 0 and len(run.rows) >= steps and all(math.isfinite(v) for v in values):
+        return CheckResult(fmu, run.host, True, f"{steps} steps of {step:g} s, exit 0", seconds)
+    why = run.why
+    if run.returncode == 0:
+        why = f"{len(run.rows)} of {steps} rows, or a non-finite value; {why}"
+    return CheckResult(fmu, run.host, False, f"exit {run.returncode}: {why}", seconds)

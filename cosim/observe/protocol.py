@@ -1,0 +1,40 @@
+"""What the engine asks of an observer: a run's watched samples in, a verdict and a summary section out.
+
+The engine (:mod:`cosim.engine`) names no signal of any model. It hands every sample of the outputs
+it watches (every Real output, whatever ``record`` writes to ``results.csv``) to the run's
+observers, in this order: the results recorder, the non-finite guard, the observers of
+:attr:`cosim.engine.options.RunOptions.observers`, the progress bar. Each may end the run: by
+returning why it must end as diverged, or by raising :class:`~cosim.errors.RunEnded` with an
+outcome of its own.
+
+A model's observers come through :attr:`~cosim.engine.options.RunOptions.observers` as
+:class:`ObserverSpec` entries, asked once per run, with the names of the watched outputs, for the
+observer of that run (or ``None`` when the system does not carry the signals it needs). Its
+:meth:`Observer.summary` becomes the section ``summary.json[spec.name]``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Protocol
+
+__all__ = ["Observer", "ObserverSpec"]
+
+
+class Observer(Protocol):
+    """One run's observer."""
+
+    def update(self, t: float, row: Sequence[float]) -> str | None:
+        """Account for the sample at ``t`` [s]; why the run must end as diverged, or ``None``."""
+
+    def summary(self) -> dict:
+        """The observer's section of ``summary.json`` (JSON-ready values)."""
+
+
+class ObserverSpec(Protocol):
+    """How to make an observer for a run: immutable, shareable between runs and processes."""
+
+    name: str  # the key of the observer's section in summary.json
+
+    def attach(self, columns: Sequence[str]) -> Observer | None:
+        """The observer of a run whose samples carry ``columns`` (``comp.var``), or ``None``."""

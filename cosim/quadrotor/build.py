@@ -1,0 +1,35 @@
+"""The project's three FMUs, built on demand into a cache folder that changes when their sources do."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+from builders.fmu import COMPONENTS, build, source_digest
+
+__all__ = ["cache_dir", "default_fmus"]
+
+
+def cache_dir(fmi: int = 2) -> Path:
+    """Folder of the FMUs of FMI version ``fmi`` built from the current sources (changes when they change)."""
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return base / "quadrotor-fmi" / (f"fmus-{source_digest(fmi=fmi)}" + ("" if fmi == 2 else "-fmi3"))
+
+
+def default_fmus(folder: Path | None = None, report: Callable[[str], object] = print, fmi: int = 2) -> dict[str, Path]:
+    """Paths of the three FMUs in ``folder`` (default :func:`cache_dir`), building the missing ones.
+
+    ``fmi`` is the FMI version of the builds (2 or 3); an FMU found in ``folder`` is used as it is.
+    """
+    folder = Path(folder) if folder is not None else cache_dir(fmi)
+    paths = {}
+    missing = [n for n in COMPONENTS if not (folder / f"{n}.fmu").is_file()]
+    if missing:
+        report(f"building FMUs ({', '.join(missing)}) into {folder}")
+    for name in COMPONENTS:
+        target = folder / f"{name}.fmu"
+        paths[name] = target if target.is_file() else build(name, folder, fmi=fmi)
+    if not missing:
+        report(f"using FMUs in {folder}")
+    return paths

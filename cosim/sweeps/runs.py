@@ -1,0 +1,187 @@
+"""Parameter sweeps and Monte Carlo over co-simulations, on a local process pool or a Dask cluster.
+
+A sweep is a list of runs, each a set of ``component.parameter`` values (:mod:`cosim.sweeps.spec`).
+Every run is a full co-simulation in a long-lived worker process that keeps the system's FMUs
+loaded between runs (:mod:`cosim.sweeps.workers`, :mod:`cosim.sweeps.pool`); a run that fails,
+hangs past the timeout or kills its worker is recorded with its status and message and never
+stops the sweep.
+
+The system is exported once as a self-contained ``.ssp`` whose bytes depend on the system alone;
+its digest keys the loaded system in the workers. ``runs.csv`` holds, per run in index order,
+the parameter values, the status, the message and the mission metrics, and is the same whichever
+way the runs were executed. It is appended as runs finish (:mod:`cosim.sweeps.table`), so an
+interrupted sweep keeps what it finished and ``resume=True`` runs only the rest.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import signal
+import threading
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import SweepError
+from ..observe.progress import RunProgress
+from .table import RunsTable, write_atomic
+from .workers import Job
+
+__all__ = ["COLUMNS", "SweepResult", "result_values", "sweep"]
+
+COLUMNS = ("status", "message", "t_end", "max_abs_error_x", "max_abs_error_y", "max_abs_error_z",
+           "max_abs_error_psi", "max_tilt_deg", "rotor_speed_sq_min_rpm2", "rotor_speed_sq_max_rpm2",
+           "clipped_samples")
+"""Columns of ``runs.csv`` after the index and the parameters."""
+
+
+def result_values(summary: dict) -> list[object]:
+    """The :data:`COLUMNS` of a run's row from its summary (text as written to ``runs.csv``)."""
+    mission = summary.get("mission") or {}
+    err = mission.get("max_abs_error") or {}
+    values = {"status": summary.get("status"), "message": summary.get("message", ""),
+              "t_end": summary.get("t_end"), "max_tilt_deg": mission.get("max_tilt_deg"),
+              "rotor_speed_sq_min_rpm2": mission.get("rotor_speed_sq_min_rpm2"),
+              "rotor_speed_sq_max_rpm2": mission.get("rotor_speed_sq_max_rpm2"),
+              "clipped_samples": mission.get("clipped_samples")}
+    for axis in ("x", "y", "z", "psi"):
+        values[f"max_abs_error_{axis}"] = err.get(axis)
+    return ["" if values[c] is None else (repr(values[c]) if isinstance(values[c], float) else values[c])
+            for c in COLUMNS]
+
+
+@dataclass
+class SweepResult:
+    """What a sweep wrote, for the command line's report."""
+
+    runs: Path
+    summary: dict
+    plots: list[Path]
+
+
+@contextlib.contextmanager
+def _sigterm_interrupts():
+    """SIGTERM ends the sweep as Ctrl-C does (the workers are stopped, the table kept)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _resume_check(path: Path, spec: dict) -> None:
+    try:
+        earlier = json.loads(path.read_text(encoding="utf-8"))["spec"]
+    except (OSError, ValueError, KeyError, TypeError):
+        raise SweepError(f"--resume: {path.parent} holds no sweep to resume (no readable sweep.json)") from None
+    differ = [k for k in spec if earlier.get(k) != spec[k]]
+    if differ:
+        raise SweepError(f"--resume: the sweep in {path.parent} was planned with another {', '.join(differ)}; "
+                         "give the same system and options, or another --out")
+
+
+def _write_json(path: Path, data: dict) -> None:
+    write_atomic(path, json.dumps(data, indent=2) + "\n")
+
+
+def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: float, step: float,
+          algorithm: str = "gauss-seidel", timeout: float = 3600.0, workers: int | None = None,
+          scheduler: str | None = None, dask_local: bool = False, keep_results: bool = False,
+          progress: bool = False, sampled: Iterable[str] = (), resume: bool = False) -> SweepResult:
+    """Run the sweep and write ``runs.csv``, ``sweep.json`` and the plots into ``out_dir``.
+
+    With ``resume``, the runs already in ``out_dir/runs.csv`` are kept and not run again; the
+    sweep must be the one planned there (same system, plan, stop, step and algorithm).
+    ``summary["status"]`` is ``interrupted`` when SIGINT or SIGTERM ended it early.
+
+    Raises
+    ------
+    SweepError
+        A sweep that cannot resume, or Dask missing.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    names = sorted({n for s in settings for n in s})
+    data = Path(ssp).read_bytes()
+    digest = hashlib.sha256(data).hexdigest()
+    spec = {"system_digest": digest, "stop": stop, "step": step, "algorithm": algorithm, "parameters": names,
+            "sampled": sorted(sampled), "plan": settings}
+    state = out_dir / "sweep.json"
+    if resume:
+        _resume_check(state, spec)
+    workers = workers or os.cpu_count() or 1
+    execution = "dask-local" if dask_local else ("dask" if scheduler else "pool")
+    try:
+        table = RunsTable(out_dir / "runs.csv", ["index", *names, *COLUMNS], resume=resume)
+    except ValueError as exc:
+        raise SweepError(f"--resume: {exc}") from None
+    skipped = len(table.finished)
+    _write_json(state, {"spec": spec, "status": "running", "execution": execution, "workers": workers})
+    jobs = [Job(i, str(ssp), digest, s, stop, step, algorithm,
+                keep=str(out_dir / "runs" / f"run-{i:05d}") if keep_results else None)
+            for i, s in enumerate(settings) if i not in table.finished]
+    status, processes = "completed", None
+    pids: set[int] = set()
+    loads = 0
+    started = time.perf_counter()
+    with table, RunProgress(len(settings), skipped, enabled=progress) as bar, _sigterm_interrupts():
+        def on_row(job: Job, summary: dict) -> None:
+            nonlocal loads
+            table.add(job.index, [job.settings.get(n, "") for n in names] + result_values(summary))
+            bar.update(failed=summary.get("status") != "completed")
+            worker = summary.get("worker") or {}
+            pids.add(worker.get("pid"))
+            loads += bool(worker.get("loaded_system"))
+
+        try:
+            if execution == "pool":
+                from .pool import run_local
+
+                processes = run_local(jobs, workers, timeout, on_row)
+            else:
+                _on_dask(jobs, data, timeout, on_row, scheduler, workers)
+        except KeyboardInterrupt:
+            status = "interrupted"
+    wall = time.perf_counter() - started
+    rows = table.rows()
+    statuses: dict[str, int] = {}
+    for r in rows:
+        statuses[r["status"]] = statuses.get(r["status"], 0) + 1
+    summary = {"spec": spec, "status": status, "runs": len(rows), "planned": len(settings), "resumed_from": skipped,
+               "statuses": statuses, "parameters": names, "sampled": sorted(sampled), "stop": stop, "step": step,
+               "algorithm": algorithm, "execution": execution, "workers": workers, "wall_time_s": wall,
+               # the worker processes started (pool), those that answered, and how many runs loaded the system
+               "worker_processes": processes, "answering_processes": len(pids - {None}), "system_loads": loads}
+    _write_json(state, summary)
+    from .plots import plot_sweep
+
+    plots = plot_sweep(rows, names, set(sampled), out_dir)
+    return SweepResult(table.path, summary, plots)
+
+
+def _on_dask(jobs: list[Job], data: bytes, timeout: float, on_row, scheduler: str | None, workers: int) -> None:
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise SweepError("sweeps on Dask need the dask extra: pip install 'quadrotor-fmi[dask]'") from None
+    from .cluster import run_dask
+
+    with contextlib.ExitStack() as stack:
+        if scheduler:
+            client = stack.enter_context(Client(scheduler))
+        else:
+            cluster = stack.enter_context(LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                       dashboard_address=None))
+            client = stack.enter_context(Client(cluster))
+        run_dask(client, jobs, data, timeout, on_row)

@@ -1,0 +1,288 @@
+"""The engine alone, with in-process fake components (tests/fakes.py), no FMU built.
+
+Each algorithm's macro step is checked by the exact propagation delay of a step counter through a
+direct-feedthrough follower (as libcosim's algorithm tests do with mock slaves); the plan by its
+transfers of every kind; multi-rate holds by a hand-computed sample-and-hold sequence; loops by the
+dependency graph; step doubling by the shape of its attempts and by its accuracy against the exact
+solution; and every way a run ends by its outcome and the rows it keeps.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+from cosim import RunOptions, read_csv
+from cosim.engine.grid import grid_of
+from cosim.engine.plan import Plan
+from cosim.engine.run import Run
+from cosim.engine.wiring import Wiring
+from cosim.errors import FmiError, Outcome, RunEnded, SystemCheckError
+from cosim.system import Component, Connection, System, check_system
+from cosim.system.graph import step_order
+
+from .fakes import FakeComponent, Var, instantiated, real
+
+
+def counter(name: str = "src", fail=None) -> FakeComponent:
+    """Output ``y``: the number of steps it has taken; ``fail(comp, t, h)`` may raise or spoil it."""
+    def step(c, t, h):
+        c.values["y"] += 1.0
+        if fail is not None:
+            fail(c, t, h)
+
+    return FakeComponent(name, [real("y", "output")], step)
+
+
+def follower(name: str = "sink", feedthrough: bool = True) -> FakeComponent:
+    """Output ``z``: its input ``u`` as it was during the step (a direct feedthrough when declared)."""
+    def step(c, t, h):
+        c.values["z"] = c.values["u"]
+
+    return FakeComponent(name, [real("u", "input"), real("z", "output")], step,
+                         {"z": ["u"]} if feedthrough else {})
+
+
+def execute(comps: dict, connections: list[Connection], out, stop: float, step: float, **options):
+    """One run of the fakes as a session would start it: ``(summary, columns, rows)``."""
+    system = System("fakes", {n: Component(n, c.path) for n, c in comps.items()}, connections, 0.0, stop, step)
+    mds = {n: c.md for n, c in comps.items()}
+    assert [p for p in check_system(system, mds) if p.level == "error"] == []
+    opts = RunOptions(**options)
+    summary = Run(system, comps, opts, out, grid_of(system, opts), Wiring.of(system, mds)).execute()
+    header, data = read_csv(out / "results.csv")
+    return summary, header, data
+
+
+def column(header, data, name) -> list[float]:
+    return data[:, header.index(name)].tolist()
+
+
+LINK = [Connection("src", "y", "sink", "u")]
+
+
+@pytest.mark.parametrize(("algorithm", "z", "inputs"), [
+    # Gauss-Seidel: the follower steps after the counter and sees its new output: no delay
+    ("gauss-seidel", [0, 1, 2, 3, 4, 5], [1, 2, 3, 4, 5]),
+    # Jacobi: every input is taken from the outputs at t: one step of delay
+    ("jacobi", [0, 0, 1, 2, 3, 4], [0, 1, 2, 3, 4]),
+])
+def test_each_algorithm_delays_a_direct_feedthrough_by_exactly_its_own_delay(tmp_path, algorithm, z, inputs):
+    comps = instantiated(counter(), follower())
+    s, header, data = execute(comps, LINK, tmp_path, 0.5, 0.1, output_interval=0.1, algorithm=algorithm)
+    assert s["status"] == "completed" and s["steps"] == 5 and s["t_end"] == pytest.approx(0.5)
+    assert column(header, data, "time") == pytest.approx([0.0, 0.1, 0.2, 0.3, 0.4, 0.5], abs=1e-15)
+    assert column(header, data, "src.y") == [0, 1, 2, 3, 4, 5]
+    assert column(header, data, "sink.z") == z
+    assert [e[3]["u"] for e in comps["sink"].log if e[0] == "step"] == inputs
+    assert [t for t, _ in comps["src"].steps()] == [k * 0.1 for k in range(5)]  # t0 + k*h, never accumulated
+
+
+@pytest.mark.parametrize(("algorithm", "z", "sampled"), [
+    # the slow follower samples its input when it steps (k = 0, 3, 6) and holds its output until its step ends
+    ("gauss-seidel", [0, 0, 0, 1, 1, 1, 4, 4, 4, 7], [1, 4, 7]),
+    ("jacobi", [0, 0, 0, 0, 0, 0, 3, 3, 3, 6], [0, 3, 6]),
+])
+def test_a_slower_component_samples_when_it_steps_and_holds_until_its_step_ends(tmp_path, algorithm, z, sampled):
+    comps = instantiated(counter(), follower())
+    s, header, data = execute(comps, LINK, tmp_path, 0.9, 0.1, output_interval=0.1, algorithm=algorithm,
+                              rates={"sink": 0.3})
+    assert s["rates"] == pytest.approx({"src": 0.1, "sink": 0.3})
+    assert column(header, data, "sink.z") == z
+    assert column(header, data, "src.y") == list(range(10))
+    assert [x for step in comps["sink"].steps() for x in step] == pytest.approx([0.0, 0.3, 0.3, 0.3, 0.6, 0.3])
+    assert [e[3]["u"] for e in comps["sink"].log if e[0] == "step"] == sampled
+
+
+def _mixed() -> tuple[FakeComponent, FakeComponent, list[Connection]]:
+    a = FakeComponent("a", [real("r1", "output", 1.0), real("r2", "output", 2.0), real("r3", "output", 3.0),
+                            real("r4", "output", 4.0), real("der_r1", "output", 9.0),
+                            Var("i", "output", "Integer", 7), Var("b", "output", "Boolean", True),
+                            Var("s", "output", "String", "hello")])
+    c = FakeComponent("c", [real("x1", "input"), real("x2", "input"), real("x3", "input"), real("x4", "input"),
+                            Var("n", "input", "Integer", 0), Var("flag", "input", "Boolean", False),
+                            Var("label", "input", "String", "")])
+    links = [Connection("a", f"r{k}", "c", f"x{k}") for k in (1, 2, 3)]
+    links += [Connection("a", "r4", "c", "x4", transform=(2.0, 1.0)), Connection("a", "i", "c", "n"),
+              Connection("a", "b", "c", "flag"), Connection("a", "s", "c", "label")]
+    return a, c, links
+
+
+def test_the_plan_moves_every_kind_copies_runs_as_one_slice_and_scales_what_it_must():
+    a, c, links = _mixed()
+    comps = instantiated(a, c)
+    system = System("mixed", {n: Component(n, x.path) for n, x in comps.items()}, links, 0.0, 1.0, 0.1)
+    wiring = Wiring.of(system, {n: x.md for n, x in comps.items()})
+    plan = Plan(system, comps, None, wiring.scales)
+    assert len(plan.copies["c"]) == 1  # x1..x3 from r1..r3: one slice assignment
+    a.values.update(r1=0.5, r2=-1.5, r3=2.25, r4=3.0, i=-42, b=False, s="text")
+    plan.getter("a")()
+    plan.puller("c")()
+    assert c.values == {"x1": 0.5, "x2": -1.5, "x3": 2.25, "x4": 7.0, "n": -42, "flag": False, "label": "text"}
+    assert plan.columns == ["a.r1", "a.r2", "a.r3", "a.r4", "a.der_r1"]
+    assert plan.recorded_columns == ["a.r1", "a.r2", "a.r3", "a.r4"]  # der_* watched, not recorded by default
+    with pytest.raises(SystemCheckError, match=r"a\.i: cannot record: not a Real variable"):
+        Plan(system, comps, ["a.i"], wiring.scales)
+    with pytest.raises(SystemCheckError, match=r"a\.nope: cannot record: no such variable"):
+        Plan(system, comps, ["a.nope"], wiring.scales)
+
+
+def test_a_loop_of_direct_feedthroughs_is_refused_and_one_broken_edge_orders_the_components():
+    def loop(b_feedthrough: bool):
+        a, b = follower("a"), follower("b", feedthrough=b_feedthrough)
+        links = [Connection("a", "z", "b", "u"), Connection("b", "z", "a", "u")]
+        system = System("loop", {n: Component(n, x.path) for n, x in (("a", a), ("b", b))}, links, 0.0, 1.0, 0.1)
+        return system, {"a": a.md, "b": b.md}
+
+    system, mds = loop(True)
+    errors = [str(p) for p in check_system(system, mds) if p.level == "error"]
+    assert errors == ["error: a: algebraic loop: a.u -> a.z -> b.u -> b.z -> a.u"]
+    with pytest.raises(SystemCheckError, match="algebraic loop between components: a -> b -> a"):
+        step_order(system, mds)
+    system, mds = loop(False)
+    assert [p for p in check_system(system, mds) if p.level == "error"] == []
+    assert step_order(system, mds) == ["b", "a"]  # a's output follows b's at once, so b steps first
+
+
+def oscillator() -> dict[str, FakeComponent]:
+    """x'' = -x split in two, each holding its input over a step: x += h v, then v -= h x."""
+    def position(c, t, h):
+        c.values["x"] += h * c.values["v_in"]
+
+    def velocity(c, t, h):
+        c.values["v"] -= h * c.values["x_in"]
+
+    p = FakeComponent("p", [real("v_in", "input"), real("x", "output", 1.0)], position)
+    q = FakeComponent("q", [real("x_in", "input", 1.0), real("v", "output")], velocity)
+    return instantiated(p, q)
+
+
+SPRING = [Connection("p", "x", "q", "x_in"), Connection("q", "v", "p", "v_in")]
+
+
+def test_step_doubling_rolls_back_to_the_saved_state_and_meets_a_tighter_tolerance_more_closely(tmp_path):
+    errors, taken = {}, {}
+    for tol in (1e-2, 1e-4):
+        comps = oscillator()
+        out = tmp_path / f"tol{tol:g}"
+        out.mkdir()
+        s, header, data = execute(comps, SPRING, out, 2.0, 0.1, output_interval=0.5, tolerance=tol, min_step=0.001)
+        control = s["step_control"]
+        assert s["status"] == "completed" and s["t_end"] == pytest.approx(2.0)
+        assert column(header, data, "time") == pytest.approx([0.0, 0.5, 1.0, 1.5, 2.0], abs=1e-12)  # on the grid
+        errors[tol] = max(abs(x - math.cos(t)) for t, x in zip(data[:, 0], column(header, data, "p.x"), strict=True))
+        taken[tol] = control["steps_taken"]
+        # every attempt is the full step and its two halves from one saved state; after a rejection the
+        # next attempt starts from the same time, after an acceptance from where the halves ended
+        steps = comps["p"].steps()
+        attempts = control["steps_taken"] + control["steps_rejected"]
+        assert len(steps) == 3 * attempts
+        previous = None
+        for k in range(0, len(steps), 3):
+            (t0, big), (t1, h1), (t2, h2) = steps[k:k + 3]
+            assert t1 == pytest.approx(t0, abs=1e-12) and t2 == pytest.approx(t0 + h1, abs=1e-12)
+            assert h1 + h2 == pytest.approx(big, abs=1e-12)
+            if previous is not None:  # a retry from the same time, or the next step from where the last ended
+                assert t0 == pytest.approx(previous[0], abs=1e-12) or t0 == pytest.approx(sum(previous), abs=1e-12)
+            previous = (t0, big)
+        # put back after each full step, and once more after each rejected pair of halves
+        assert sum(e[0] == "set_state" for e in comps["p"].log) == attempts + control["steps_rejected"]
+    assert control["steps_rejected"] > 0
+    assert taken[1e-4] > taken[1e-2] and errors[1e-4] < errors[1e-2] / 5
+
+
+def _raising_at(t_fail: float, exc: BaseException):
+    def fail(c, t, h):
+        if t >= t_fail - 1e-12:
+            raise exc
+
+    return fail
+
+
+@pytest.mark.parametrize(("fail", "status", "message", "component", "t_end", "last_row"), [
+    (lambda c, t, h: c.values.update(y=math.nan) if t + h > 0.24 else None, "diverged",
+     "non-finite value at t = 0.25 s: src.y, sink.z", "src", 0.25, 0.25),  # the last sample kept, off the grid
+    (_raising_at(0.5, FmiError("src", "fakeDoStep", 2, 0.5, "cannot complete")), "discarded",
+     "src: fakeDoStep returned discard at t = 0.5 s: cannot complete", "src", 0.5, 0.5),
+    (_raising_at(0.5, FmiError("src", "fakeDoStep", 3, 0.5, "broken")), "error",
+     "src: fakeDoStep returned error at t = 0.5 s: broken", "src", 0.5, 0.5),
+    (_raising_at(0.3, RunEnded(Outcome("terminated", "src: asked to end", "src"))), "terminated",
+     "src: asked to end", "src", 0.3, 0.3),
+])
+def test_a_run_ends_with_its_outcome_and_keeps_the_rows_so_far(tmp_path, fail, status, message, component, t_end,
+                                                              last_row):
+    comps = instantiated(counter(fail=fail), follower())
+    s, _, data = execute(comps, LINK, tmp_path, 1.0, 0.05, output_interval=0.1)
+    assert (s["status"], s["message"], s["failed_component"]) == (status, message, component)
+    assert s["t_end"] == pytest.approx(t_end) and s["rows"] == data.shape[0]
+    assert data[-1, 0] == pytest.approx(last_row)
+
+
+class _Beyond:
+    """An observer spec whose observer ends the run once ``src.y`` passes a bound."""
+
+    name = "beyond"
+
+    def attach(self, columns):
+        index = columns.index("src.y")
+
+        class Watch:
+            seen = 0
+
+            def update(self, t, row):
+                self.seen += 1
+                return f"y = {row[index]:g} beyond 3 at t = {t:.9g} s" if row[index] > 3 else None
+
+            def summary(self):
+                return {"samples": self.seen}
+
+        return Watch()
+
+
+def test_an_observer_ends_a_run_as_diverged_and_reports_its_section(tmp_path):
+    comps = instantiated(counter(), follower())
+    s, _, data = execute(comps, LINK, tmp_path, 1.0, 0.1, output_interval=0.1, observers=(_Beyond(),))
+    assert s["status"] == "diverged" and s["message"] == "y = 4 beyond 3 at t = 0.4 s"
+    assert s["failed_component"] is None and s["beyond"] == {"samples": 5} and data[-1, 0] == pytest.approx(0.4)
+
+
+@pytest.mark.skipif(threading.current_thread() is not threading.main_thread(),
+                    reason="signal handlers are installed from the main thread only")
+def test_a_signal_ends_the_run_between_steps_as_interrupted(tmp_path):
+    def interrupt(c, t, h):
+        if abs(t - 0.2) < 1e-9:
+            os.kill(os.getpid(), signal.SIGINT)  # the run's handler turns it into a flag
+
+    comps = instantiated(counter(fail=interrupt), follower())
+    s, _, data = execute(comps, LINK, tmp_path, 1.0, 0.05, output_interval=0.1)
+    assert s["status"] == "interrupted" and s["message"] == "interrupted by SIGINT after t = 0.25 s"
+    assert data[-1, 0] == pytest.approx(0.25) and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_a_step_that_overruns_its_timeout_is_given_up_with_the_results_kept(tmp_path):
+    release = threading.Event()
+
+    def hang(c, t, h):
+        if abs(t - 0.2) < 1e-9:
+            release.wait(5.0)
+
+    comps = instantiated(counter(fail=hang), follower())
+    began = time.monotonic()
+    s, _, data = execute(comps, LINK, tmp_path, 1.0, 0.05, output_interval=0.1, step_timeout=0.2)
+    assert time.monotonic() - began < 3.0
+    release.set()
+    assert s["status"] == "timeout" and s["failed_component"] == "src"
+    assert s["message"].startswith("src: fakeDoStep from t = 0.2 s still running after")
+    assert data[-1, 0] == pytest.approx(0.2) and s["t_end"] == pytest.approx(0.2)
+    assert not any(c.reusable for c in comps.values())  # left alone: never called again
+
+
+def test_recording_picks_the_named_outputs_only(tmp_path):
+    comps = instantiated(counter(), follower())
+    s, header, data = execute(comps, LINK, tmp_path, 0.3, 0.1, output_interval=0.1, record=["sink.z"])
+    assert header == ["time", "sink.z"] and data.shape == (4, 2) and s["rows"] == 4
