@@ -160,3 +160,16 @@ def test_the_public_api_is_importable_from_its_documented_places():
     for name in cosim.quadrotor.__all__ + cosim.sweeps.__all__:
         assert getattr(cosim.quadrotor if name in cosim.quadrotor.__all__ else cosim.sweeps, name) is not None
     assert callable(cosim.sweeps.sweep) and callable(cosim.simulate)
+
+
+def test_the_imports_the_docs_show_work():
+    """Every ``from cosim... import`` line of the README and docs/ runs as written."""
+    import re
+
+    lines = set()
+    for doc in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        for block in re.findall(r"```python\n(.*?)```", doc.read_text(encoding="utf-8"), re.S):
+            lines |= {ln.split("#")[0].strip() for ln in block.splitlines() if ln.startswith("from cosim")}
+    assert len(lines) >= 8
+    for line in sorted(lines):
+        exec(line, {})

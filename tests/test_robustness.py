@@ -78,7 +78,11 @@ def test_a_hung_step_in_library_use_returns_the_summary(built_fmus, c_fmus, tmp_
     assert json.loads((tmp_path / "out" / "summary.json").read_text())["status"] == "timeout"
     _, data = read_csv(tmp_path / "out" / "results.csv")
     assert data[-1, 0] == pytest.approx(0.5) and np.all(np.isfinite(data[:, 1:]))
-    assert leftovers(tmp_path / "tmp") == []  # every extraction folder removed, the hung one's too
+    # no folder per run is left: at most the process's extraction cache, which the next sessions reuse and
+    # the process removes when it exits (the hung instance's binary stays loaded meanwhile)
+    from cosim.fmi.archive import EXTRACTIONS
+
+    assert [tmp_path / "tmp" / name for name in leftovers(tmp_path / "tmp")] in ([], [EXTRACTIONS.root])
     # and the same process runs the next system normally
     again = simulate(default_system(built_fmus), tmp_path / "again", RunOptions(stop=0.2, step=1e-3))
     assert again["status"] == "completed"
