@@ -104,10 +104,7 @@ def loaded_system(args: argparse.Namespace) -> Iterator[System]:
             comp, sep, path = item.partition("=")
             if not sep or not comp or not path:
                 raise UsageError(f"--fmu {item!r}: expected component=PATH.fmu")
-            try:
-                system = system.with_fmu(comp.strip(), Path(path.strip()))
-            except KeyError as exc:
-                raise UsageError(exc.args[0]) from None
+            system = system.with_fmu(comp.strip(), Path(path.strip()))
         apply_rates(system, args.rate)
         for comp, values in group_settings(args.set, system.components).items():
             system.components[comp].parameters.update(values)

@@ -49,13 +49,13 @@ class Session:
     ------
     FmuLoadError
         An FMU file that cannot be used.
-    ValueError
+    OptionsError
         An unknown policy.
     """
 
     def __init__(self, system: System, policy: str = "reset") -> None:
         if policy not in POLICIES:
-            raise ValueError(f"policy {policy!r} is unknown; use {' or '.join(POLICIES)}")
+            raise OptionsError(f"policy {policy!r} is unknown; use {' or '.join(POLICIES)}")
         self.system, self.policy = system, policy
         self.comps: dict[str, FmuComponent] = {}
         try:

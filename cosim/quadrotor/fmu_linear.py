@@ -22,6 +22,7 @@ import control as ct
 import numpy as np
 from scipy.linalg import logm
 
+from ..errors import OptionsError
 from ..fmi import FmuComponent, open_fmu
 from ..fmi.kinds import kind as value_kind
 from .linear import jacobians
@@ -60,14 +61,14 @@ def linearize_fmu(path: Path, inputs: dict[str, float] | None = None, states: di
 
     Raises
     ------
-    ValueError
+    OptionsError
         If the FMU exposes no state by the convention.
     """
     comp = open_fmu(name, path)
     names = interface_states(comp)
     if not names:
-        raise ValueError(f"{name}: {path}: no <state>_start parameters with der_<state> outputs; "
-                         "use identify_fmu for an FMU that saves and restores its state")
+        raise OptionsError(f"{name}: {path}: no <state>_start parameters with der_<state> outputs; "
+                           "use identify_fmu for an FMU that saves and restores its state")
     ins, outs = _signals(comp, names)
     comp.instantiate()
     try:

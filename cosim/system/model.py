@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import Problem, SystemCheckError
+from ..errors import OptionsError, Problem, SystemCheckError
 
 __all__ = ["Component", "Connection", "System"]
 
@@ -63,9 +63,16 @@ class System:
     rates: dict[str, float] = field(default_factory=dict)
 
     def with_fmu(self, name: str, path: Path) -> System:
-        """A copy with component ``name`` taken from another FMU file (parameters kept)."""
+        """A copy with component ``name`` taken from another FMU file (parameters kept).
+
+        Raises
+        ------
+        OptionsError
+            No component ``name`` (the message lists them).
+        """
         if name not in self.components:
-            raise KeyError(f"no component {name!r} in system {self.name!r}; components: {', '.join(self.components)}")
+            raise OptionsError(f"no component {name!r} in system {self.name!r}; components: "
+                               f"{', '.join(self.components)}")
         comps = dict(self.components)
         comps[name] = Component(name, Path(path), dict(self.components[name].parameters))
         return dataclasses.replace(self, components=comps, connections=list(self.connections))
