@@ -40,6 +40,7 @@ import pythonfmu
 import pythonfmu3
 
 from . import native
+from .errors import BuildError, BuildWarning
 from .model_description import model_description
 from .reproducible import content_digest, write_reproducible_zip
 from .structure import measure
@@ -57,14 +58,6 @@ PLATFORM3 = "x86_64-linux"  # FMI 3.0's platform tuple
 LAUNCHER_PYTHONFMU = ("0.7.0",)
 LAUNCHER_PYTHONFMU3 = ("0.3.4",)
 FMI_VERSIONS = (2, 3)
-
-
-class BuildError(Exception):
-    """A build failed; the message names the component and what went wrong."""
-
-
-class BuildWarning(UserWarning):
-    """A build succeeded with a limitation, named in the message."""
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,8 @@ from pathlib import Path
 
 import fmpy
 
+from .errors import NativeBuildError
+
 __all__ = ["CSRC", "FMI_HEADERS", "LAUNCHED_BINARY", "NativeBuildError", "compile_host", "compile_launcher",
            "compile_shared", "compiler", "python_runtime", "runtime_config"]
 
@@ -36,10 +38,6 @@ CSRC = Path(__file__).resolve().parent / "csrc"
 FMI_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
 LAUNCHED_BINARY = "libpythonfmu-export.so"  # the name fmi2_launcher.c loads pythonfmu's binary by
 _FLAGS = ["-O2", "-Wall", "-Wextra", "-Wno-unused-parameter", "-fvisibility=hidden"]
-
-
-class NativeBuildError(Exception):
-    """C code could not be compiled: no compiler, no Python headers, or a compiler error."""
 
 
 def compiler() -> str | None:

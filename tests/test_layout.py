@@ -133,21 +133,22 @@ def test_the_core_imports_nothing_of_the_rest():
             if (d := {m for m in deps if not m.startswith("fmus.core")})} == {}
 
 
-def test_every_exception_of_cosim_is_defined_in_its_error_module_on_one_base():
-    from cosim import errors
+@pytest.mark.parametrize(("package", "base"), [("cosim", "CosimError"), ("builders", "BuildError")])
+def test_every_exception_of_a_package_is_defined_in_its_error_module_on_one_base(package, base):
+    import importlib
 
     defined = {}
     for name, path in MODULES.items():
-        if not name.startswith("cosim"):
+        if not name.startswith(package):
             continue
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.ClassDef) and any(
                     isinstance(b, ast.Name) and (b.id.endswith(("Error", "Exception")) or b.id == "BaseException")
                     for b in node.bases):
                 defined[node.name] = name
-    assert set(defined.values()) == {"cosim.errors"}, defined
-    classes = [getattr(errors, n) for n in defined]
-    assert all(issubclass(c, errors.CosimError) for c in classes)
+    assert set(defined.values()) == {f"{package}.errors"}, defined
+    errors = importlib.import_module(f"{package}.errors")
+    assert all(issubclass(getattr(errors, n), getattr(errors, base)) for n in defined)
 
 
 def test_the_public_api_is_importable_from_its_documented_places():
