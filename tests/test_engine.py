@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import os
+import shutil
 import signal
 import threading
 import time
@@ -48,9 +49,11 @@ def follower(name: str = "sink", feedthrough: bool = True) -> FakeComponent:
                          {"z": ["u"]} if feedthrough else {})
 
 
-def execute(comps: dict, connections: list[Connection], out, stop: float, step: float, **options):
+def execute(comps: dict, connections: list[Connection], out, stop: float, step: float, system_interval=None,
+            **options):
     """One run of the fakes as a session would start it: ``(summary, columns, rows)``."""
-    system = System("fakes", {n: Component(n, c.path) for n, c in comps.items()}, connections, 0.0, stop, step)
+    system = System("fakes", {n: Component(n, c.path) for n, c in comps.items()}, connections, 0.0, stop, step,
+                    output_interval=system_interval)
     mds = {n: c.md for n, c in comps.items()}
     assert [p for p in check_system(system, mds) if p.level == "error"] == []
     opts = RunOptions(**options)
@@ -286,3 +289,26 @@ def test_recording_picks_the_named_outputs_only(tmp_path):
     comps = instantiated(counter(), follower())
     s, header, data = execute(comps, LINK, tmp_path, 0.3, 0.1, output_interval=0.1, record=["sink.z"])
     assert header == ["time", "sink.z"] and data.shape == (4, 2) and s["rows"] == 4
+
+
+@pytest.mark.parametrize(("step", "system_interval", "interval"), [
+    (0.1, None, 0.1),  # a coarse step: a row every step
+    (0.001, None, 0.01),  # 10 ms
+    (0.003, None, 0.012),  # 10 ms is no whole number of 3 ms steps: the next whole number, 4 steps
+    (0.001, 0.05, 0.05),  # the system's own
+])
+def test_the_default_output_interval_is_the_systems_else_10_ms_or_the_step(tmp_path, step, system_interval,
+                                                                           interval):
+    system = System("s", {"src": Component("src", counter().path)}, [], 0.0, 1.2, step, output_interval=system_interval)
+    assert grid_of(system, RunOptions()).every * step == pytest.approx(interval)
+    s, _, data = execute(instantiated(counter()), [], tmp_path, 1.2, step, system_interval)  # no interval option
+    assert s["rows"] == round(1.2 / interval) + 1 and data[1, 0] == pytest.approx(interval)
+
+
+def test_the_system_s_output_interval_travels_in_its_ssp(tmp_path, c_fmus):
+    from cosim import read_ssp, write_ssp
+
+    system = System("s", {"motor": Component("motor", c_fmus["motor"])}, [], 0.0, 1.0, 0.001, output_interval=0.05)
+    back, extracted = read_ssp(write_ssp(system, tmp_path / "s.ssp"))
+    shutil.rmtree(extracted)
+    assert back.output_interval == 0.05 and back.step == 0.001

@@ -45,7 +45,8 @@ def fmi_argument(p: argparse.ArgumentParser) -> None:
 def run_output_arguments(p: argparse.ArgumentParser, out: Path) -> None:
     """Where and how a single run writes its results (shared by reference and simulate)."""
     p.add_argument("--out", type=Path, default=out, help=f"output folder (default {out})")
-    p.add_argument("--output-interval", type=float, default=0.01, help="interval of results rows [s]")
+    p.add_argument("--output-interval", type=float, default=None,
+                   help="interval of results rows [s] (default: the system's, else 10 ms or the step if longer)")
     p.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 

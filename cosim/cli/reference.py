@@ -66,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     loop = build_loop(args.set, args.waypoints)
     try:
         summary = run_reference(loop, args.out, method=args.method, step=args.step, stop=args.stop,
-                                output_interval=args.output_interval, progress=not args.quiet)
+                                output_interval=args.output_interval or 0.01, progress=not args.quiet)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     plots: list[Path] = []

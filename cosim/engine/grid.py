@@ -16,7 +16,10 @@ from ..system.model import System
 from .options import ALGORITHMS, GENERIC_FIELDS, RunOptions
 from .stepcontrol import StepControl
 
-__all__ = ["Grid", "grid_of", "time_grid"]
+__all__ = ["DEFAULT_INTERVAL", "Grid", "grid_of", "output_interval", "time_grid"]
+
+DEFAULT_INTERVAL = 0.01
+"""Rows every 10 ms [s] when neither the options nor the system say otherwise (or every step, if longer)."""
 
 
 @dataclass(frozen=True)
@@ -62,6 +65,18 @@ def time_grid(start: float, stop: float, step: float, interval: float) -> tuple[
     return n, every
 
 
+def output_interval(system: System, options: RunOptions, step: float) -> float:
+    """The interval of the rows [s]: the options', else the system's, else :data:`DEFAULT_INTERVAL` made a
+    whole number of ``step`` (rounded up: never finer than 10 ms, nor than one step)."""
+    if options.output_interval is not None:
+        return options.output_interval
+    if system.output_interval is not None:
+        return system.output_interval
+    if not step > 0.0:
+        return DEFAULT_INTERVAL  # time_grid refuses the step itself
+    return max(1, math.ceil(DEFAULT_INTERVAL / step - 1e-9)) * step
+
+
 def grid_of(system: System, options: RunOptions) -> Grid:
     """The time grid of a run of ``system``, with every option checked.
 
@@ -84,7 +99,7 @@ def grid_of(system: System, options: RunOptions) -> Grid:
         raise OptionsError(f"step timeout {options.step_timeout!r} s is invalid: expected > 0 s")
     if options.tolerance is not None:
         return _controlled_grid(system, options, stop, step)
-    n, every = time_grid(system.start, stop, step, options.output_interval)
+    n, every = time_grid(system.start, stop, step, output_interval(system, options, step))
     rates = _decimations(system, {**system.rates, **(options.rates or {})}, step, n)
     return Grid(system.start, step, n, every, rates)
 
@@ -97,17 +112,18 @@ def _controlled_grid(system: System, options: RunOptions, stop: float, step: flo
     if options.rates or system.rates:
         raise OptionsError("error-controlled steps (a tolerance) and per-component rates cannot be combined")
     min_step = options.min_step if options.min_step is not None else step / 10.0
-    max_step = options.max_step if options.max_step is not None else options.output_interval
+    interval = output_interval(system, options, min_step)
+    max_step = options.max_step if options.max_step is not None else interval
     for label, value in (("minimum step", min_step), ("maximum step", max_step)):
         if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
             raise OptionsError(f"{label} {value!r} s is invalid: expected > 0 s")
     if not min_step <= step <= max_step:
         raise OptionsError(f"the first step {step!r} s must lie between the minimum step {min_step!r} s and the "
                            f"maximum step {max_step!r} s")
-    whole = (f"with a tolerance, the run and the output interval ({options.output_interval!r} s) must be whole "
+    whole = (f"with a tolerance, the run and the output interval ({interval!r} s) must be whole "
              f"numbers of minimum steps ({min_step!r} s)")
     try:
-        n, every = time_grid(system.start, stop, min_step / 2.0, options.output_interval)
+        n, every = time_grid(system.start, stop, min_step / 2.0, interval)
     except OptionsError:
         raise OptionsError(whole) from None
     if n % 2 or every % 2:

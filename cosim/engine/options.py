@@ -22,7 +22,7 @@ class RunOptions:
     stop: float | None = None
     step: float | None = None
     algorithm: str = "gauss-seidel"
-    output_interval: float = 0.01
+    output_interval: float | None = None  # default: the system's, else 10 ms or the step if larger (whole steps)
     record: list[str] | None = None  # comp.var names; default every Real output but der_*
     observers: Sequence[ObserverSpec] = ()  # e.g. (cosim.quadrotor.MISSION,): each adds its section to the summary
     progress: bool = False

@@ -53,6 +53,7 @@ class System:
     start: float = 0.0
     stop: float | None = None
     step: float | None = None
+    output_interval: float | None = None  # rows of results.csv every this [s]; None: the engine's default
     extracted: Path | None = None  # folder an archive was unpacked into, removed with the run's files
     # from the SSD: connector units that override the FMUs' ((component, variable) -> unit name), and
     # the definitions of ssd:Units (name -> cosim.system.units.Unit)

@@ -33,6 +33,7 @@ NS = {
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
     "osp": "https://opensimulationplatform.com/SSP/1.0",
+    "qf": "urn:quadrotor-fmi:ssp:1.0",  # this project's annotation: the interval of the results' rows
 }
 for _prefix, _uri in NS.items():
     ET.register_namespace(_prefix, _uri)
@@ -114,11 +115,16 @@ def _ssd(system: System, sources: dict[str, str], ssv: dict[str, str], mds: dict
     if system.stop is not None:
         exp["stopTime"] = repr(float(system.stop))
     de = ET.SubElement(root, _q("ssd", "DefaultExperiment"), exp)
+    annotations = ET.Element(_q("ssd", "Annotations"))
     if system.step is not None:
-        ann = ET.SubElement(ET.SubElement(de, _q("ssd", "Annotations")), _q("ssc", "Annotation"),
-                            {"type": "com.opensimulationplatform"})
+        ann = ET.SubElement(annotations, _q("ssc", "Annotation"), {"type": "com.opensimulationplatform"})
         ET.SubElement(ET.SubElement(ann, _q("osp", "Algorithm")), _q("osp", "FixedStepAlgorithm"),
                       {"baseStepSize": repr(float(system.step))})
+    if system.output_interval is not None:
+        ann = ET.SubElement(annotations, _q("ssc", "Annotation"), {"type": "org.quadrotor-fmi"})
+        ET.SubElement(ann, _q("qf", "OutputInterval"), {"value": repr(float(system.output_interval))})
+    if len(annotations):
+        de.append(annotations)
     return root
 
 
@@ -272,7 +278,7 @@ def _parse_ssd(ssd: Path, confined: bool = False) -> System:
         lt = c.find("ssc:LinearTransformation", NS)
         transform = None if lt is None else (float(lt.get("factor", 1.0)), float(lt.get("offset", 0.0)))
         conns.append(Connection(*attrs, transform=transform))
-    start, stop, step = 0.0, None, None
+    start, stop, step, interval = 0.0, None, None, None
     de = root.find("ssd:DefaultExperiment", NS)
     if de is not None:
         start = float(de.get("startTime", 0.0))
@@ -280,5 +286,8 @@ def _parse_ssd(ssd: Path, confined: bool = False) -> System:
         fixed = de.find(".//osp:FixedStepAlgorithm", NS)
         if fixed is not None and fixed.get("baseStepSize"):
             step = float(fixed.get("baseStepSize"))
+        rows = de.find(".//qf:OutputInterval", NS)
+        if rows is not None and rows.get("value"):
+            interval = float(rows.get("value"))
     return System(root.get("name", sys_el.get("name", "system")), comps, conns, start, stop, step,
-                  connector_units=connector_units, units=_read_units(root), rates=rates)
+                  output_interval=interval, connector_units=connector_units, units=_read_units(root), rates=rates)
