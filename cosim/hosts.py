@@ -20,7 +20,7 @@ from pathlib import Path
 from builders import native
 
 from .fmi.archive import safe_extract
-from .fmi.kinds import kind
+from .fmi.kinds import kind, shape
 from .fmi.loader import inspect_fmu
 
 __all__ = ["CheckResult", "HostRun", "check_fmu", "clean_environment", "find_fmusim", "run_c_host", "run_fmusim"]
@@ -146,7 +146,8 @@ def check_fmu(fmu: Path, fmusim: Path | None = None, stop: float = 1.0, step: fl
         run = run_fmusim(fmusim, fmu, stop, step)
     else:
         md = inspect_fmu(fmu.stem, fmu)
-        outputs = [v.name for v in md.modelVariables if v.causality == "output" and kind(v) == "Real"][:8]
+        outputs = [v.name for v in md.modelVariables if v.causality == "output" and kind(v) == "Real"
+                   and not shape(v)][:8]
         run = run_c_host(fmu, stop, step, outputs)
     seconds = time.perf_counter() - started
     steps = round(stop / step)

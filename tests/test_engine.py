@@ -127,10 +127,15 @@ def test_the_plan_moves_every_kind_copies_runs_as_one_slice_and_scales_what_it_m
     plan.getter("a")()
     plan.puller("c")()
     assert c.values == {"x1": 0.5, "x2": -1.5, "x3": 2.25, "x4": 7.0, "n": -42, "flag": False, "label": "text"}
-    assert plan.columns == ["a.r1", "a.r2", "a.r3", "a.r4", "a.der_r1"]
-    assert plan.recorded_columns == ["a.r1", "a.r2", "a.r3", "a.r4"]  # der_* watched, not recorded by default
-    with pytest.raises(SystemCheckError, match=r"a\.i: cannot record: not a Real variable"):
-        Plan(system, comps, ["a.i"], wiring.scales)
+    assert plan.columns == ["a.r1", "a.r2", "a.r3", "a.r4", "a.der_r1"]  # every Real output is watched
+    # every output of every type is recorded, but der_*; the others as last read
+    assert plan.recorded_columns == ["a.r1", "a.r2", "a.r3", "a.r4", "a.i", "a.b", "a.s"]
+    assert plan.recorded_kinds == ["Real"] * 4 + ["Integer", "Boolean", "String"]
+    assert plan.others() == [-42, 0, "text"]
+    assert plan.pick(plan.row(), plan.others()) == (0.5, -1.5, 2.25, 3.0, -42, 0, "text")
+    chosen = Plan(system, comps, ["a.s", "a.r2"], wiring.scales)
+    chosen.getter("a")()
+    assert chosen.recorded_columns == ["a.s", "a.r2"] and chosen.pick(chosen.row(), chosen.others()) == ("text", -1.5)
     with pytest.raises(SystemCheckError, match=r"a\.nope: cannot record: no such variable"):
         Plan(system, comps, ["a.nope"], wiring.scales)
 

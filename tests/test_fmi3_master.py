@@ -3,7 +3,6 @@ and mixed with FMI 2.0 FMUs in one system (types, units, termination, FMU state,
 
 from __future__ import annotations
 
-import shutil
 import zipfile
 
 import numpy as np
@@ -13,7 +12,7 @@ from fmpy.validation import validate_fmu
 from cosim import RunOptions, Session, read_csv, simulate
 from cosim.errors import SystemCheckError
 from cosim.fmi import inspect_fmu, open_fmu
-from cosim.fmi.kinds import kind
+from cosim.fmi.kinds import kind, shape
 from cosim.quadrotor import MISSION, default_system
 from cosim.system import Component, Connection, System
 from cosim.system.checks import check_system
@@ -149,7 +148,7 @@ def test_checks_apply_across_fmi_versions(built_fmus, fmus3):
     assert "warning: p.u: motor.omega2 -> p.u: rpm to no unit: connected as is" in text
 
 
-def test_an_fmi3_array_is_refused_where_it_is_connected(fmus3, tmp_path):
+def test_an_fmi3_array_connected_to_a_scalar_is_refused_naming_both_ends(fmus3, tmp_path):
     arrays = tmp_path / "arrays.fmu"
     with zipfile.ZipFile(fmus3["passthrough3"]) as src, zipfile.ZipFile(arrays, "w") as dst:
         for item in src.infolist():
@@ -161,10 +160,8 @@ def test_an_fmi3_array_is_refused_where_it_is_connected(fmus3, tmp_path):
             dst.writestr(item, data)
     comps = {"p": Component("p", arrays), "f": Component("f", fmus3["passthrough"])}
     system = System("arrays", comps, [Connection("p", "yv", "f", "u")], 0.0, 1.0, 0.1)
-    with pytest.raises(SystemCheckError, match=r"p\.yv: cannot connect p\.yv -> f\.u: yv is an FMI 3\.0 array "
-                                               r"\(Float64, dimensions 3\)"):
+    with pytest.raises(SystemCheckError, match=r"f\.u: cannot connect p\.yv -> f\.u: p\.yv is an array of "
+                                               r"dimensions 3, f\.u a scalar"):
         simulate(system, tmp_path / "run", RunOptions(output_interval=0.1))
-    # unconnected, the array is left alone and the FMU runs
-    shutil.copy(arrays, tmp_path / "copy.fmu")
-    comp = open_fmu("p", tmp_path / "copy.fmu")
-    assert kind(comp.variables["yv"]) == "Float64[3]"
+    comp = open_fmu("p", arrays)
+    assert kind(comp.variables["yv"]) == "Real" and shape(comp.variables["yv"]) == (3,)

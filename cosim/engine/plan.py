@@ -1,18 +1,26 @@
-"""The transfer plan of a run: preallocated ports for each component and the copies between them."""
+"""The transfer plan of a run: preallocated ports for each component and the copies between them.
+
+Values move element by element: an FMI 3.0 array of 3 values is three consecutive places of a
+port's buffer (:attr:`cosim.fmi.ports.Port.offsets`), and a connection between two arrays copies
+all of them.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
-from ..errors import Problem, SystemCheckError
+from ..fmi.kinds import element_names, transfer_type, unrecordable
 from ..fmi.kinds import kind as value_kind
-from ..fmi.kinds import transfer_type
 from ..fmi.ports import Port
+from ..observe.recorder import picker
 from ..system.model import Connection, System
 from ..system.units import Scale
+from .selection import recorded_columns
 
 __all__ = ["Plan"]
+
+_PORT_KINDS = ("Real", "Integer", "Boolean")
 
 
 class Plan:
@@ -23,57 +31,53 @@ class Plan:
     computed once). Integer and Boolean values move through ports of their own; strings one by one.
     A component's outputs are read by :meth:`getter`, its inputs written by :meth:`puller`.
 
+    Every Real output is *watched*: read after every step, whatever is recorded, for the non-finite
+    guard and the observers (:meth:`row`, :attr:`columns`). The recorded values of other types are
+    read after every step too (:meth:`others`), so that the results can keep the last sample of a
+    run that ends between two rows.
+
     Parameters
     ----------
     system : System
         The connections.
     comps : dict
         The instantiated components by name (:class:`~cosim.fmi.FmuComponent`, or anything with
-        its ``md``, ``variables``, ``port``, ``get_value`` and ``set_value``).
+        its ``md``, ``variables``, ``port``, ``text_port``, ``get_value`` and ``set_value``).
     record : list of str or None
-        The ``comp.var`` outputs to record; ``None`` for every Real output but ``der_*``.
+        What to record (:func:`~cosim.engine.selection.recorded_columns`); ``None`` for every output
+        but ``der_*``.
     scales : dict
         How each Real connection scales its value (units, linear transformations).
 
     Raises
     ------
     SystemCheckError
-        A variable to record that does not exist or is not Real.
+        A variable to record that does not exist or cannot be read.
     """
 
     def __init__(self, system: System, comps: dict[str, Any], record: list[str] | None,
                  scales: dict[Connection, Scale]) -> None:
         self.comps = comps
-        # watched: every Real output, read after every step for the non-finite guard and the observers,
-        # whatever is recorded; recorded by default: all of them but the der_<state> outputs of the
-        # linearisation convention (reading them costs the plant one more derivative, 3 % of a step)
-        watched = {n: [v.name for v in c.md.modelVariables if v.causality == "output" and value_kind(v) == "Real"]
-                   for n, c in comps.items()}
-        recorded: dict[str, list[str]] = {n: [] for n in comps}
-        if record is None:
-            recorded = {n: [v for v in names if not v.startswith("der_")] for n, names in watched.items()}
-        else:
-            for name in record:
-                comp, _, var = name.partition(".")
-                if comp not in comps or var not in comps[comp].variables:
-                    raise SystemCheckError([Problem("error", comp, var, "cannot record: no such variable")])
-                if value_kind(comps[comp].variables[var]) != "Real":
-                    raise SystemCheckError([Problem("error", comp, var, "cannot record: not a Real variable")])
-                recorded[comp].append(var)
-                if var not in watched[comp]:
-                    watched[comp].append(var)
+        self.recorded = recorded_columns(comps, record)
+        recorded_vars: dict[str, dict[str, list[str]]] = {n: {k: [] for k in (*_PORT_KINDS, "String", "Binary")}
+                                                          for n in comps}
+        for col in self.recorded:
+            names = recorded_vars[col.comp][_port_kind(comps[col.comp].variables[col.var])]
+            if col.var not in names:
+                names.append(col.var)
+        watched = {n: [v.name for v in c.md.modelVariables if v.causality == "output" and value_kind(v) == "Real"
+                       and not unrecordable(v)] for n, c in comps.items()}
+        for n in comps:
+            watched[n] += [v for v in recorded_vars[n]["Real"] if v not in watched[n]]
         by_type: dict[str, list[Connection]] = {}
         for c in system.connections:
             by_type.setdefault(transfer_type(comps[c.src].variables[c.src_var]), []).append(c)
         self.out: dict[str, dict[str, Port]] = {n: {} for n in comps}
         self.inp: dict[str, dict[str, Port]] = {n: {} for n in comps}
         transfers: dict[str, dict[str, list]] = {n: {} for n in comps}
-        real_outputs: dict[str, list[str]] = {}
-        for kind in ("Real", "Integer", "Boolean"):
+        for kind in _PORT_KINDS:
             conns = by_type.get(kind, [])
-            outputs = {n: list(watched[n]) if kind == "Real" else [] for n in comps}
-            if kind == "Real":
-                real_outputs = outputs
+            outputs = {n: list(watched[n]) if kind == "Real" else list(recorded_vars[n][kind]) for n in comps}
             inputs: dict[str, list[str]] = {n: [] for n in comps}
             for c in conns:
                 if c.src_var not in outputs[c.src]:
@@ -89,8 +93,10 @@ class Plan:
             for c in conns:
                 scale = scales.get(c)
                 f, o = (scale.factor, scale.offset) if scale is not None else (1.0, 0.0)
-                transfers[c.dst].setdefault(kind, []).append(
-                    (inputs[c.dst].index(c.dst_var), c.src, outputs[c.src].index(c.src_var), f, o))
+                (i, size), (j, _) = self.inp[c.dst][kind].offsets[c.dst_var], self.out[c.src][kind].offsets[c.src_var]
+                transfers[c.dst].setdefault(kind, []).extend((i + e, c.src, j + e, f, o) for e in range(size))
+        self.texts = {n: {k: comps[n].text_port(recorded_vars[n][k]) for k in ("String", "Binary")
+                          if recorded_vars[n][k]} for n in comps}
         self.strings = {n: [(c.dst_var, comps[c.src], c.src_var) for c in by_type.get("String", []) if c.dst == n]
                         for n in comps}
         self.copies = {n: self._runs(n, "Real", sorted(t for t in transfers[n].get("Real", []) if t[3:] == (1.0, 0.0)))
@@ -99,12 +105,16 @@ class Plan:
                            for i, src, j, f, o in transfers[n].get("Real", []) if (f, o) != (1.0, 0.0)] for n in comps}
         self.discrete = {n: [(self.inp[n][k], self._runs(n, k, sorted(transfers[n][k]))) for k in ("Integer", "Boolean")
                              if k in transfers[n]] for n in comps}
-        sources = dict.fromkeys((c.src, c.src_var) for c in by_type.get("Real", []))
-        self._connected = [(self.out[n]["Real"].view, real_outputs[n].index(v)) for n, v in sources]
-        self.columns = [f"{n}.{v}" for n in comps for v in watched[n]]
-        self.recorded_columns = [f"{n}.{v}" for n in comps for v in recorded[n]]
+        self._connected = sorted({(src, j) for n in comps for _, src, j, _, _ in transfers[n].get("Real", [])})
+        self._connected_views = [(self.out[src]["Real"].view, j) for src, j in self._connected]
+        heads = {n: sum(self.out[n]["Real"].offsets[v][1] for v in watched[n]) for n in comps}
+        self.columns = [f"{n}.{e}" for n in comps for v in watched[n] for e in element_names(v, comps[n].variables[v])]
         # the watched outputs come first in each Real port: a row is the head of every port
-        self._heads = [self.out[n]["Real"].view[:len(watched[n])] for n in comps if watched[n]]
+        self._heads = [self.out[n]["Real"].view[:heads[n]] for n in comps if heads[n]]
+        self._others, self.other_columns = self._other_sources()
+        self.recorded_columns = [c.name for c in self.recorded]
+        self.recorded_kinds = [c.kind for c in self.recorded]
+        self.pick = self._picker()
 
     def _runs(self, name: str, kind: str, transfers: list[tuple]) -> list[tuple[memoryview, memoryview]]:
         """Group ``name``'s transfers into runs of consecutive inputs fed by consecutive outputs.
@@ -120,6 +130,37 @@ class Plan:
                 runs.append([i, src, j, 1])
         dst = self.inp[name][kind].view
         return [(dst[i:i + n], self.out[src][kind].view[j:j + n]) for i, src, j, n in runs]
+
+    def _other_sources(self) -> tuple[list[tuple[Any, int, bool]], list[str]]:
+        """Where each recorded value that is not Real is read: ``(port or text port, index, is text)``."""
+        sources, names = [], []
+        for col in self.recorded:
+            if col.kind == "Real":
+                continue
+            if col.kind in ("String", "Binary"):
+                port = self.texts[col.comp][col.kind]
+                sources.append((port, port.offsets[col.var][0] + col.element, True))
+            else:
+                port = self.out[col.comp][col.kind]
+                sources.append((port.view, port.offsets[col.var][0] + col.element, False))
+            names.append(col.name)
+        return sources, names
+
+    def _picker(self) -> Callable[[Sequence[Any], Sequence[Any]], Sequence[Any]] | None:
+        """``pick(row, others)``: the recorded values in order; ``None`` when they are the row itself."""
+        place = {name: i for i, name in enumerate(self.columns)}
+        place |= {name: len(self.columns) + i for i, name in enumerate(self.other_columns)}
+        picks = [place[name] for name in self.recorded_columns]
+        if picks == list(range(len(self.columns))) and not self.other_columns:
+            return None
+        get = picker(picks)
+        if not self.other_columns:
+            return lambda row, others: get(row)
+        return lambda row, others: get(list(row) + list(others))
+
+    def others(self) -> list[Any]:
+        """The recorded values that are not Real, in the order of :attr:`other_columns` (as last read)."""
+        return [src.texts[i] if text else src[i] for src, i, text in self._others]
 
     def puller(self, name: str) -> Callable[[], None]:
         """``pull()``: copy the connected outputs into ``name``'s input buffers and set them."""
@@ -151,7 +192,7 @@ class Plan:
 
     def getter(self, name: str) -> Callable[[], None]:
         """``get()``: read ``name``'s connected and recorded outputs, of every type."""
-        ports = [p.transfer for p in self.out[name].values()]
+        ports = [p.transfer for p in self.out[name].values()] + [p.transfer for p in self.texts[name].values()]
         if len(ports) == 1:
             return ports[0]
 
@@ -163,7 +204,7 @@ class Plan:
 
     def connected(self) -> list[float]:
         """The values of the Real outputs that feed a connection (what a step's error is measured on)."""
-        return [view[j] for view, j in self._connected]
+        return [view[j] for view, j in self._connected_views]
 
     def snapshot(self) -> list[bytes]:
         """The values of every output port, to put back with :meth:`restore` (a rolled-back step)."""
@@ -181,3 +222,9 @@ class Plan:
         for head in self._heads:
             out += head.tolist()
         return out
+
+
+def _port_kind(var: Any) -> str:
+    k = transfer_type(var)
+    return k if k in (*_PORT_KINDS, "String", "Binary") else "Real"
+

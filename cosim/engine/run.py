@@ -139,7 +139,8 @@ class Run:
         """The run's observers in calling order: results, the guard, the options' observers, progress (if shown)."""
         g = self.grid
         self.recorder = self._stack.enter_context(ResultsRecorder(
-            self.out_dir / "results.csv", plan.columns, plan.recorded_columns, g.start, g.step, g.every, g.n))
+            self.out_dir / "results.csv", plan.recorded_columns, plan.recorded_kinds, plan.pick,
+            plan.others if plan.other_columns else None, g.start, g.step, g.every, g.n))
         attached = ((spec.name, spec.attach(plan.columns)) for spec in self.options.observers)
         self.observers = [(name, obs) for name, obs in attached if obs is not None]
         observers = [self.recorder, FiniteGuard(plan.columns), *(obs for _, obs in self.observers)]

@@ -51,7 +51,8 @@ def initialise(system: System, comps: dict[str, Any], wiring: Wiring, start: flo
         value = comps[conn.src].get_value(conn.src_var)
         scale = wiring.scales.get(conn)
         if scale is not None and not scale.identity:
-            value = scale.factor * value + scale.offset
+            value = ([scale.factor * v + scale.offset for v in value] if isinstance(value, list)
+                     else scale.factor * value + scale.offset)
         comps[conn.dst].set_value(conn.dst_var, value)
     for c in comps.values():
         c.exit_initialization()

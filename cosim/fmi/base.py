@@ -33,8 +33,8 @@ from typing import Any, ClassVar
 
 from ..errors import FmiError, FmuLoadError
 from .archive import EXTRACTIONS, Lease
-from .kinds import unsupported
-from .ports import BUFFERS, ConvertingPort, Port
+from .kinds import shape, size, unrecordable, unsupported
+from .ports import BUFFERS, ConvertingPort, Port, TextPort
 
 __all__ = ["FmuComponent", "shared_signatures"]
 
@@ -291,39 +291,46 @@ class FmuComponent:
             self._lease = None
 
     # ----------------------------------------------------------------------------- single values
-    def _native(self, name: str) -> tuple[Any, Any, str]:
+    def _native(self, name: str, setting: bool = False) -> tuple[Any, Any, str]:
         v = self.variables[name]
-        why = unsupported(v)
+        why = unsupported(v) if setting else unrecordable(v)
         if why:
-            raise FmiError(self.name, f"{self.FMI}Get/Set", 3, self.time, f"{name} is {why}")
+            raise FmiError(self.name, f"{self.FMI}{'Set' if setting else 'Get'}", 3, self.time, f"{name} is {why}")
         ctype, suffix = _STRING if v.type == "String" else self.NATIVE[v.type]
         return v, ctype, suffix
 
     def _single(self, verb: str, name: str, value: Any = None) -> Any:
-        v, ctype, suffix = self._native(name)
+        v, ctype, suffix = self._native(name, setting=verb == "Set")
+        n = size(v)
         vr = (ctypes.c_uint32 * 1)(v.valueReference)
         if verb == "Set":
-            arr = (ctype * 1)(str(value).encode("utf-8") if suffix == "String" else value)
+            values = list(value) if n > 1 else [value]
+            if len(values) != n:
+                raise FmiError(self.name, f"{self.FMI}Set{suffix}", 3, self.time,
+                               f"{name} holds {n} values, {len(values)} given")
+            arr = (ctype * n)(*(str(x).encode("utf-8") if suffix == "String" else x for x in values))
         else:
-            arr = (ctype * 1)()
-        count = (ctypes.c_size_t(1),) if self.COUNTED else ()
+            arr = (ctype * n)()
+        count = (ctypes.c_size_t(n),) if self.COUNTED else ()
         status = self.function(verb + suffix)(c_void_p(self.handle), vr, ctypes.c_size_t(1), arr, *count)
         self.check(f"{self.FMI}{verb}{suffix}", status)
         if suffix == "String":
-            return arr[0].decode("utf-8") if arr[0] is not None else ""
-        return bool(arr[0]) if v.type == "Boolean" else arr[0]
+            out = [x.decode("utf-8") if x is not None else "" for x in arr]
+        else:
+            out = [bool(x) for x in arr] if v.type == "Boolean" else list(arr)
+        return out if shape(v) else out[0]
 
     def set_value(self, name: str, value: Any) -> None:
-        """Set one variable by name (parameters and start values, before the run)."""
+        """Set one variable by name (parameters and start values, before the run); an array takes a sequence."""
         self._single("Set", name, value)
 
     def get_value(self, name: str) -> Any:
-        """Get one variable by name."""
+        """Get one variable by name; an array's values come as a list, row-major."""
         return self._single("Get", name)
 
     # ----------------------------------------------------------------------------- batched I/O
     def port(self, names: list[str], kind: str, direction: str) -> Port:
-        """A batched reader (``"get"``) or writer (``"set"``) of variables of one kind.
+        """A batched reader (``"get"``) or writer (``"set"``) of variables of one kind (arrays included).
 
         One call on the engine's buffer where every variable has the buffer's type; a
         :class:`~cosim.fmi.ports.ConvertingPort` otherwise.
@@ -331,18 +338,32 @@ class FmuComponent:
         verb = "Get" if direction == "get" else "Set"
         buffer = BUFFERS[kind]
         vrs = [self.variables[n].valueReference for n in names]
+        sizes = [size(self.variables[n]) for n in names]
         groups: dict[str, tuple[Any, list[int]]] = {}
         for i, n in enumerate(names):
-            ctype, suffix = self._native(n)[1:]
+            ctype, suffix = self._native(n, setting=direction == "set")[1:]
             groups.setdefault(suffix, (ctype, []))[1].append(i)
         if not names:
             return Port(self, None, [], buffer, f"{self.FMI}{verb}")
         if len(groups) == 1 and next(iter(groups.values()))[0] == buffer:
             suffix = next(iter(groups))
-            return Port(self, self.address(verb + suffix), vrs, buffer, f"{self.FMI}{verb}{suffix}", self.COUNTED)
+            return Port(self, self.address(verb + suffix), vrs, buffer, f"{self.FMI}{verb}{suffix}", self.COUNTED,
+                        sizes, names)
         calls = [(self.address(verb + suffix), ctype, f"{self.FMI}{verb}{suffix}", index)
                  for suffix, (ctype, index) in groups.items()]
-        return ConvertingPort(self, names, vrs, buffer, verb == "Get", calls)
+        return ConvertingPort(self, names, vrs, sizes, buffer, verb == "Get", calls)
+
+    def text_port(self, names: list[str]) -> TextPort:
+        """A reader of String variables, or of FMI 3.0 Binary ones, for the results (one kind per port)."""
+        binary = bool(names) and self.variables[names[0]].type == "Binary"
+        suffix = "Binary" if binary else "String"
+        for n in names:
+            why = unrecordable(self.variables[n])
+            if why:
+                raise FmiError(self.name, f"{self.FMI}Get{suffix}", 3, self.time, f"{n} is {why}")
+        return TextPort(self, self.address(f"Get{suffix}"), [self.variables[n].valueReference for n in names],
+                        [size(self.variables[n]) for n in names], f"{self.FMI}Get{suffix}", self.COUNTED, binary,
+                        names)
 
     # ----------------------------------------------------------------------------- FMU state
     def get_state(self) -> c_void_p:

@@ -25,6 +25,7 @@ from scipy.linalg import logm
 from ..errors import OptionsError
 from ..fmi import FmuComponent, open_fmu
 from ..fmi.kinds import kind as value_kind
+from ..fmi.kinds import shape
 from .linear import jacobians
 
 __all__ = ["Identified", "identify_fmu", "interface_states", "linearize_fmu"]
@@ -39,10 +40,11 @@ def interface_states(comp: FmuComponent) -> list[str]:
 
 
 def _signals(comp: FmuComponent, states: list[str]) -> tuple[list[str], list[str]]:
-    inputs = [n for n, v in comp.variables.items() if v.causality == "input" and value_kind(v) == "Real"]
+    inputs = [n for n, v in comp.variables.items() if v.causality == "input" and value_kind(v) == "Real"
+              and not shape(v)]
     der = {f"der_{s}" for s in states}
     outputs = [n for n, v in comp.variables.items()
-               if v.causality == "output" and value_kind(v) == "Real" and n not in der]
+               if v.causality == "output" and value_kind(v) == "Real" and not shape(v) and n not in der]
     return inputs, outputs
 
 

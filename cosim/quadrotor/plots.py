@@ -2,8 +2,8 @@
 
 Each plot is drawn only when its columns are in the file, so runs of other component sets
 get the plots that apply to them. A results file with none of the mission's plots gets one figure
-per component instead (``signals_<component>.png``): each recorded output against time, in a grid
-of small panels.
+per component instead (``signals_<component>.png``): each recorded numeric output against time
+(Real, Integer, Boolean; strings and binaries are not plotted), in a grid of small panels.
 """
 
 from __future__ import annotations
@@ -93,10 +93,11 @@ def plot_run(results: Path, out_dir: Path) -> list[Path]:
 
 
 def _per_component(c: dict[str, np.ndarray], out: Path) -> list[Path]:
-    """One figure per component of every recorded signal against time, up to 4 panels a row."""
+    """One figure per component of every recorded numeric signal against time, up to 4 panels a row
+    (text columns, which read as NaN, are left out)."""
     groups: dict[str, list[str]] = {}
     for name in c:
-        if name != "time":
+        if name != "time" and not np.isnan(c[name]).all():
             groups.setdefault(name.split(".", 1)[0], []).append(name)
     written = []
     for comp, names in groups.items():

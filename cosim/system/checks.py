@@ -13,8 +13,8 @@ from typing import Any
 from fmus.core.fields import check_range, parse_bool
 
 from ..errors import Problem
+from ..fmi.kinds import describe_shape, shape, size, transfer_type, unsupported
 from ..fmi.kinds import kind as value_kind
-from ..fmi.kinds import transfer_type, unsupported
 from .graph import algebraic_loop
 from .model import Connection, System
 from .units import Scale, connection_scale, connector_unit
@@ -26,14 +26,28 @@ __all__ = ["check_system", "coerce_value", "parameter_problems", "real_scale", "
 def coerce_value(var, value: Any) -> Any:
     """Convert a parameter value (possibly text) to the type of an FMU variable.
 
+    An array takes a sequence, or text of its values separated by spaces or commas, one per element.
+
     Raises
     ------
     ValueError
-        If it does not convert, or it is a NaN or out of the variable's ``min``/``max``.
+        If it does not convert, has the wrong number of values, or a value is a NaN or out of the
+        variable's ``min``/``max``.
     """
     why = unsupported(var)
     if why:
         raise ValueError(f"cannot set {var.name}: it is {why}")
+    n = size(var)
+    if not shape(var):
+        return _coerce_one(var, value)
+    values = value.replace(",", " ").split() if isinstance(value, str) else list(value)
+    if len(values) != n:
+        raise ValueError(f"value {value!r}: {var.name} is {describe_shape(var)}: it takes {n} values, not "
+                         f"{len(values)}")
+    return [_coerce_one(var, v) for v in values]
+
+
+def _coerce_one(var, value: Any) -> Any:
     kind = value_kind(var)
     if kind == "String":
         return str(value)
@@ -96,7 +110,11 @@ def structure_problems(system: System, mds: dict[str, Any]) -> list[Problem]:
             problems.append(Problem("error", c.dst, c.dst_var,
                                     f"connection {c} ends at a variable of causality {b.causality}; "
                                     "connections go to an input"))
-        if transfer_type(a) != transfer_type(b):
+        if shape(a) != shape(b):
+            problems.append(Problem("error", c.dst, c.dst_var,
+                                    f"cannot connect {c}: {c.src}.{c.src_var} is {describe_shape(a)}, "
+                                    f"{c.dst}.{c.dst_var} {describe_shape(b)}"))
+        elif transfer_type(a) != transfer_type(b):
             problems.append(Problem("error", c.dst, c.dst_var,
                                     f"type mismatch in {c}: {value_kind(a)} to {value_kind(b)}"))
         elif transfer_type(a) == "Real":

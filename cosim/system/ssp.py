@@ -48,6 +48,8 @@ def _q(prefix: str, tag: str) -> str:
 def _value_text(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
+    if isinstance(value, list | tuple):  # an FMI 3.0 array: its values separated by spaces
+        return " ".join(_value_text(v) for v in value)
     return repr(value) if isinstance(value, float) else str(value)
 
 
@@ -179,8 +181,11 @@ def _read_parameters(binding: ET.Element, base: Path, where: str) -> dict[str, A
             v = p.find(f"ssv:{kind}", NS)
             if v is not None:
                 text = v.get("value", "")
-                out[p.get("name")] = {"Real": float, "Integer": int, "String": str,
-                                      "Boolean": lambda s: s.strip().lower() in ("true", "1")}[kind](text)
+                if kind in ("Real", "Integer") and len(text.split()) > 1:
+                    out[p.get("name")] = text  # an array's values: the checks convert them, one per element
+                else:
+                    out[p.get("name")] = {"Real": float, "Integer": int, "String": str,
+                                          "Boolean": lambda s: s.strip().lower() in ("true", "1")}[kind](text)
                 break
     return out
 
