@@ -17,7 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["FMI_STATUS", "STATUSES", "ArchiveError", "CosimError", "FmiError", "FmuLoadError", "OptionsError",
+__all__ = ["FMI_STATUS", "STATUSES", "ArchiveError", "CosimError", "FmiError", "FmuLoadError", "LoopNotConverged",
+           "OptionsError",
            "Outcome", "Problem", "RunEnded", "SessionError", "SspError", "SweepError", "SystemCheckError",
            "UsageError", "status_label"]
 
@@ -45,11 +46,15 @@ class Outcome:
         What happened, where and when; empty for a completed run.
     component : str or None
         The component at fault, when there is one.
+    time : float or None
+        The time the run reached [s], when it ended off its grid (an FMU that asked to end the
+        simulation at its last successful time); else the run's last grid point tells.
     """
 
     status: str
     message: str = ""
     component: str | None = None
+    time: float | None = None
 
 
 COMPLETED = Outcome("completed")
@@ -131,6 +136,14 @@ class FmiError(CosimError):
     def outcome(self) -> Outcome:
         """The run's outcome when this error ends it: ``discarded`` for a discard, else ``error``."""
         return Outcome("discarded" if self.status == "discard" else "error", str(self), self.component)
+
+
+class LoopNotConverged(CosimError):  # noqa: N818  (the engine turns it into the run's outcome)
+    """An algebraic loop's iteration did not converge (the engine ends the run as ``failed``, saying so)."""
+
+    def __init__(self, iterations: int, residual: float) -> None:
+        super().__init__(f"{iterations} iterations, residual {residual:.3g}")
+        self.iterations, self.residual = iterations, residual
 
 
 class RunEnded(CosimError):  # noqa: N818  (an outcome, not a fault: the run reports it in its summary)

@@ -74,6 +74,9 @@ class FakeComponent(FmuComponent):
         ``step(comp, t, h)``: advance ``comp.values`` over ``h`` from ``t``.
     feedthrough : dict, optional
         Output -> the inputs it depends on directly (default: none).
+    outputs : callable, optional
+        ``outputs(comp)``: compute the outputs from ``comp.values`` before every read, as a direct
+        feedthrough does between two steps.
     """
 
     FMI, STATE, COUNTED = "fake", "State", False
@@ -83,9 +86,12 @@ class FakeComponent(FmuComponent):
     SIGNATURES: ClassVar[dict[str, tuple[Any, tuple]]] = {}
 
     def __init__(self, name: str, variables: list[Var], step: Callable[[Any, float, float], None] | None = None,
-                 feedthrough: dict[str, list[str]] | None = None, can_get_state: bool = True) -> None:
+                 feedthrough: dict[str, list[str]] | None = None, can_get_state: bool = True,
+                 outputs: Callable[[Any], None] | None = None) -> None:
         super().__init__(name, Path(f"{name}.fake"), description(variables, feedthrough or {}, can_get_state))
         self.values = {v.name: v.start for v in variables}
+        self._outputs = outputs
+        self.reads = 0  # how many batched or single reads the engine made
         self.names = {v.valueReference: v.name for v in variables}
         self.log: list[tuple] = []
         self._equations = step or (lambda comp, t, h: None)
@@ -107,6 +113,9 @@ class FakeComponent(FmuComponent):
 
     def _getter(self, kind: str) -> Callable:
         def get(handle, vrs, n, values, *count) -> int:
+            self.reads += 1
+            if self._outputs is not None:
+                self._outputs(self)
             for i in range(n.value):
                 value = self.values[self.names[vrs[i]]]
                 values[i] = value.encode() if kind == "String" else value

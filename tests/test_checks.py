@@ -13,7 +13,7 @@ from cosim.fmi import inspect_fmu
 from cosim.quadrotor import default_system
 from cosim.system import Component, Connection, System
 from cosim.system.checks import check_system
-from cosim.system.graph import algebraic_loop, init_order, step_order
+from cosim.system.graph import algebraic_loop, init_order, loops, step_order
 
 
 @pytest.fixture(scope="module")
@@ -82,12 +82,16 @@ def _fake(name, inputs, outputs, feedthrough):
     return SimpleNamespace(modelVariables=ins + outs, outputs=deps, initialUnknowns=deps, unitDefinitions=[])
 
 
-def test_algebraic_loop_is_refused_with_its_path():
+def test_an_algebraic_loop_is_named_with_its_path_and_how_it_is_solved():
     mds = {"a": _fake("a", ["u"], ["y"], True), "b": _fake("b", ["u"], ["y"], True)}
     system = System("loop", {"a": Component("a", Path("a.fmu")), "b": Component("b", Path("b.fmu"))},
                     [Connection("a", "y", "b", "u"), Connection("b", "y", "a", "u")])
     assert algebraic_loop(system, mds) == ["a.u", "a.y", "b.u", "b.y"]
-    assert_found("error: a: algebraic loop: a.u -> a.y -> b.u -> b.y -> a.u", system, mds)
+    assert_found("note: a: algebraic loop a.u -> a.y -> b.u -> b.y -> a.u: Gauss-Seidel solves it by iteration",
+                 system, mds)
+    (loop,) = loops(system, mds)
+    assert loop.components == ("a", "b") and [str(c) for c in loop.connections] == ["a.y -> b.u", "b.y -> a.u"]
+    assert [type(item).__name__ for item in init_order(system, mds)] == ["Loop"]
     mds["b"] = _fake("b", ["u"], ["y"], False)  # a state in the loop breaks it
     assert algebraic_loop(system, mds) == [] and messages(system, mds) == []
     assert step_order(system, mds) == ["b", "a"]

@@ -16,6 +16,7 @@ import signal
 import threading
 import time
 
+import numpy as np
 import pytest
 
 from cosim import RunOptions, read_csv
@@ -140,7 +141,7 @@ def test_the_plan_moves_every_kind_copies_runs_as_one_slice_and_scales_what_it_m
         Plan(system, comps, ["a.nope"], wiring.scales)
 
 
-def test_a_loop_of_direct_feedthroughs_is_refused_and_one_broken_edge_orders_the_components():
+def test_the_members_of_a_loop_step_together_and_one_broken_edge_orders_the_components():
     def loop(b_feedthrough: bool):
         a, b = follower("a"), follower("b", feedthrough=b_feedthrough)
         links = [Connection("a", "z", "b", "u"), Connection("b", "z", "a", "u")]
@@ -148,12 +149,10 @@ def test_a_loop_of_direct_feedthroughs_is_refused_and_one_broken_edge_orders_the
         return system, {"a": a.md, "b": b.md}
 
     system, mds = loop(True)
-    errors = [str(p) for p in check_system(system, mds) if p.level == "error"]
-    assert errors == ["error: a: algebraic loop: a.u -> a.z -> b.u -> b.z -> a.u"]
-    with pytest.raises(SystemCheckError, match="algebraic loop between components: a -> b -> a"):
-        step_order(system, mds)
+    assert [str(p) for p in check_system(system, mds) if p.level == "error"] == []
+    assert step_order(system, mds) == ["a", "b"]
     system, mds = loop(False)
-    assert [p for p in check_system(system, mds) if p.level == "error"] == []
+    assert [p for p in check_system(system, mds) if p.level != "warning"] == []
     assert step_order(system, mds) == ["b", "a"]  # a's output follows b's at once, so b steps first
 
 
@@ -317,3 +316,57 @@ def test_the_system_s_output_interval_travels_in_its_ssp(tmp_path, c_fmus):
     back, extracted = read_ssp(write_ssp(system, tmp_path / "s.ssp"))
     shutil.rmtree(extracted)
     assert back.output_interval == 0.05 and back.step == 0.001
+
+
+def gain(name: str, k: float) -> FakeComponent:
+    """``y = k u + w``, a direct feedthrough of both inputs, computed whenever it is read."""
+    def outputs(c):
+        c.values["y"] = c.values["k"] * c.values["u"] + c.values["w"]
+
+    return FakeComponent(name, [real("u", "input"), real("w", "input"), real("k", "parameter", k),
+                                real("y", "output")], feedthrough={"y": ["u", "w"]}, outputs=outputs)
+
+
+def closed_gains(ka: float, kb: float) -> tuple[dict, list[Connection]]:
+    """A counter drives a.w; a.y -> b.u and b.y -> a.u close the loop: a.y = w / (1 - ka kb)."""
+    comps = instantiated(counter(), gain("a", ka), gain("b", kb))
+    links = [Connection("src", "y", "a", "w"), Connection("a", "y", "b", "u"), Connection("b", "y", "a", "u")]
+    return comps, links
+
+
+@pytest.mark.parametrize(("ka", "kb", "method"), [(0.5, 0.8, "aitken"), (-2.0, 1.5, "aitken"), (-2.0, 1.5, "newton")])
+def test_gauss_seidel_solves_an_algebraic_loop_at_every_communication_point(tmp_path, ka, kb, method):
+    """A loop gain of 0.4, and one of -3 where the plain fixed point diverges: both to 1e-10."""
+    comps, links = closed_gains(ka, kb)
+    s, header, data = execute(comps, links, tmp_path, 1.0, 0.1, output_interval=0.1, loop_method=method,
+                              loop_tolerance=1e-12)
+    assert s["status"] == "completed", s["message"]
+    w, ya, yb = (np.array(column(header, data, n)) for n in ("src.y", "a.y", "b.y"))
+    np.testing.assert_allclose(ya, w / (1.0 - ka * kb), rtol=1e-10, atol=1e-12)  # initialisation included
+    np.testing.assert_allclose(yb, kb * ya, rtol=1e-10, atol=1e-12)
+    loop = s["loops"]["steps"][0]
+    assert loop["components"] == ["a", "b"] and loop["solves"] == 10 and loop["largest_residual"] <= 1e-12
+    assert loop["torn"] == ["b.y -> a.u"]  # a steps first: the connection back into it is the unknown
+    assert loop["method"] == method and 1 <= loop["most_iterations"] <= (2 if method == "newton" else 3)
+    assert s["loops"]["initialisation"][0]["residual"] <= 1e-12
+
+
+def test_jacobi_runs_a_loop_with_its_one_step_delay(tmp_path):
+    comps, links = closed_gains(0.5, 0.8)
+    s, header, data = execute(comps, links, tmp_path, 0.5, 0.1, output_interval=0.1, algorithm="jacobi")
+    assert s["status"] == "completed" and s["loops"]["steps"] == []  # solved at initialisation only
+    ya, yb = column(header, data, "a.y"), column(header, data, "b.y")
+    # the outputs read after a step follow the inputs taken at its start: each side sees the other's last
+    for k in range(1, len(ya)):
+        assert ya[k] == pytest.approx(0.5 * yb[k - 1] + (k - 1)) and yb[k] == pytest.approx(0.8 * ya[k - 1])
+
+
+def test_a_loop_that_does_not_converge_ends_the_run_as_failed_naming_it(tmp_path):
+    comps, links = closed_gains(0.999, 0.999)  # at t = 0 the counter is 0, and so is the loop: solved at once
+    s, _, data = execute(comps, links, tmp_path, 1.0, 0.1, output_interval=0.1, loop_iterations=1,
+                         loop_tolerance=1e-14)
+    assert s["status"] == "failed" and s["failed_component"] == "a" and s["t_end"] == 0.0  # the step did not end
+    assert s["message"].startswith("algebraic loop a.u -> a.y -> b.u -> b.y -> a.u: not solved at t = 0.1 s: "
+                                   "residual ")
+    assert s["message"].endswith("after 1 iterations (aitken, tolerance 1e-14)")
+    assert data[-1, 0] == 0.0

@@ -91,11 +91,13 @@ def test_an_fmu_that_asks_to_terminate_ends_the_run_and_keeps_the_results(fmus3,
              "b": Component("b", fmus3["counter"])}
     system = System("stops", comps, [Connection("a", "n", "p", "ui"), Connection("p", "yi", "b", "m")], 0.0, 1.0, 0.1)
     s = simulate(system, tmp_path / "run", RunOptions(output_interval=0.1))
-    assert s["status"] == "terminated"
+    assert s["status"] == "terminated" and s["failed_component"] == "p" and s["t_end"] == pytest.approx(0.6)
     assert s["message"].startswith("p: asked to end the simulation (terminateSimulation of fmi3DoStep) at t = 0.6 s")
     assert "reached terminate_at = 0.55 s" in s["message"]
-    t, (echo,) = _columns(tmp_path / "run", "b.echo")
-    assert t[-1] == pytest.approx(0.5) and list(echo) == [float(k) for k in range(6)]
+    # the last row is the time p reached, with p's outputs there; b, after it in the order, had not stepped
+    t, (yi, echo) = _columns(tmp_path / "run", "p.yi", "b.echo")
+    assert t[-1] == pytest.approx(0.6) and list(yi) == [float(k) for k in range(7)]
+    assert list(echo) == [float(k) for k in range(6)] + [5.0]
 
 
 def test_a_stateless_fmi3_fmu_is_refused_for_rollback_by_name(fmus3, tmp_path):

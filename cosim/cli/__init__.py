@@ -1,7 +1,7 @@
 """The ``quadfmu`` command line: one module per command, each with ``add(subparsers)`` and ``run(args)``.
 
-Exit codes: 0 when the work completed, 1 when a run diverged or failed, 2 for bad input (refused
-before anything runs), 130 when interrupted.
+Exit codes: 0 when the work completed (or an FMU ended the run, as it may), 1 when a run diverged or
+failed, 2 for bad input (refused before anything runs), 130 when interrupted.
 """
 
 from __future__ import annotations

@@ -27,8 +27,9 @@ SYSTEM_PATHS = {"system": ("in", "SYSTEM"), "fmu_dir": ("folder", "--fmu-dir")}
 
 
 def exit_code(status: str) -> int:
-    """The exit code of a run that ended with ``status``: 0 completed, 130 interrupted, else 1."""
-    return {"completed": EXIT_OK, "interrupted": EXIT_INTERRUPTED}.get(status, EXIT_RUN_FAILED)
+    """The exit code of a run that ended with ``status``: 0 completed or terminated by an FMU, 130
+    interrupted, else 1."""
+    return {"completed": EXIT_OK, "terminated": EXIT_OK, "interrupted": EXIT_INTERRUPTED}.get(status, EXIT_RUN_FAILED)
 
 
 def to_stderr(command: str) -> Callable[[str], None]:

@@ -6,7 +6,8 @@ outputs (observers may end the run there) and checks for an interruption. The al
 nothing of observers, files or signals.
 
 * :class:`FixedStep`: every base step ``t0 + k*h`` in turn (any rates, either algorithm's order);
-* :class:`StepDoubling`: error-controlled steps with rollback (:mod:`cosim.engine.stepcontrol`).
+* :class:`StepDoubling`: error-controlled steps with rollback (:mod:`cosim.engine.stepcontrol`); a
+  step that an FMU discards (it could not complete it) is rolled back and tried shorter too.
 
 :func:`algorithm_for` picks the one a grid asks for.
 """
@@ -16,7 +17,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
-from ..errors import OptionsError
+from ..errors import FmiError, OptionsError
 from .grid import Grid
 from .schedule import Entry, macro_step, single_rate
 from .stepcontrol import StepControl, StepStats, error_norm
@@ -131,12 +132,21 @@ class StepDoubling:
         saved, outputs = [comp.get_state() for comp in self._comps], self._outputs.snapshot()
         try:
             while True:
-                step(t, m * q)
-                full = self._outputs.connected()
-                self._roll_back(saved, outputs)
-                half = m // 2
-                step(t, half * q)
-                step(self.grid.start + (j + half) * q, (m - half) * q)
+                try:
+                    step(t, m * q)
+                    full = self._outputs.connected()
+                    self._roll_back(saved, outputs)
+                    half = m // 2
+                    step(t, half * q)
+                    step(self.grid.start + (j + half) * q, (m - half) * q)
+                except FmiError as exc:  # an FMU could not complete the step: try it shorter, down to the least
+                    if exc.status != "discard" or m <= c.n_min:
+                        raise
+                    self.stats.rejected += 1
+                    self.stats.discarded += 1
+                    self._roll_back(saved, outputs)
+                    m = c.clamp(m / 2)
+                    continue
                 err = error_norm(full, self._outputs.connected(), c.tolerance)
                 if err <= 1.0 or m <= c.n_min:
                     return m, err

@@ -13,10 +13,11 @@ from dataclasses import dataclass, field
 
 from ..errors import OptionsError
 from ..system.model import System
+from .loops import LoopSettings
 from .options import ALGORITHMS, GENERIC_FIELDS, RunOptions
 from .stepcontrol import StepControl
 
-__all__ = ["DEFAULT_INTERVAL", "Grid", "grid_of", "output_interval", "time_grid"]
+__all__ = ["DEFAULT_INTERVAL", "Grid", "grid_of", "loop_settings", "output_interval", "time_grid"]
 
 DEFAULT_INTERVAL = 0.01
 """Rows every 10 ms [s] when neither the options nor the system say otherwise (or every step, if longer)."""
@@ -65,6 +66,11 @@ def time_grid(start: float, stop: float, step: float, interval: float) -> tuple[
     return n, every
 
 
+def loop_settings(options: RunOptions) -> LoopSettings:
+    """How the run solves algebraic loops, checked (raises OptionsError)."""
+    return LoopSettings(options.loop_method, options.loop_tolerance, options.loop_iterations).check()
+
+
 def output_interval(system: System, options: RunOptions, step: float) -> float:
     """The interval of the rows [s]: the options', else the system's, else :data:`DEFAULT_INTERVAL` made a
     whole number of ``step`` (rounded up: never finer than 10 ms, nor than one step)."""
@@ -97,6 +103,7 @@ def grid_of(system: System, options: RunOptions) -> Grid:
         raise OptionsError(f"observer names {names} must differ from each other and from the summary's own fields")
     if options.step_timeout is not None and not options.step_timeout > 0.0:
         raise OptionsError(f"step timeout {options.step_timeout!r} s is invalid: expected > 0 s")
+    loop_settings(options)
     if options.tolerance is not None:
         return _controlled_grid(system, options, stop, step)
     n, every = time_grid(system.start, stop, step, output_interval(system, options, step))

@@ -11,8 +11,8 @@ __all__ = ["ALGORITHMS", "GENERIC_FIELDS", "RunOptions"]
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 GENERIC_FIELDS = ("status", "message", "failed_component", "algorithm", "step", "rates", "steps", "t_end",
-                  "step_control", "step_loop_wall_time_s", "rows", "results", "fmus", "parameters", "warnings", "notes",
-                  "wall_time_s")  # what summary.json holds for any system; observers add sections beside
+                  "step_control", "loops", "step_loop_wall_time_s", "rows", "results", "fmus", "parameters",
+                  "warnings", "notes", "wall_time_s")  # what summary.json holds for any system; observers add beside
 
 
 @dataclass
@@ -32,3 +32,6 @@ class RunOptions:
     min_step: float | None = None  # smallest step with a tolerance [s] (default step / 10)
     max_step: float | None = None  # largest step with a tolerance [s] (default the output interval)
     report: Callable[[str], None] | None = None  # told each warning and note of the checks, before the first step
+    loop_method: str = "aitken"  # how algebraic loops are solved (cosim.engine.loops): "aitken" or "newton"
+    loop_tolerance: float = 1e-10  # their residual, relative to 1 + |x|
+    loop_iterations: int = 100  # the most iterations of one solve

@@ -75,6 +75,7 @@ class Plan:
         self.out: dict[str, dict[str, Port]] = {n: {} for n in comps}
         self.inp: dict[str, dict[str, Port]] = {n: {} for n in comps}
         transfers: dict[str, dict[str, list]] = {n: {} for n in comps}
+        self._links: dict[Connection, list[tuple]] = {}
         for kind in _PORT_KINDS:
             conns = by_type.get(kind, [])
             outputs = {n: list(watched[n]) if kind == "Real" else list(recorded_vars[n][kind]) for n in comps}
@@ -95,6 +96,9 @@ class Plan:
                 f, o = (scale.factor, scale.offset) if scale is not None else (1.0, 0.0)
                 (i, size), (j, _) = self.inp[c.dst][kind].offsets[c.dst_var], self.out[c.src][kind].offsets[c.src_var]
                 transfers[c.dst].setdefault(kind, []).extend((i + e, c.src, j + e, f, o) for e in range(size))
+                if kind == "Real":
+                    self._links[c] = [(self.inp[c.dst][kind].view, i + e, self.out[c.src][kind].view, j + e, f, o)
+                                      for e in range(size)]
         self.texts = {n: {k: comps[n].text_port(recorded_vars[n][k]) for k in ("String", "Binary")
                           if recorded_vars[n][k]} for n in comps}
         self.strings = {n: [(c.dst_var, comps[c.src], c.src_var) for c in by_type.get("String", []) if c.dst == n]
@@ -157,6 +161,10 @@ class Plan:
         if not self.other_columns:
             return lambda row, others: get(row)
         return lambda row, others: get(list(row) + list(others))
+
+    def links(self, connection: Connection) -> list[tuple]:
+        """Each value the Real ``connection`` carries: ``(input view, place, output view, place, f, o)``."""
+        return self._links[connection]
 
     def others(self) -> list[Any]:
         """The recorded values that are not Real, in the order of :attr:`other_columns` (as last read)."""

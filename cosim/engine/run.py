@@ -9,7 +9,8 @@ non-finite guard, the options' observers, the progress bar.
 
 A run ends with an :class:`~cosim.errors.Outcome`: ``completed``; ``diverged`` (a non-finite
 output, or an observer's guard such as the mission's tilt and box); ``discarded`` or ``error`` (an
-FMU's status, naming it and the time); ``terminated`` (an FMU asked to end); ``interrupted``; or
+FMU's status, naming it and the time); ``terminated`` (an FMU asked to end the simulation: the last
+row is at the time it reached, with its outputs there); ``interrupted``; or
 ``timeout`` (one step ran past ``step_timeout``: the caller gets the summary back and the hung
 instance is left alone, see :mod:`cosim.engine.watchdog`). The rows computed so far are on disk in
 every case, the last sample included.
@@ -30,7 +31,8 @@ from ..observe.protocol import Observer
 from ..observe.recorder import ResultsRecorder
 from ..system.model import System
 from .algorithms import Algorithm, algorithm_for
-from .grid import Grid
+from .grid import Grid, loop_settings
+from .loops import LoopSolver
 from .options import RunOptions
 from .plan import Plan
 from .schedule import Entry
@@ -78,6 +80,8 @@ class Run:
         self.algorithm: Algorithm | None = None
         self.recorder: ResultsRecorder | None = None
         self.observers: list[tuple[str, Observer]] = []  # the options' observers, by the name of their section
+        self.loops: list[LoopSolver] = []  # the algebraic loops solved at each communication point
+        self.initial_loops: list[dict] = []  # and how those of initialisation were solved
         self.watchdog = Watchdog(options.step_timeout) if options.step_timeout is not None else None
         self._stack = ExitStack()  # the open results and progress bar
 
@@ -107,8 +111,15 @@ class Run:
         g = self.grid
         with self._stack:
             try:
-                initialise(self.system, self.comps, self.wiring, g.start, g.stop)
+                settings = loop_settings(self.options)
+                self.initial_loops = initialise(self.system, self.comps, self.wiring, g.start, g.stop, settings)
                 plan = self.plan = Plan(self.system, self.comps, self.options.record, self.wiring.scales)
+                if self.options.algorithm != "jacobi":
+                    order = self.wiring.order
+                    self.loops = [LoopSolver(loop, sorted(loop.components, key=order.index), plan.links,
+                                             {n: plan.inp[n]["Real"].transfer for n in loop.components},
+                                             {n: plan.getter(n) for n in loop.components}, settings)
+                                  for loop in self.wiring.loops]
                 observers = self._observers(plan)
                 for name in self.comps:
                     plan.getter(name)()
@@ -134,6 +145,20 @@ class Run:
             except (RunEnded, FmiError) as exc:
                 if not self.abandoned:
                     self.outcome = exc.outcome
+                    if self.outcome.time is not None:
+                        self._final_row(self.outcome)
+
+    def _final_row(self, outcome: Outcome) -> None:
+        """The row of a run that ended off its grid, at the time it reached: the outputs of the component
+        that ended it as they are there, the others' as last read."""
+        if self.plan is None or self.recorder is None:
+            return
+        try:
+            if outcome.component in self.comps:
+                self.plan.getter(outcome.component)()
+        except FmiError:
+            return  # the held sample stays the last row
+        self.recorder.final(outcome.time, self.plan.row())
 
     def _observers(self, plan: Plan) -> list[Observer]:
         """The run's observers in calling order: results, the guard, the options' observers, progress (if shown)."""
@@ -161,15 +186,17 @@ class Run:
         return sample
 
     def _entries(self, plan: Plan) -> list[Entry]:
-        """Each component's part in a macro step, in calling order."""
+        """Each component's part in a macro step, in calling order; the last member of a loop settles it."""
         names = list(self.comps) if self.options.algorithm == "jacobi" else self.wiring.order
+        settles = {max(solver.loop.components, key=names.index): solver.settle for solver in self.loops}
         entries = []
         for name in names:
             comp = self.comps[name]
             advance = comp.do_step
             if self.watchdog is not None:
                 advance = self.watchdog.timed(name, f"{getattr(comp, 'FMI', 'fmi')}DoStep", advance)
-            entries.append(Entry(plan.puller(name), advance, plan.getter(name), self.grid.rates.get(name, 1)))
+            entries.append(Entry(plan.puller(name), advance, plan.getter(name), self.grid.rates.get(name, 1),
+                                 settles.get(name)))
         return entries
 
     def summary(self) -> dict:
@@ -180,8 +207,10 @@ class Run:
                "step": g.step if g.control is None else g.control.n_start * g.step,
                "rates": {} if g.control else {name: g.step * g.rates.get(name, 1) for name in self.comps},
                "steps": alg.steps() if alg is not None else state.k,
-               "t_end": g.time(state.k)}
+               "t_end": o.time if o.time is not None else g.time(state.k)}
         out.update(alg.report() if alg is not None else {})
+        if self.loops or self.initial_loops:
+            out["loops"] = {"initialisation": self.initial_loops, "steps": [s.summary() for s in self.loops]}
         for name, observer in self.observers:
             out[name] = observer.summary()
         if state.started is not None:

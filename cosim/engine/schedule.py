@@ -11,12 +11,18 @@ steps (1 for the base rate).
 * **Multi-rate**: a component steps at the base steps ``k`` that ``every`` divides, over
   ``every * h``, taking its inputs then (sample); its outputs are read when its step ends and stay
   as they are until its next step ends (hold), never ahead of time.
+* **Algebraic loops** under Gauss-Seidel: the last member of a loop in the order carries the
+  loop's ``settle(t)``, called once its outputs are read, which solves the loop at the new time
+  before the components after it pull their inputs. Jacobi calls none: its one-step delay breaks
+  the loop.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from typing import NamedTuple
+
+from ..errors import OptionsError
 
 __all__ = ["Entry", "macro_step", "single_rate"]
 
@@ -28,6 +34,7 @@ class Entry(NamedTuple):
     advance: Callable[[float, float], None]
     get: Callable[[], None]
     every: int = 1
+    settle: Callable[[float], None] | None = None  # solves the loop this component closes, at the step's end
 
 
 def single_rate(entries: list[Entry], jacobi: bool) -> Callable[[float, float], None]:
@@ -44,6 +51,18 @@ def single_rate(entries: list[Entry], jacobi: bool) -> Callable[[float, float], 
                 get()
 
         return step
+    if any(e.settle is not None for e in entries):
+        settled = [(e.pull, e.advance, e.get, e.settle) for e in entries]
+
+        def step_with_loops(t: float, h: float) -> None:
+            for pull, advance, get, settle in settled:
+                pull()
+                advance(t, h)
+                get()
+                if settle is not None:
+                    settle(t + h)
+
+        return step_with_loops
     plain = [e[:3] for e in entries]
 
     def step(t: float, h: float) -> None:
@@ -64,8 +83,11 @@ def macro_step(entries: list[Entry], jacobi: bool, h: float) -> Callable[[int, f
     if all(e.every == 1 for e in entries):
         single = single_rate(entries, jacobi)
         return lambda k, t: single(t, h)
-    rated = [(e.pull, e.advance, e.get, e.every, e.every * h) for e in entries]
-    slow = [(get, m) for _, _, get, m, _ in rated if m > 1 or jacobi]
+    if any(e.settle is not None and e.every != 1 for e in entries):
+        raise OptionsError("the components of an algebraic loop step at the base rate; give none of them a rate "
+                           "of its own")
+    rated = [(e.pull, e.advance, e.get, e.every, e.every * h, e.settle) for e in entries]
+    slow = [(get, m) for _, _, get, m, _, _ in rated if m > 1 or jacobi]
 
     def step(k: int, t: float) -> None:
         if jacobi:
@@ -75,12 +97,14 @@ def macro_step(entries: list[Entry], jacobi: bool, h: float) -> Callable[[int, f
             for e in due:
                 e[1](t, e[4])
         else:
-            for pull, advance, get, m, hm in rated:
+            for pull, advance, get, m, hm, settle in rated:
                 if k % m == 0:
                     pull()
                     advance(t, hm)
                     if m == 1:
                         get()
+                        if settle is not None:
+                            settle(t + h)
         for get, m in slow:
             if (k + 1) % m == 0:
                 get()

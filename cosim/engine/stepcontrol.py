@@ -64,6 +64,7 @@ class StepStats:
     def __init__(self) -> None:
         self.taken = 0
         self.rejected = 0
+        self.discarded = 0  # of the rejected: an FMU discarded them
         self.forced = 0
         self.smallest = math.inf
         self.largest = 0.0
@@ -76,6 +77,7 @@ class StepStats:
 
     def summary(self, control: StepControl) -> dict:
         return {"tolerance": control.tolerance, "steps_taken": self.taken, "steps_rejected": self.rejected,
-                "steps_forced": self.forced, "smallest_step": self.smallest if self.taken else None,
+                "steps_discarded": self.discarded, "steps_forced": self.forced,
+                "smallest_step": self.smallest if self.taken else None,
                 "largest_step": self.largest if self.taken else None,
                 "min_step": control.n_min * control.quantum, "max_step": control.n_max * control.quantum}

@@ -25,12 +25,13 @@ from fmpy.fmi2 import (
     printLogMessage,
 )
 
-from ..errors import status_label
+from ..errors import FmuLoadError, Outcome, RunEnded, status_label
 from .base import FmuComponent, shared_signatures
 
 __all__ = ["Fmi2Component", "LogRouter"]
 
 _CO_SIMULATION = 1  # fmi2Type fmi2CoSimulation
+_LAST_SUCCESSFUL_TIME, _TERMINATED = 2, 3  # fmi2StatusKind
 
 # fmpy's printing logger, kept alive so that it can be put back as the process's message sink
 _PRINT_LOGGER = fmi2CallbackLoggerTYPE(printLogMessage)
@@ -98,6 +99,8 @@ class Fmi2Component(FmuComponent):
         "SetupExperiment": (c_int, (c_void_p, c_int, c_double, c_double, c_int, c_double)),
         "EnterInitializationMode": (c_int, (c_void_p,)),
         "DoStep": (c_int, (c_void_p, c_double, c_double, c_int)),
+        "GetBooleanStatus": (c_int, (c_void_p, c_int, POINTER(c_int))),
+        "GetRealStatus": (c_int, (c_void_p, c_int, POINTER(c_double))),
     }
 
     def _new_instance(self, router: LogRouter | None) -> int | None:
@@ -120,8 +123,38 @@ class Fmi2Component(FmuComponent):
         self._call("EnterInitializationMode")
 
     def do_step(self, t: float, h: float) -> None:
-        """``fmi2DoStep`` from ``t`` over ``h`` [s]."""
+        """``fmi2DoStep`` from ``t`` over ``h`` [s].
+
+        Raises
+        ------
+        RunEnded
+            The FMU returned ``fmi2Discard`` with ``fmi2Terminated`` true: it asks to end the
+            simulation, at ``fmi2LastSuccessfulTime`` (status ``terminated``).
+        FmiError
+            Any other status worse than warning (a discard alone: the FMU could not complete the step).
+        """
         self.time = t
         status = self._do_step(self.handle, t, h, self.no_set_prior)
         if status:
+            if status == 2 and self._status(_TERMINATED):
+                reached = self._status(_LAST_SUCCESSFUL_TIME)
+                reached = t + h if reached is None else reached
+                detail = self.last_message()
+                raise RunEnded(Outcome("terminated", f"{self.name}: asked to end the simulation (fmi2DoStep returned "
+                                                     f"discard with fmi2Terminated) at t = {reached:.9g} s"
+                                                     + (f": {detail}" if detail else ""), self.name, reached))
             self.check("fmi2DoStep", status)
+
+    def _status(self, which: int) -> Any:
+        """``fmi2GetBooleanStatus`` (``fmi2Terminated``) or ``fmi2GetRealStatus`` (``fmi2LastSuccessfulTime``):
+        the value, or ``None`` when the FMU does not answer."""
+        boolean = which == _TERMINATED
+        value = c_int() if boolean else c_double()
+        try:
+            status = self.function("GetBooleanStatus" if boolean else "GetRealStatus")(self.handle, which,
+                                                                                       byref(value))
+        except FmuLoadError:  # the binary does not export it
+            return None
+        if status > 1:
+            return None
+        return bool(value.value) if boolean else value.value

@@ -116,9 +116,10 @@ class Fmi3Component(FmuComponent):
         event, terminate, early, last = self._flags
         if terminate.value and status <= 2:
             detail = self.last_message()
+            reached = last.value if t < last.value <= t + h else t + h
             message = (f"{self.name}: asked to end the simulation (terminateSimulation of fmi3DoStep) at "
-                       f"t = {t + h:.9g} s" + (f": {detail}" if detail else ""))
-            raise RunEnded(Outcome("terminated", message, self.name))
+                       f"t = {reached:.9g} s" + (f": {detail}" if detail else ""))
+            raise RunEnded(Outcome("terminated", message, self.name, reached))
         if status:
             self.check("fmi3DoStep", status)
         if early.value:

@@ -15,11 +15,11 @@ from fmus.core.fields import check_range, parse_bool
 from ..errors import Problem
 from ..fmi.kinds import describe_shape, shape, size, transfer_type, unsupported
 from ..fmi.kinds import kind as value_kind
-from .graph import algebraic_loop
+from .graph import init_loops, loops
 from .model import Connection, System
 from .units import Scale, connection_scale, connector_unit
 
-__all__ = ["check_system", "coerce_value", "parameter_problems", "real_scale", "setting_problems",
+__all__ = ["check_system", "coerce_value", "loop_problems", "parameter_problems", "real_scale", "setting_problems",
            "structure_problems"]
 
 
@@ -140,10 +140,28 @@ def structure_problems(system: System, mds: dict[str, Any]) -> list[Problem]:
                 problems.append(Problem("warning", name, v.name,
                                         f"input not connected; it keeps its start value {v.start}"))
     if not any(p.level == "error" for p in problems):
-        loop = algebraic_loop(system, mds)
-        if loop:
-            problems.append(Problem("error", loop[0].split(".")[0], "",
-                                    "algebraic loop: " + " -> ".join(loop + [loop[0]])))
+        problems += loop_problems(system, mds)
+    return problems
+
+
+def loop_problems(system: System, mds: dict[str, Any]) -> list[Problem]:
+    """A note for each algebraic loop, which the engine solves; an error for one it cannot (a loop that
+    is not closed by Real connections alone)."""
+    variables = {n: {v.name: v for v in md.modelVariables} for n, md in mds.items()}
+    problems, seen = [], set()
+    for loop in loops(system, mds) + init_loops(system, mds):
+        if str(loop) in seen:
+            continue
+        seen.add(str(loop))
+        kinds = {transfer_type(variables[c.src][c.src_var]) for c in loop.connections}
+        if kinds - {"Real"}:
+            problems.append(Problem("error", loop.components[0], "", f"algebraic loop {loop}: it is closed by "
+                                    f"{' and '.join(sorted(kinds - {'Real'}))} connections; only loops of Real "
+                                    "connections are solved"))
+        else:
+            problems.append(Problem("note", loop.components[0], "", f"algebraic loop {loop}: Gauss-Seidel solves it "
+                                    "by iteration at every communication point; under Jacobi each component sees "
+                                    "the others' outputs of the step before; both solve it at initialisation"))
     return problems
 
 
