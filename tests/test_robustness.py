@@ -143,15 +143,24 @@ def test_bad_fmu_files_on_the_command_line(built_fmus, tmp_path, make, expect):
     assert leftovers(tmp_path / "tmp") == []
 
 
-def test_zero_mass_fails_initialisation_naming_the_parameter(built_fmus, tmp_path):
+def test_zero_mass_is_refused_before_anything_loads_by_the_parameter_class_bound(built_fmus, tmp_path):
+    """min="0" in the model description admits 0 kg; the parameter class says m > 0, and the command line
+    checks it first."""
     proc = run_cli(["simulate", "--fmu-dir", str(built_fmus["plant"].parent), "--set", "plant.m=0", "--quiet",
                     "--no-plots", "--out", str(tmp_path / "out")], tmp_path / "tmp")
-    assert proc.returncode == 1 and "Traceback" not in proc.stderr
-    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert "quadfmu simulate: error: plant.m: PlantParams.m = 0.0 kg is invalid: expected > 0 kg" in proc.stderr
+    assert not (tmp_path / "out" / "results.csv").exists() and leftovers(tmp_path / "tmp") == []
+
+
+def test_zero_mass_through_the_library_fails_initialisation_naming_the_parameter_without_pythonfmus_line(
+        built_fmus, tmp_path):
+    system = default_system(built_fmus)
+    system.components["plant"].parameters["m"] = 0.0
+    s = simulate(system, tmp_path / "out", RunOptions(stop=0.1, step=1e-3))
     assert s["status"] == "error" and s["failed_component"] == "plant" and s["steps"] == 0
-    assert "plant: fmi2ExitInitializationMode returned fatal at t = 0 s" in s["message"]
-    assert "parameter m = 0.0 kg is invalid: expected > 0 kg" in s["message"]
-    assert leftovers(tmp_path / "tmp") == []
+    assert s["message"] == ("plant: fmi2ExitInitializationMode returned fatal at t = 0 s: plant: initialisation "
+                            "failed: parameter m = 0.0 kg is invalid: expected > 0 kg")
 
 
 def test_sigterm_keeps_the_results(built_fmus, tmp_path):

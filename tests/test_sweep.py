@@ -71,8 +71,8 @@ def test_failed_runs_are_recorded_and_do_not_stop_the_sweep(built_fmus, tmp_path
                    "--fmu-dir", str(built_fmus["plant"].parent), "--out", str(tmp_path))
     assert proc.returncode == 0, proc.stderr
     rows = table(tmp_path / "runs.csv")
-    assert [r["status"] for r in rows] == ["completed", "error", "refused"]
-    assert "parameter m = 0.0 kg is invalid" in rows[1]["message"]
+    assert [r["status"] for r in rows] == ["completed", "refused", "refused"]  # 0 kg: the class's m > 0, first
+    assert "plant.m: PlantParams.m = 0.0 kg is invalid: expected > 0 kg" in rows[1]["message"]
     assert "plant.m: value 'abc' is not a number" in rows[2]["message"]
 
 

@@ -71,7 +71,7 @@ def test_a_reused_worker_gives_the_results_of_a_fresh_process(faulty_ssp, tmp_pa
         assert reused["status"] == "completed" and worker.pid == pid
         assert run(5, {"fault.mode": "4"}, timeout=3.0) == {"status": "timeout",
                                                            "message": "run exceeded the timeout of 3 s"}
-        fatal = run(6, {"plant.m": "0"})
+        fatal = run(6, {"plant.max_step": "0"})  # passes min="0"; the slave wants > 0 and fails fatally
         assert fatal["status"] == "error" and "fatal" in fatal["message"]
         after = run(7, GOOD, keep=tmp_path / "after")
         assert after["status"] == "completed" and worker.started == 3  # replaced after the hang and the fmi2Fatal

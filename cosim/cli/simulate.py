@@ -7,6 +7,7 @@ import os
 import sys
 from pathlib import Path
 
+from ..engine.loops import METHODS
 from ..errors import CosimError, SystemCheckError, UsageError
 from .common import (
     EXIT_RUN_FAILED,
@@ -42,20 +43,30 @@ def add(sub: argparse._SubParsersAction) -> None:
                      help="largest step with --tolerance (default --output-interval)")
     sim.add_argument("--step-timeout", type=float, default=None, metavar="SECONDS",
                      help="end the run (status timeout) when one FMU step takes longer than this")
+    sim.add_argument("--loop-method", default="aitken", choices=METHODS,
+                     help="how Gauss-Seidel solves algebraic loops at each communication point: Aitken-relaxed "
+                          "fixed point (default) or Newton with a finite-difference Jacobian")
+    sim.add_argument("--loop-tolerance", type=float, default=1e-10, metavar="TOL",
+                     help="residual of a solved loop, relative to 1 + |value| (default 1e-10)")
+    sim.add_argument("--loop-iterations", type=int, default=100, metavar="N",
+                     help="the most iterations of one loop solve; beyond, the run fails naming the loop (default 100)")
     sim.set_defaults(func=run, paths=SYSTEM_PATHS | {"out": ("folder", "--out")})
 
 
 def run(args: argparse.Namespace) -> int:
     from ..engine.options import RunOptions
     from ..engine.session import simulate
+    from ..quadrotor.checks import PARAMETER_BOUNDS
     from ..quadrotor.mission import MISSION
 
     record = [r.strip() for r in args.record.split(",") if r.strip()] if args.record else None
     options = RunOptions(stop=args.stop, step=args.step, algorithm=args.algorithm,
                          output_interval=args.output_interval, record=record, observers=(MISSION,),
+                         checks=(PARAMETER_BOUNDS,),
                          progress=not args.quiet and sys.stderr.isatty(), step_timeout=args.step_timeout,
                          tolerance=args.tolerance, min_step=args.min_step, max_step=args.max_step,
-                         report=to_stderr("simulate"))
+                         report=to_stderr("simulate"), loop_method=args.loop_method,
+                         loop_tolerance=args.loop_tolerance, loop_iterations=args.loop_iterations)
     with loaded_system(args) as system:
         try:
             summary = simulate(system, args.out, options)

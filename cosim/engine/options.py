@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from ..observe.protocol import ObserverSpec
 
@@ -32,6 +33,7 @@ class RunOptions:
     min_step: float | None = None  # smallest step with a tolerance [s] (default step / 10)
     max_step: float | None = None  # largest step with a tolerance [s] (default the output interval)
     report: Callable[[str], None] | None = None  # told each warning and note of the checks, before the first step
+    checks: Sequence[Callable[[Any, dict], list]] = ()  # more checks of the system before it runs: -> Problems
     loop_method: str = "aitken"  # how algebraic loops are solved (cosim.engine.loops): "aitken" or "newton"
     loop_tolerance: float = 1e-10  # their residual, relative to 1 + |x|
     loop_iterations: int = 100  # the most iterations of one solve

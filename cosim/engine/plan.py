@@ -59,10 +59,9 @@ class Plan:
                  scales: dict[Connection, Scale]) -> None:
         self.comps = comps
         self.recorded = recorded_columns(comps, record)
-        recorded_vars: dict[str, dict[str, list[str]]] = {n: {k: [] for k in (*_PORT_KINDS, "String", "Binary")}
-                                                          for n in comps}
+        recorded_vars: dict[str, dict[str, list[str]]] = {n: {"Real": [], "other": []} for n in comps}
         for col in self.recorded:
-            names = recorded_vars[col.comp][_port_kind(comps[col.comp].variables[col.var])]
+            names = recorded_vars[col.comp]["Real" if col.kind == "Real" else "other"]
             if col.var not in names:
                 names.append(col.var)
         watched = {n: [v.name for v in c.md.modelVariables if v.causality == "output" and value_kind(v) == "Real"
@@ -78,7 +77,7 @@ class Plan:
         self._links: dict[Connection, list[tuple]] = {}
         for kind in _PORT_KINDS:
             conns = by_type.get(kind, [])
-            outputs = {n: list(watched[n]) if kind == "Real" else list(recorded_vars[n][kind]) for n in comps}
+            outputs = {n: list(watched[n]) if kind == "Real" else [] for n in comps}
             inputs: dict[str, list[str]] = {n: [] for n in comps}
             for c in conns:
                 if c.src_var not in outputs[c.src]:
@@ -99,8 +98,8 @@ class Plan:
                 if kind == "Real":
                     self._links[c] = [(self.inp[c.dst][kind].view, i + e, self.out[c.src][kind].view, j + e, f, o)
                                       for e in range(size)]
-        self.texts = {n: {k: comps[n].text_port(recorded_vars[n][k]) for k in ("String", "Binary")
-                          if recorded_vars[n][k]} for n in comps}
+        # what is recorded but not a Real: read exactly, whatever its type and width, for the results only
+        self.reads = {n: comps[n].values_port(recorded_vars[n]["other"]) for n in comps if recorded_vars[n]["other"]}
         self.strings = {n: [(c.dst_var, comps[c.src], c.src_var) for c in by_type.get("String", []) if c.dst == n]
                         for n in comps}
         self.copies = {n: self._runs(n, "Real", sorted(t for t in transfers[n].get("Real", []) if t[3:] == (1.0, 0.0)))
@@ -135,19 +134,14 @@ class Plan:
         dst = self.inp[name][kind].view
         return [(dst[i:i + n], self.out[src][kind].view[j:j + n]) for i, src, j, n in runs]
 
-    def _other_sources(self) -> tuple[list[tuple[Any, int, bool]], list[str]]:
-        """Where each recorded value that is not Real is read: ``(port or text port, index, is text)``."""
+    def _other_sources(self) -> tuple[list[tuple[Any, int]], list[str]]:
+        """Where each recorded value that is not Real is read: ``(values port, index)``."""
         sources, names = [], []
         for col in self.recorded:
-            if col.kind == "Real":
-                continue
-            if col.kind in ("String", "Binary"):
-                port = self.texts[col.comp][col.kind]
-                sources.append((port, port.offsets[col.var][0] + col.element, True))
-            else:
-                port = self.out[col.comp][col.kind]
-                sources.append((port.view, port.offsets[col.var][0] + col.element, False))
-            names.append(col.name)
+            if col.kind != "Real":
+                port = self.reads[col.comp]
+                sources.append((port, port.offsets[col.var][0] + col.element))
+                names.append(col.name)
         return sources, names
 
     def _picker(self) -> Callable[[Sequence[Any], Sequence[Any]], Sequence[Any]] | None:
@@ -168,7 +162,7 @@ class Plan:
 
     def others(self) -> list[Any]:
         """The recorded values that are not Real, in the order of :attr:`other_columns` (as last read)."""
-        return [src.texts[i] if text else src[i] for src, i, text in self._others]
+        return [port.values[i] for port, i in self._others]
 
     def puller(self, name: str) -> Callable[[], None]:
         """``pull()``: copy the connected outputs into ``name``'s input buffers and set them."""
@@ -200,7 +194,8 @@ class Plan:
 
     def getter(self, name: str) -> Callable[[], None]:
         """``get()``: read ``name``'s connected and recorded outputs, of every type."""
-        ports = [p.transfer for p in self.out[name].values()] + [p.transfer for p in self.texts[name].values()]
+        ports = [p.transfer for p in self.out[name].values()] + ([self.reads[name].transfer] if name in self.reads
+                                                                 else [])
         if len(ports) == 1:
             return ports[0]
 
@@ -230,9 +225,3 @@ class Plan:
         for head in self._heads:
             out += head.tolist()
         return out
-
-
-def _port_kind(var: Any) -> str:
-    k = transfer_type(var)
-    return k if k in (*_PORT_KINDS, "String", "Binary") else "Real"
-

@@ -113,6 +113,8 @@ class Session:
                                    "(canGetAndSetFMUState in FMI 3.0); "
                                    f"these FMUs cannot save their state: {', '.join(stateless)}")
         problems = self._structure + parameter_problems(system, self.mds)
+        for check in options.checks:  # a model's own rules, e.g. its parameter classes' bounds
+            problems += check(system, self.mds)
         errors = [p for p in problems if p.level == "error"]
         if errors:
             raise SystemCheckError(errors)

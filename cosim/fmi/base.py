@@ -34,7 +34,7 @@ from typing import Any, ClassVar
 from ..errors import FmiError, FmuLoadError
 from .archive import EXTRACTIONS, Lease
 from .kinds import shape, size, unrecordable, unsupported
-from .ports import BUFFERS, ConvertingPort, Port, TextPort
+from .ports import BUFFERS, ConvertingPort, Port, ValuesPort
 
 __all__ = ["FmuComponent", "shared_signatures"]
 
@@ -44,6 +44,7 @@ __all__ = ["FmuComponent", "shared_signatures"]
 _UNFREED: list[tuple[Any, Any]] = []
 
 _STRING = (ctypes.c_char_p, "String")
+_NOISE = ("Fatal py exception encountered",)  # pythonfmu's line after an exception its slave already explained
 
 
 @functools.cache
@@ -158,12 +159,17 @@ class FmuComponent:
         self.check(self.FMI + function, self.function(function)(self.handle, *args))
 
     def last_message(self) -> str:
-        """The FMU's newest messages of status warning or worse (up to three, oldest first)."""
+        """The FMU's newest messages of status warning or worse (up to three, oldest first).
+
+        pythonfmu's C layer follows a slave's own message with a line of its own that says no more
+        (:data:`_NOISE`); it is left out when there is another.
+        """
         found: list[str] = []
         for status, text in reversed(self.messages):
             if status == "ok":
                 break
-            found.append(" ".join(text.split()))
+            if not text.startswith(_NOISE) or len(self.messages) == 1:
+                found.append(" ".join(text.split()))
             if len(found) == 3:
                 break
         if not found and self.messages:
@@ -353,17 +359,20 @@ class FmuComponent:
                  for suffix, (ctype, index) in groups.items()]
         return ConvertingPort(self, names, vrs, sizes, buffer, verb == "Get", calls)
 
-    def text_port(self, names: list[str]) -> TextPort:
-        """A reader of String variables, or of FMI 3.0 Binary ones, for the results (one kind per port)."""
-        binary = bool(names) and self.variables[names[0]].type == "Binary"
-        suffix = "Binary" if binary else "String"
-        for n in names:
-            why = unrecordable(self.variables[n])
+    def values_port(self, names: list[str]) -> ValuesPort:
+        """A reader of variables of any kind (FMI 3.0 binaries included), for the results."""
+        groups: dict[str, tuple[Any, list[int]]] = {}
+        for i, n in enumerate(names):
+            v = self.variables[n]
+            why = unrecordable(v)
             if why:
-                raise FmiError(self.name, f"{self.FMI}Get{suffix}", 3, self.time, f"{n} is {why}")
-        return TextPort(self, self.address(f"Get{suffix}"), [self.variables[n].valueReference for n in names],
-                        [size(self.variables[n]) for n in names], f"{self.FMI}Get{suffix}", self.COUNTED, binary,
-                        names)
+                raise FmiError(self.name, f"{self.FMI}Get", 3, self.time, f"{n} is {why}")
+            ctype, suffix = (None, "Binary") if v.type == "Binary" else self._native(n)[1:]
+            groups.setdefault(suffix, (ctype, []))[1].append(i)
+        calls = [(self.address(f"Get{suffix}"), ctype, f"{self.FMI}Get{suffix}", index)
+                 for suffix, (ctype, index) in groups.items()]
+        return ValuesPort(self, names, [self.variables[n].valueReference for n in names],
+                          [size(self.variables[n]) for n in names], calls, self.COUNTED)
 
     # ----------------------------------------------------------------------------- FMU state
     def get_state(self) -> c_void_p:

@@ -9,8 +9,8 @@ converted element by element. An integer that does not fit the 32 bits that conn
 refused, naming the variable.
 
 A port counts values, not variables: an FMI 3.0 array of dimensions 3x2 is one value reference and
-six values, in row-major order, at :attr:`Port.offsets` ``[name]``. Strings and FMI 3.0 binaries
-are read for the results only, by a :class:`TextPort`.
+six values, in row-major order, at :attr:`Port.offsets` ``[name]``. What is recorded but not a Real
+is read by a :class:`ValuesPort`, exactly, whatever its type and width.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from typing import Any, Protocol
 
 from ..errors import FmiError
 
-__all__ = ["BUFFERS", "ConvertingPort", "Port", "PortOwner", "TextPort"]
+__all__ = ["BUFFERS", "ConvertingPort", "Port", "PortOwner", "ValuesPort"]
 
 BUFFERS = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int, "Enumeration": ctypes.c_int}
 """The engine's buffer type of each kind."""
@@ -164,49 +164,61 @@ def _offsets(names: list[str], sizes: list[int]) -> dict[str, tuple[int, int]]:
     return out
 
 
-class TextPort:
-    """Reads strings (FMI 2.0 and 3.0) or FMI 3.0 binaries for the results: :attr:`texts` after each
-    :meth:`transfer`, a binary as hex.
+class ValuesPort:
+    """Reads variables of any kind for the results, exactly: :attr:`values` after each :meth:`transfer`.
+
+    One call per FMU type, on a buffer of that type: integers of every width come out as Python
+    integers (no 32-bit limit: nothing is connected through this port), booleans as 0 or 1, strings
+    as text, FMI 3.0 binaries as hex.
 
     Parameters
     ----------
     owner : PortOwner
-    address : int
-        ``fmi2GetString``, ``fmi3GetString`` or ``fmi3GetBinary``.
+    names : list of str
+        The variables, whose values :attr:`offsets` locates in :attr:`values`.
     vrs, sizes : list of int
-        Value references and the number of values of each.
-    function : str
-        The function's name, for messages.
+        Their value references and numbers of values.
+    groups : list of (address, ctype, function, indices)
+        One call per FMU type: the getter's address, the FMU's C type (``None`` for a binary), its
+        name and the positions of its variables in ``names``.
     counted : bool
         Pass ``nValues`` (FMI 3.0).
-    binary : bool
-        ``fmi3GetBinary``: each value comes with its size, and is written as hex.
-    names : list of str
-        The variables, whose values :attr:`offsets` locates in :attr:`texts`.
     """
 
-    def __init__(self, owner: PortOwner, address: int, vrs: list[int], sizes: list[int], function: str,
-                 counted: bool, binary: bool = False, names: list[str] | None = None) -> None:
-        self.owner, self.function, self.binary = owner, function, binary
-        self.offsets = _offsets(names or [], sizes if names else [])
+    def __init__(self, owner: PortOwner, names: list[str], vrs: list[int], sizes: list[int],
+                 groups: list[tuple[int, Any, str, list[int]]], counted: bool) -> None:
+        self.owner = owner
+        self.offsets = _offsets(names, sizes)
         self.n = sum(sizes)
-        self.texts: list[str] = [""] * self.n
-        self._values = (ctypes.c_void_p if binary else ctypes.c_char_p) * self.n
-        self._values = self._values()
-        self._sizes = (ctypes.c_size_t * self.n)()
-        head = (ctypes.c_void_p(owner.handle), (ctypes.c_uint32 * len(vrs))(*vrs), ctypes.c_size_t(len(vrs)))
-        self._args = head + ((self._sizes,) if binary else ()) + (self._values,)
-        if counted:
-            self._args += (ctypes.c_size_t(self.n),)
-        self._call = owner.direct(address)
+        self.values: list[Any] = [0] * self.n
+        handle = ctypes.c_void_p(owner.handle)
+        self._calls = []
+        for address, ctype, function, index in groups:
+            elements = [e for i in index for e in range(self.offsets[names[i]][0], sum(self.offsets[names[i]]))]
+            native = ((ctypes.c_void_p if ctype is None else ctype) * len(elements))()
+            sizes_of = (ctypes.c_size_t * len(elements))() if ctype is None else None
+            args = (handle, (ctypes.c_uint32 * len(index))(*(vrs[i] for i in index)), ctypes.c_size_t(len(index)))
+            args += ((sizes_of,) if sizes_of is not None else ()) + (native,)
+            if counted:
+                args += (ctypes.c_size_t(len(elements)),)
+            self._calls.append((owner.direct(address), args, native, sizes_of, elements, function, ctype))
 
     def transfer(self) -> None:
-        """Read the values into :attr:`texts`."""
-        status = self._call(*self._args)
-        if status:
-            self.owner.check(self.function, status)
-        if self.binary:
-            self.texts = [ctypes.string_at(v, s).hex() if v else "" for v, s in zip(self._values, self._sizes,
-                                                                                    strict=True)]
-        else:
-            self.texts = [v.decode("utf-8", "replace") if v is not None else "" for v in self._values]
+        """Read every value into :attr:`values`."""
+        values = self.values
+        for call, args, native, sizes_of, elements, function, ctype in self._calls:
+            status = call(*args)
+            if status:
+                self.owner.check(function, status)
+            if ctype is None:  # binary: bytes as hex
+                for j, e in enumerate(elements):
+                    values[e] = ctypes.string_at(native[j], sizes_of[j]).hex() if native[j] else ""
+            elif ctype is ctypes.c_char_p:
+                for j, e in enumerate(elements):
+                    values[e] = native[j].decode("utf-8", "replace") if native[j] is not None else ""
+            elif ctype is ctypes.c_bool:
+                for j, e in enumerate(elements):
+                    values[e] = int(native[j])
+            else:
+                for j, e in enumerate(elements):
+                    values[e] = native[j]

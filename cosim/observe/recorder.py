@@ -64,7 +64,8 @@ class CsvRecorder:
         self.rows = 0
         self._flush_every = flush_every
         self._fh: IO[str] | None = open(self.path, "w", encoding="utf-8", newline="\n")
-        self._fh.write(",".join(("time", *self.columns)) + "\n")
+        # a name with a comma (an element of a 2-D array, c.A[1,2]) is quoted, as CSV wants
+        self._fh.write(",".join(quote(c) if "," in c or '"' in c else c for c in ("time", *self.columns)) + "\n")
         self._fh.flush()
         self._format = ",".join(["%.9g"] + [FORMATS[k] for k in kinds]) + "\n"  # one format call per row
         self._text = [i for i, k in enumerate(kinds) if k == "String"]
@@ -209,9 +210,16 @@ def read_columns(path: Path) -> dict[str, np.ndarray]:
 
 def _column(cells: list[str]) -> np.ndarray:
     try:
-        return np.array([int(c) for c in cells], dtype=np.int64)
+        ints = [int(c) for c in cells]
     except ValueError:
         pass
+    else:
+        for dtype in (np.int64, np.uint64):  # a UInt64 beyond the signed range; else Python integers
+            try:
+                return np.array(ints, dtype=dtype)
+            except OverflowError:
+                continue
+        return np.array(ints, dtype=object)
     try:
         return np.array([float(c) for c in cells], dtype=float)
     except ValueError:

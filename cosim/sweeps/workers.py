@@ -202,6 +202,7 @@ def _execute(job: Job, sessions: dict, scratch: Path) -> tuple[dict, bool]:
     from ..engine.options import RunOptions
     from ..engine.session import Session
     from ..errors import CosimError, SystemCheckError
+    from ..quadrotor.checks import PARAMETER_BOUNDS
     from ..quadrotor.mission import MISSION
     from ..system.ssp import read_ssp
 
@@ -214,6 +215,7 @@ def _execute(job: Job, sessions: dict, scratch: Path) -> tuple[dict, bool]:
             session = sessions[job.digest] = Session(system)
         stop = job.stop if job.stop is not None else session.system.stop
         options = RunOptions(stop=job.stop, step=job.step, algorithm=job.algorithm, observers=(MISSION,),
+                             checks=(PARAMETER_BOUNDS,),
                              output_interval=0.01 if job.keep or stop is None else stop)
         summary = session.run(Path(job.keep) if job.keep else scratch, options, job.settings)
     except SystemCheckError as exc:

@@ -47,4 +47,14 @@ fmi3Status fmi3Terminate(fmi3Instance c) { return fmi3OK; }
 #define TEST_FMU3_SAY(self, status, message) \
     do { if ((self)->logger) (self)->logger((self)->env, (status), "logStatusError", (message)); } while (0)
 
+/* `static fmi3Status refuse(T *self, function, vr)` for an instance type T: logs that `vr` is not a
+ * variable of the function's type here, and returns fmi3Error. */
+#define TEST_FMU3_REFUSE(T)                                                                                 \
+    static fmi3Status refuse(T *self, const char *function, fmi3ValueReference vr) {                       \
+        char msg[160];                                                                                    \
+        snprintf(msg, sizeof msg, "%s: value reference %u is not a variable of that type here", function, vr); \
+        TEST_FMU3_SAY(self, fmi3Error, msg);                                                              \
+        return fmi3Error;                                                                                 \
+    }
+
 #endif

@@ -1,8 +1,8 @@
 /* The FMI 3.0 functions that the test FMUs do not implement, each refusing with fmi3Error (or NULL).
  * FMI 3.0 hosts such as fmpy look up every function when they load a binary, so all of them must exist.
  * An FMU that implements a group defines its macro before including this file:
- * TEST_FMU3_HAS_TYPES (Float32, Int32, Boolean and String get and set), TEST_FMU3_HAS_STATE (FMU state),
- * TEST_FMU3_HAS_RESET (fmi3Reset). */
+ * TEST_FMU3_HAS_TYPES (Float32, Int32, Boolean and String get and set), TEST_FMU3_HAS_WIDTHS (the other
+ * integer widths and Binary, get and set), TEST_FMU3_HAS_STATE (FMU state), TEST_FMU3_HAS_RESET (fmi3Reset). */
 #ifndef TEST_FMU3_UNSUPPORTED_H
 #define TEST_FMU3_UNSUPPORTED_H
 
@@ -27,6 +27,7 @@ fmi3Status fmi3EnterEventMode(fmi3Instance instance) { return fmi3Error; }
 #ifndef TEST_FMU3_HAS_RESET
 fmi3Status fmi3Reset(fmi3Instance instance) { return fmi3Error; }
 #endif
+#ifndef TEST_FMU3_HAS_WIDTHS
 fmi3Status fmi3GetInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Int8 values[], size_t nValues) { return fmi3Error; }
 fmi3Status fmi3GetUInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt8 values[], size_t nValues) { return fmi3Error; }
 fmi3Status fmi3GetInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Int16 values[], size_t nValues) { return fmi3Error; }
@@ -35,7 +36,9 @@ fmi3Status fmi3GetUInt32(fmi3Instance instance, const fmi3ValueReference valueRe
 fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Int64 values[], size_t nValues) { return fmi3Error; }
 fmi3Status fmi3GetUInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt64 values[], size_t nValues) { return fmi3Error; }
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, size_t valueSizes[], fmi3Binary values[], size_t nValues) { return fmi3Error; }
+#endif
 fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Clock values[]) { return fmi3Error; }
+#ifndef TEST_FMU3_HAS_WIDTHS
 fmi3Status fmi3SetInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Int8 values[], size_t nValues) { return fmi3Error; }
 fmi3Status fmi3SetUInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt8 values[], size_t nValues) { return fmi3Error; }
 fmi3Status fmi3SetInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Int16 values[], size_t nValues) { return fmi3Error; }
@@ -44,6 +47,7 @@ fmi3Status fmi3SetUInt32(fmi3Instance instance, const fmi3ValueReference valueRe
 fmi3Status fmi3SetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Int64 values[], size_t nValues) { return fmi3Error; }
 fmi3Status fmi3SetUInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3UInt64 values[], size_t nValues) { return fmi3Error; }
 fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const size_t valueSizes[], const fmi3Binary values[], size_t nValues) { return fmi3Error; }
+#endif
 fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, const fmi3Clock values[]) { return fmi3Error; }
 fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference valueReference, size_t* nDependencies) { return fmi3Error; }
 fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent, size_t elementIndicesOfDependent[], fmi3ValueReference independents[], size_t elementIndicesOfIndependents[], fmi3DependencyKind dependencyKinds[], size_t nDependencies) { return fmi3Error; }

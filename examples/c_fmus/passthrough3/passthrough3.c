@@ -21,12 +21,7 @@ typedef struct {
     int initialized;
 } Pass;
 
-static fmi3Status refuse(Pass *p, const char *function, fmi3ValueReference vr) {
-    char msg[160];
-    snprintf(msg, sizeof msg, "%s: value reference %u is not a variable of that type here", function, vr);
-    TEST_FMU3_SAY(p, fmi3Error, msg);
-    return fmi3Error;
-}
+TEST_FMU3_REFUSE(Pass)
 
 fmi3Instance fmi3InstantiateCoSimulation(TEST_FMU3_INSTANTIATE_PARAMS) {
     TEST_FMU3_NEW_INSTANCE(Pass, p);
