@@ -370,3 +370,36 @@ def test_a_loop_that_does_not_converge_ends_the_run_as_failed_naming_it(tmp_path
                                    "residual ")
     assert s["message"].endswith("after 1 iterations (aitken, tolerance 1e-14)")
     assert data[-1, 0] == 0.0
+
+
+def test_under_step_control_a_discarded_step_is_rolled_back_and_tried_shorter(tmp_path):
+    """An FMU that cannot complete steps longer than 20 ms: each is discarded, rolled back and halved."""
+    comps = oscillator()
+    position = comps["p"]._equations
+
+    def short_only(c, t, h):
+        if h > 0.02 + 1e-12:
+            raise FmiError("p", "fakeDoStep", 2, t, f"a step of {h:g} s is too long")
+        position(c, t, h)
+
+    comps["p"]._equations = short_only
+    s, header, data = execute(comps, SPRING, tmp_path, 1.0, 0.1, output_interval=0.5, tolerance=1e-3,
+                              min_step=0.001, max_step=0.1)
+    control = s["step_control"]
+    assert s["status"] == "completed" and control["steps_discarded"] >= 1
+    assert control["largest_step"] <= 0.02 + 1e-12
+    assert max(h for _, h in comps["p"].steps()) > 0.02  # longer steps were tried, and refused
+    x = column(header, data, "p.x")
+    assert abs(x[-1] - math.cos(1.0)) < 0.05
+
+
+def test_a_discard_at_the_smallest_step_stays_an_error(tmp_path):
+    comps = oscillator()
+
+    def never(c, t, h):
+        raise FmiError("p", "fakeDoStep", 2, t, "cannot step at all")
+
+    comps["p"]._equations = never
+    s, _, _ = execute(comps, SPRING, tmp_path, 1.0, 0.1, output_interval=0.5, tolerance=1e-3, min_step=0.001)
+    assert s["status"] == "discarded"
+    assert s["message"] == "p: fakeDoStep returned discard at t = 0 s: cannot step at all"
