@@ -140,3 +140,18 @@ def test_missing_and_non_zip_files(tmp_path):
     (tmp_path / "text.fmu").write_text("hello")
     with pytest.raises(FmuLoadError, match=r"not an FMU \(not a zip archive\)"):
         inspect_fmu("plant", tmp_path / "text.fmu")
+
+
+def test_an_array_parameter_takes_its_values_separated_by_spaces_or_commas():
+    from cosim.system.checks import coerce_value
+
+    from .fakes import Var
+
+    var = Var("k", "parameter", "Float64", "0 0 0", dimensions=[SimpleNamespace(start=3, valueReference=None)])
+    assert coerce_value(var, "1 2.5 -3") == [1.0, 2.5, -3.0] and coerce_value(var, "1,2,3") == [1.0, 2.0, 3.0]
+    assert coerce_value(var, [4, 5, 6]) == [4.0, 5.0, 6.0]
+    with pytest.raises(ValueError, match=r"k is an array of dimensions 3: it takes 3 values, not 2"):
+        coerce_value(var, "1 2")
+    var.max = 2.0
+    with pytest.raises(ValueError, match=r"value 3\.0 is invalid: expected <= 2"):
+        coerce_value(var, "1 2 3")
