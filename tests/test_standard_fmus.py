@@ -180,3 +180,20 @@ def test_the_command_line_ends_an_fmus_run_with_exit_0_and_rows_every_coarse_ste
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["t_end"] == pytest.approx(0.6) and summary["rows"] == 7
     assert (tmp_path / "out" / "signals_c.png").is_file()  # the numeric outputs plotted, the string left out
+
+
+@pytest.mark.parametrize(("method", "mean_iterations"), [("aitken", 40), ("newton", 2)])
+def test_an_fmi3_loop_through_arrays_meets_its_closed_form_element_by_element(fmus, tmp_path, method,
+                                                                               mean_iterations):
+    """Two types3 closed through their array feedthroughs: a.ya -> b.ua, and b.ya -> a.ua at half gain.
+    With ya[k] = (k + 1) ua[k] + t: a.ua[k] = t (k + 2) / 2 / (1 - (k + 1)^2 / 2), loop gains 0.5, 2, 4.5."""
+    comps = {"a": Component("a", fmus["types3"]), "b": Component("b", fmus["types3"])}
+    links = [Connection("a", "ya", "b", "ua"), Connection("b", "ya", "a", "ua", transform=(0.5, 0.0))]
+    s = simulate(System("loop3", comps, links, 0.0, 0.5, 0.1), tmp_path,
+                 RunOptions(loop_method=method, loop_tolerance=1e-12, record=["a.ua", "b.ua"]))
+    assert s["status"] == "completed", s["message"]
+    got = read_columns(tmp_path / "results.csv")
+    for k in range(3):
+        exact = 0.5 * got["time"] * (k + 2) / (1.0 - 0.5 * (k + 1) ** 2)
+        np.testing.assert_allclose(got[f"a.ua[{k + 1}]"], exact, rtol=1e-10, atol=1e-12)
+    assert s["loops"]["steps"][0]["mean_iterations"] <= mean_iterations
