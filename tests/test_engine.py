@@ -403,3 +403,19 @@ def test_a_discard_at_the_smallest_step_stays_an_error(tmp_path):
     s, _, _ = execute(comps, SPRING, tmp_path, 1.0, 0.1, output_interval=0.5, tolerance=1e-3, min_step=0.001)
     assert s["status"] == "discarded"
     assert s["message"] == "p: fakeDoStep returned discard at t = 0 s: cannot step at all"
+
+
+def test_an_array_sized_by_a_structural_parameter_is_noted_and_refused_where_it_is_named(tmp_path):
+    from types import SimpleNamespace
+
+    sized = Var("ys", "output", "Float64", None, dimensions=[SimpleNamespace(start=None, valueReference=7)])
+    comp = FakeComponent("c", [real("y", "output"), sized])
+    system = System("s", {"c": Component("c", comp.path)}, [], 0.0, 1.0, 0.1)
+    notes = [str(p) for p in check_system(system, {"c": comp.md}) if p.level == "note"]
+    assert notes == ["note: c.ys: not recorded: it is an FMI 3.0 array whose dimensions ((value reference 7)) are "
+                     "set by a structural parameter; only arrays of fixed dimensions are supported"]
+    comps = instantiated(comp)
+    wiring = Wiring.of(system, {"c": comp.md})
+    assert Plan(system, comps, None, wiring.scales).recorded_columns == ["c.y"]  # left out by default
+    with pytest.raises(SystemCheckError, match=r"c\.ys: cannot record: ys is an FMI 3\.0 array whose dimensions"):
+        Plan(system, comps, ["c.ys"], wiring.scales)

@@ -13,7 +13,7 @@ from typing import Any
 from fmus.core.fields import check_range, parse_bool
 
 from ..errors import Problem
-from ..fmi.kinds import describe_shape, shape, size, transfer_type, unsupported
+from ..fmi.kinds import describe_shape, shape, size, transfer_type, unrecordable, unsupported
 from ..fmi.kinds import kind as value_kind
 from .graph import init_loops, loops
 from .model import Connection, System
@@ -139,6 +139,8 @@ def structure_problems(system: System, mds: dict[str, Any]) -> list[Problem]:
             if v.causality == "input" and (name, v.name) not in drivers:
                 problems.append(Problem("warning", name, v.name,
                                         f"input not connected; it keeps its start value {v.start}"))
+            elif v.causality == "output" and (why := unrecordable(v)):
+                problems.append(Problem("note", name, v.name, f"not recorded: it is {why}"))
     if not any(p.level == "error" for p in problems):
         problems += loop_problems(system, mds)
     return problems
