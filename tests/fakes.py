@@ -91,7 +91,6 @@ class FakeComponent(FmuComponent):
         super().__init__(name, Path(f"{name}.fake"), description(variables, feedthrough or {}, can_get_state))
         self.values = {v.name: v.start for v in variables}
         self._outputs = outputs
-        self.reads = 0  # how many batched or single reads the engine made
         self.names = {v.valueReference: v.name for v in variables}
         self.log: list[tuple] = []
         self._equations = step or (lambda comp, t, h: None)
@@ -113,7 +112,6 @@ class FakeComponent(FmuComponent):
 
     def _getter(self, kind: str) -> Callable:
         def get(handle, vrs, n, values, *count) -> int:
-            self.reads += 1
             if self._outputs is not None:
                 self._outputs(self)
             for i in range(n.value):

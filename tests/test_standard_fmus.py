@@ -197,3 +197,12 @@ def test_an_fmi3_loop_through_arrays_meets_its_closed_form_element_by_element(fm
         exact = 0.5 * got["time"] * (k + 2) / (1.0 - 0.5 * (k + 1) ** 2)
         np.testing.assert_allclose(got[f"a.ua[{k + 1}]"], exact, rtol=1e-10, atol=1e-12)
     assert s["loops"]["steps"][0]["mean_iterations"] <= mean_iterations
+
+
+def test_a_rate_of_its_own_for_a_member_of_a_loop_is_refused_before_anything_runs(fmus, tmp_path):
+    from cosim import OptionsError
+
+    with pytest.raises(OptionsError, match=r"^b: a communication step of 2 base steps, but it is in the algebraic "
+                                           r"loop a\.u -> a\.y -> b\.u -> b\.y -> a\.u"):
+        simulate(_loop(fmus, 0.5, 0.25, 0.8, -0.5), tmp_path, RunOptions(rates={"b": 0.2}))
+    assert not (tmp_path / "results.csv").exists()

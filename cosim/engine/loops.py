@@ -156,14 +156,17 @@ class LoopSolver:
     links : callable
         ``links(connection)``: each value it carries, ``(input view, place, output view, place, f, o)``.
     sends, gets : dict of callable
-        By member: set its inputs, read its outputs.
+        By member: set its inputs, read its Real outputs (what the loop's connections carry).
     settings : LoopSettings
+    after : list of callable
+        Read, once the loop is solved, what else the members give (their outputs of other types and
+        the recorded ones); default nothing.
     """
 
     def __init__(self, loop: Loop, order: Sequence[str], links: Callable[[Any], list[tuple]],
                  sends: dict[str, Callable[[], None]], gets: dict[str, Callable[[], None]],
-                 settings: LoopSettings) -> None:
-        self.loop, self.settings = loop, settings
+                 settings: LoopSettings, after: Sequence[Callable[[], None]] = ()) -> None:
+        self.loop, self.settings, self._after = loop, settings, list(after)
         torn, forward = tear(order, loop.connections)
         self.torn = [str(c) for c in torn]
         self._torn = [link for c in torn for link in links(c)]
@@ -193,6 +196,8 @@ class LoopSolver:
             _, k, residual = solve(self._g, [dst[i] for dst, i, *_ in self._torn], self.settings)
         except LoopNotConverged as exc:
             raise RunEnded(failure(self.loop, t, exc, self.settings)) from None
+        for read in self._after:
+            read()
         self.solves += 1
         self.iterations += k
         self.most = max(self.most, k)

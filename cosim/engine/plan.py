@@ -42,7 +42,7 @@ class Plan:
         The connections.
     comps : dict
         The instantiated components by name (:class:`~cosim.fmi.FmuComponent`, or anything with
-        its ``md``, ``variables``, ``port``, ``text_port``, ``get_value`` and ``set_value``).
+        its ``md``, ``variables``, ``port``, ``values_port``, ``get_value`` and ``set_value``).
     record : list of str or None
         What to record (:func:`~cosim.engine.selection.recorded_columns`); ``None`` for every output
         but ``der_*``.
@@ -104,8 +104,8 @@ class Plan:
                         for n in comps}
         self.copies = {n: self._runs(n, "Real", sorted(t for t in transfers[n].get("Real", []) if t[3:] == (1.0, 0.0)))
                        for n in comps}
-        self.scaled = {n: [(self.inp[n]["Real"].view, i, self.out[src]["Real"].view, j, f, o)
-                           for i, src, j, f, o in transfers[n].get("Real", []) if (f, o) != (1.0, 0.0)] for n in comps}
+        self.scaled = {n: [link for c in by_type.get("Real", []) if c.dst == n for link in self._links[c]
+                           if link[4:] != (1.0, 0.0)] for n in comps}
         self.discrete = {n: [(self.inp[n][k], self._runs(n, k, sorted(transfers[n][k]))) for k in ("Integer", "Boolean")
                              if k in transfers[n]] for n in comps}
         self._connected = sorted({(src, j) for n in comps for _, src, j, _, _ in transfers[n].get("Real", [])})
@@ -204,6 +204,10 @@ class Plan:
                 transfer()
 
         return get
+
+    def reads_more(self, name: str) -> bool:
+        """Whether ``name``'s :meth:`getter` reads more than its Real outputs."""
+        return len(self.out[name]) > 1 or name in self.reads
 
     def connected(self) -> list[float]:
         """The values of the Real outputs that feed a connection (what a step's error is measured on)."""

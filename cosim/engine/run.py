@@ -118,7 +118,8 @@ class Run:
                     order = self.wiring.order
                     self.loops = [LoopSolver(loop, sorted(loop.components, key=order.index), plan.links,
                                              {n: plan.inp[n]["Real"].transfer for n in loop.components},
-                                             {n: plan.getter(n) for n in loop.components}, settings)
+                                             {n: plan.out[n]["Real"].transfer for n in loop.components}, settings,
+                                             [plan.getter(n) for n in loop.components if plan.reads_more(n)])
                                   for loop in self.wiring.loops]
                 observers = self._observers(plan)
                 for name in self.comps:

@@ -22,8 +22,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import NamedTuple
 
-from ..errors import OptionsError
-
 __all__ = ["Entry", "macro_step", "single_rate"]
 
 
@@ -83,9 +81,6 @@ def macro_step(entries: list[Entry], jacobi: bool, h: float) -> Callable[[int, f
     if all(e.every == 1 for e in entries):
         single = single_rate(entries, jacobi)
         return lambda k, t: single(t, h)
-    if any(e.settle is not None and e.every != 1 for e in entries):
-        raise OptionsError("the components of an algebraic loop step at the base rate; give none of them a rate "
-                           "of its own")
     rated = [(e.pull, e.advance, e.get, e.every, e.every * h, e.settle) for e in entries]
     slow = [(get, m) for _, _, get, m, _, _ in rated if m > 1 or jacobi]
 

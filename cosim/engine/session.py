@@ -106,6 +106,9 @@ class Session:
         options = options or RunOptions()
         system = self.with_parameters(settings or {})
         grid = grid_of(system, options)
+        if self._wiring is None:
+            self._wiring = Wiring.of(self.system, self.mds)
+        self._wiring.check_rates(grid.rates)
         if grid.control is not None:
             stateless = [f"{n} ({c.path})" for n, c in self.comps.items() if not c.md.coSimulation.canGetAndSetFMUstate]
             if stateless:
@@ -129,8 +132,6 @@ class Session:
         router = LogRouter()
         try:
             self._renew(router)
-            if self._wiring is None:
-                self._wiring = Wiring.of(self.system, self.mds)
             run = Run(system, self.comps, options, out_dir, grid, self._wiring)
             summary = run.execute()
             self.runs += 1

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..errors import LoopNotConverged, RunEnded
+from ..errors import LoopNotConverged, OptionsError, RunEnded
 from ..fmi.kinds import transfer_type
 from ..system.checks import coerce_value, real_scale
 from ..system.graph import Loop, init_order, loops, step_order
@@ -38,6 +38,20 @@ class Wiring:
         scales = {c: real_scale(system, mds, c) for c in system.connections
                   if transfer_type(variables[c.src][c.src_var]) == "Real"}
         return cls(step_order(system, mds), init_order(system, mds), scales, loops(system, mds))
+
+    def check_rates(self, rates: dict[str, int]) -> None:
+        """Refuse a rate of its own for a component of an algebraic loop (its members step together).
+
+        Raises
+        ------
+        OptionsError
+            Naming the component, the loop and the rate.
+        """
+        for loop in self.loops:
+            for name in loop.components:
+                if rates.get(name, 1) != 1:
+                    raise OptionsError(f"{name}: a communication step of {rates[name]} base steps, but it is in the "
+                                       f"algebraic loop {loop}, whose components step together at the base step")
 
 
 def initialise(system: System, comps: dict[str, Any], wiring: Wiring, start: float, stop: float,

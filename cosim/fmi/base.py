@@ -33,7 +33,7 @@ from typing import Any, ClassVar
 
 from ..errors import FmiError, FmuLoadError
 from .archive import EXTRACTIONS, Lease
-from .kinds import shape, size, unrecordable, unsupported
+from .kinds import element_names, shape, size, unrecordable, unsupported
 from .ports import BUFFERS, ConvertingPort, Port, ValuesPort
 
 __all__ = ["FmuComponent", "shared_signatures"]
@@ -298,15 +298,32 @@ class FmuComponent:
 
     # ----------------------------------------------------------------------------- single values
     def _native(self, name: str, setting: bool = False) -> tuple[Any, Any, str]:
+        """The variable, its C type (``None`` for a binary, which is only read) and its type's name in the
+        getters and setters."""
         v = self.variables[name]
         why = unsupported(v) if setting else unrecordable(v)
         if why:
             raise FmiError(self.name, f"{self.FMI}{'Set' if setting else 'Get'}", 3, self.time, f"{name} is {why}")
+        if v.type == "Binary":  # unsupported() refuses to set one
+            return v, None, "Binary"
         ctype, suffix = _STRING if v.type == "String" else self.NATIVE[v.type]
         return v, ctype, suffix
 
+    def _calls(self, names: list[str], verb: str) -> list[tuple[int, Any, str, list[int]]]:
+        """One call per FMU type over ``names``: ``(address, C type, function name, positions in names)``."""
+        groups: dict[str, tuple[Any, list[int]]] = {}
+        for i, n in enumerate(names):
+            ctype, suffix = self._native(n, setting=verb == "Set")[1:]
+            groups.setdefault(suffix, (ctype, []))[1].append(i)
+        return [(self.address(verb + suffix), ctype, f"{self.FMI}{verb}{suffix}", index)
+                for suffix, (ctype, index) in groups.items()]
+
     def _single(self, verb: str, name: str, value: Any = None) -> Any:
         v, ctype, suffix = self._native(name, setting=verb == "Set")
+        if ctype is None:  # a binary, read as hex
+            port = self.values_port([name])
+            port.transfer()
+            return port.values if shape(v) else port.values[0]
         n = size(v)
         vr = (ctypes.c_uint32 * 1)(v.valueReference)
         if verb == "Set":
@@ -343,36 +360,24 @@ class FmuComponent:
         """
         verb = "Get" if direction == "get" else "Set"
         buffer = BUFFERS[kind]
-        vrs = [self.variables[n].valueReference for n in names]
-        sizes = [size(self.variables[n]) for n in names]
-        groups: dict[str, tuple[Any, list[int]]] = {}
-        for i, n in enumerate(names):
-            ctype, suffix = self._native(n, setting=direction == "set")[1:]
-            groups.setdefault(suffix, (ctype, []))[1].append(i)
         if not names:
             return Port(self, None, [], buffer, f"{self.FMI}{verb}")
-        if len(groups) == 1 and next(iter(groups.values()))[0] == buffer:
-            suffix = next(iter(groups))
-            return Port(self, self.address(verb + suffix), vrs, buffer, f"{self.FMI}{verb}{suffix}", self.COUNTED,
-                        sizes, names)
-        calls = [(self.address(verb + suffix), ctype, f"{self.FMI}{verb}{suffix}", index)
-                 for suffix, (ctype, index) in groups.items()]
-        return ConvertingPort(self, names, vrs, sizes, buffer, verb == "Get", calls)
+        vrs, sizes = self._layout(names)
+        calls = self._calls(names, verb)
+        if len(calls) == 1 and calls[0][1] == buffer:
+            address, _, function, _ = calls[0]
+            return Port(self, address, vrs, buffer, function, self.COUNTED, sizes, names)
+        elements = [e for n in names for e in element_names(n, self.variables[n])]
+        return ConvertingPort(self, names, vrs, sizes, buffer, verb == "Get", calls, self.COUNTED, elements)
 
     def values_port(self, names: list[str]) -> ValuesPort:
         """A reader of variables of any kind (FMI 3.0 binaries included), for the results."""
-        groups: dict[str, tuple[Any, list[int]]] = {}
-        for i, n in enumerate(names):
-            v = self.variables[n]
-            why = unrecordable(v)
-            if why:
-                raise FmiError(self.name, f"{self.FMI}Get", 3, self.time, f"{n} is {why}")
-            ctype, suffix = (None, "Binary") if v.type == "Binary" else self._native(n)[1:]
-            groups.setdefault(suffix, (ctype, []))[1].append(i)
-        calls = [(self.address(f"Get{suffix}"), ctype, f"{self.FMI}Get{suffix}", index)
-                 for suffix, (ctype, index) in groups.items()]
-        return ValuesPort(self, names, [self.variables[n].valueReference for n in names],
-                          [size(self.variables[n]) for n in names], calls, self.COUNTED)
+        vrs, sizes = self._layout(names)
+        return ValuesPort(self, names, vrs, sizes, self._calls(names, "Get"), self.COUNTED)
+
+    def _layout(self, names: list[str]) -> tuple[list[int], list[int]]:
+        """The value references of ``names`` and how many values each holds."""
+        return [self.variables[n].valueReference for n in names], [size(self.variables[n]) for n in names]
 
     # ----------------------------------------------------------------------------- FMU state
     def get_state(self) -> c_void_p:

@@ -113,27 +113,25 @@ class ConvertingPort(Port):
     groups : list of (address, ctype, function, indices)
         One call per FMU type: the function's address, the FMU's C type, the function's name and
         the positions of its variables in ``names``.
+    counted : bool
+        Pass ``nValues`` (FMI 3.0).
+    element_names : list of str
+        The name of each value, for messages.
     """
 
     def __init__(self, owner: PortOwner, names: list[str], vrs: list[int], sizes: list[int], buffer: Any,
-                 getting: bool, groups: list[tuple[int, Any, str, list[int]]]) -> None:
+                 getting: bool, groups: list[tuple[int, Any, str, list[int]]], counted: bool,
+                 element_names: list[str]) -> None:
         self.owner, self.function = owner, groups[0][2] if groups else ""
         self.offsets = _offsets(names, sizes)
         self.n = sum(sizes)
         self.values = (buffer * self.n)()
         self.view = memoryview(self.values).cast("B").cast(_FORMAT[buffer])
         self._getting = getting
-        self._element_names = [f"{name}[{k + 1}]" if size > 1 else name
-                               for name, size in zip(names, sizes, strict=True) for k in range(size)]
-        self._calls = []
-        handle = ctypes.c_void_p(owner.handle)
-        for address, ctype, function, index in groups:
-            elements = [e for i in index for e in range(self.offsets[names[i]][0], sum(self.offsets[names[i]]))]
-            native = (ctype * len(elements))()
-            group_vrs = (ctypes.c_uint32 * len(index))(*(vrs[i] for i in index))
-            self._calls.append((owner.direct(address), (handle, group_vrs, ctypes.c_size_t(len(index)), native,
-                                                        ctypes.c_size_t(len(elements))),
-                                native, elements, function, ctype in _WIDE))
+        self._element_names = element_names
+        self._calls = [(call, args, native, elements, function, ctype in _WIDE)
+                       for call, args, native, _, elements, function, ctype
+                       in _group_calls(owner, names, vrs, self.offsets, groups, counted)]
 
     def transfer(self) -> None:
         """Read every type's values and convert them into :attr:`values`, or convert and write them."""
@@ -153,6 +151,24 @@ class ConvertingPort(Port):
                                        f"{self._element_names[i]} = {x} does not fit the 32-bit integers that "
                                        "connections carry")
                     values[i] = x
+
+
+def _group_calls(owner: PortOwner, names: list[str], vrs: list[int], offsets: dict[str, tuple[int, int]],
+                 groups: list[tuple[int, Any, str, list[int]]], counted: bool) -> list[tuple]:
+    """Each FMU type's call, made once: ``(call, its arguments, the native buffer, the sizes of a binary's
+    values or None, the places of its values in the port, the function's name, the C type)``."""
+    handle = ctypes.c_void_p(owner.handle)
+    out = []
+    for address, ctype, function, index in groups:
+        elements = [e for i in index for e in range(offsets[names[i]][0], sum(offsets[names[i]]))]
+        native = ((ctypes.c_void_p if ctype is None else ctype) * len(elements))()
+        sizes_of = (ctypes.c_size_t * len(elements))() if ctype is None else None
+        args = (handle, (ctypes.c_uint32 * len(index))(*(vrs[i] for i in index)), ctypes.c_size_t(len(index)))
+        args += ((sizes_of,) if sizes_of is not None else ()) + (native,)
+        if counted:
+            args += (ctypes.c_size_t(len(elements)),)
+        out.append((owner.direct(address), args, native, sizes_of, elements, function, ctype))
+    return out
 
 
 def _offsets(names: list[str], sizes: list[int]) -> dict[str, tuple[int, int]]:
@@ -191,17 +207,7 @@ class ValuesPort:
         self.offsets = _offsets(names, sizes)
         self.n = sum(sizes)
         self.values: list[Any] = [0] * self.n
-        handle = ctypes.c_void_p(owner.handle)
-        self._calls = []
-        for address, ctype, function, index in groups:
-            elements = [e for i in index for e in range(self.offsets[names[i]][0], sum(self.offsets[names[i]]))]
-            native = ((ctypes.c_void_p if ctype is None else ctype) * len(elements))()
-            sizes_of = (ctypes.c_size_t * len(elements))() if ctype is None else None
-            args = (handle, (ctypes.c_uint32 * len(index))(*(vrs[i] for i in index)), ctypes.c_size_t(len(index)))
-            args += ((sizes_of,) if sizes_of is not None else ()) + (native,)
-            if counted:
-                args += (ctypes.c_size_t(len(elements)),)
-            self._calls.append((owner.direct(address), args, native, sizes_of, elements, function, ctype))
+        self._calls = _group_calls(owner, names, vrs, self.offsets, groups, counted)
 
     def transfer(self) -> None:
         """Read every value into :attr:`values`."""

@@ -146,9 +146,12 @@ class ResultsRecorder:
     def _write(self, t: float, row: Sequence[float], others: list) -> None:
         self._csv.write(t, row if self._pick is None else self._pick(row, others))
 
+    def _other_values(self) -> list:
+        return self._others() if self._others is not None else []
+
     def update(self, t: float, row: Sequence[float]) -> None:
         """Write the sample at ``t`` [s] when it is on the output grid; else hold it."""
-        others = self._others() if self._others is not None else []
+        others = self._other_values()
         k = round((t - self._start) / self._quantum)  # t is start + k*quantum exactly
         if k % self._every == 0 or k == self._n:
             self._write(t, row, others)
@@ -159,7 +162,7 @@ class ResultsRecorder:
     def final(self, t: float, row: Sequence[float]) -> None:
         """Write the last row at ``t`` [s], a time off the grid where the run ended, in place of a held one."""
         self._pending = None
-        self._write(t, row, self._others() if self._others is not None else [])
+        self._write(t, row, self._other_values())
 
     def close(self) -> None:
         """Write the held sample, if any, and close the file (idempotent)."""

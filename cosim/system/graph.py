@@ -168,6 +168,7 @@ def loops(system: System, mds: dict[str, Any]) -> list[Loop]:
     """The algebraic loops while stepping: components whose outputs feed each other's direct-feedthrough
     inputs, in the order they step."""
     edges, direct = _component_edges(system, mds)
+    graph = _graph(system, mds, False)
     rank = {n: i for i, n in enumerate(system.components)}
     found = []
     for scc in reversed(_sccs(list(system.components), edges)):
@@ -175,19 +176,20 @@ def loops(system: System, mds: dict[str, Any]) -> list[Loop]:
         if len(scc) == 1 and scc[0] not in edges[scc[0]]:
             continue
         closing = tuple(c for c in direct if c.src in members and c.dst in members)
-        variables = {node for node in _graph(system, mds, False) if node.split(".")[0] in members}
-        found.append(Loop(tuple(sorted(scc, key=rank.__getitem__)), closing,
-                          tuple(_cycle(variables, _graph(system, mds, False)))))
+        variables = {node for node in graph if node.split(".")[0] in members}
+        found.append(Loop(tuple(sorted(scc, key=rank.__getitem__)), closing, tuple(_cycle(variables, graph))))
     return found
 
 
-def init_loops(system: System, mds: dict[str, Any]) -> list[Loop]:
-    """The algebraic loops at initialisation (by the initial dependencies)."""
+def _initial_components(system: System, mds: dict[str, Any]) -> tuple[list[list[str]], list[Loop]]:
+    """The strongly connected components of the initial dependencies, in topological order, and the
+    loops among them."""
     graph = _graph(system, mds, True)
     nodes = sorted(set(graph) | {b for bs in graph.values() for b in bs})
+    sccs = list(reversed(_sccs(nodes, graph)))
     rank = {n: i for i, n in enumerate(system.components)}
     found = []
-    for scc in reversed(_sccs(nodes, graph)):
+    for scc in sccs:
         members = set(scc)
         if len(scc) == 1 and scc[0] not in graph.get(scc[0], ()):
             continue
@@ -195,7 +197,12 @@ def init_loops(system: System, mds: dict[str, Any]) -> list[Loop]:
                         and f"{c.dst}.{c.dst_var}" in members)
         comps = sorted({node.split(".")[0] for node in scc}, key=rank.__getitem__)
         found.append(Loop(tuple(comps), closing, tuple(_cycle(members, graph))))
-    return found
+    return sccs, found
+
+
+def init_loops(system: System, mds: dict[str, Any]) -> list[Loop]:
+    """The algebraic loops at initialisation (by the initial dependencies)."""
+    return _initial_components(system, mds)[1]
 
 
 def step_order(system: System, mds: dict[str, Any]) -> list[str]:
@@ -228,12 +235,9 @@ def step_order(system: System, mds: dict[str, Any]) -> list[str]:
 def init_order(system: System, mds: dict[str, Any]) -> list[Connection | Loop]:
     """Connections in the order initialisation must propagate them (initial dependencies); the
     connections of a loop come as one :class:`Loop`, to be solved together."""
-    graph = _graph(system, mds, True)
-    nodes = sorted(set(graph) | {b for bs in graph.values() for b in bs})
-    found = init_loops(system, mds)
+    sccs, found = _initial_components(system, mds)
     in_loop = {c: loop for loop in found for c in loop.connections}
-    # a topological order of the strongly connected components: every edge goes from a later one
-    rank = {node: i for i, scc in enumerate(reversed(_sccs(nodes, graph))) for node in scc}
+    rank = {node: i for i, scc in enumerate(sccs) for node in scc}  # topological: every edge goes forward
     out: list[Connection | Loop] = []
     # within one component of the graph, what enters a loop goes before the loop is solved
     for c in sorted(system.connections, key=lambda c: (rank.get(f"{c.dst}.{c.dst_var}", 0), c in in_loop)):
