@@ -1,8 +1,10 @@
 """Reference trajectories built from C2 cubic splines: the paper's mission and user waypoints.
 
 A trajectory answers ``reference(t)`` with the 12 signals of :data:`~fmus.core.layout.REFERENCE`
-(position, velocity and acceleration of x, y, z and yaw). The splines are built once with
-scipy and evaluated per step in plain floats (bisection and Horner's rule).
+(position, velocity and acceleration of x, y, z and yaw). The splines are built and evaluated with
+the standard library alone (a tridiagonal solve for the knot slopes, then bisection and Horner's
+rule per step), so that the trajectory FMU needs nothing but Python; they equal scipy's
+``CubicSpline(..., bc_type="clamped")`` to rounding (tests/test_trajectory.py).
 """
 
 from __future__ import annotations
@@ -10,13 +12,11 @@ from __future__ import annotations
 import math
 from bisect import bisect_right
 from collections.abc import Sequence
-
-import numpy as np
-from scipy.interpolate import CubicSpline
+from itertools import pairwise
 
 from .params import MissionParams
 
-__all__ = ["Mission", "PiecewiseCubic", "WaypointTrajectory", "s_curve"]
+__all__ = ["Mission", "PiecewiseCubic", "WaypointTrajectory", "clamped_spline", "s_curve"]
 
 
 class PiecewiseCubic:
@@ -24,13 +24,15 @@ class PiecewiseCubic:
 
     Parameters
     ----------
-    spline : scipy.interpolate.CubicSpline
-        The spline; its breakpoints and coefficients are copied.
+    breaks : sequence of float
+        Strictly increasing breakpoints [s], at least two.
+    coeffs : sequence of (float, float, float, float)
+        Per interval ``k``, the coefficients ``(c3, c2, c1, c0)`` of the cubic in ``t - breaks[k]``.
     """
 
-    def __init__(self, spline: CubicSpline) -> None:
-        self.breaks = [float(b) for b in spline.x]
-        self.coeffs = [tuple(float(c) for c in spline.c[:, k]) for k in range(spline.c.shape[1])]
+    def __init__(self, breaks: Sequence[float], coeffs: Sequence[tuple[float, float, float, float]]) -> None:
+        self.breaks = [float(b) for b in breaks]
+        self.coeffs = [tuple(float(c) for c in k) for k in coeffs]
         self._last = len(self.coeffs) - 1
         self.start = self._at(0, 0.0)
         self.end = self._at(self._last, self.breaks[-1] - self.breaks[-2])
@@ -48,6 +50,48 @@ class PiecewiseCubic:
             return (self.end[0], 0.0, 0.0)
         k = min(bisect_right(self.breaks, t) - 1, self._last)
         return self._at(k, t - self.breaks[k])
+
+
+def clamped_spline(knots: Sequence[float], values: Sequence[float], start_slope: float = 0.0,
+                   end_slope: float = 0.0) -> PiecewiseCubic:
+    """The C2 cubic spline through ``values`` at ``knots`` with given end slopes (clamped ends).
+
+    The slopes ``s`` at the knots solve the tridiagonal system of C2 continuity,
+    ``dx[i] s[i-1] + 2 (dx[i-1] + dx[i]) s[i] + dx[i-1] s[i+1] = 3 (dx[i] m[i-1] + dx[i-1] m[i])``
+    with ``m`` the chord slopes, by forward elimination (the matrix is diagonally dominant, so no
+    pivoting is needed). Each interval is then the cubic Hermite polynomial of its end values and slopes.
+
+    Parameters
+    ----------
+    knots : sequence of float
+        Strictly increasing knots [s], at least two.
+    values : sequence of float
+        Values at the knots [unit of the signal].
+    start_slope, end_slope : float
+        First derivatives at the first and last knot [unit/s].
+    """
+    x, y = [float(k) for k in knots], [float(v) for v in values]
+    n = len(x)
+    dx = [x[i + 1] - x[i] for i in range(n - 1)]
+    m = [(y[i + 1] - y[i]) / dx[i] for i in range(n - 1)]
+    slopes = [float(start_slope)] + [0.0] * (n - 2) + [float(end_slope)]
+    if n > 2:  # unknowns s[1] .. s[n-2]; known end slopes moved to the right-hand side
+        diag = [2.0 * (dx[i - 1] + dx[i]) for i in range(1, n - 1)]
+        rhs = [3.0 * (dx[i] * m[i - 1] + dx[i - 1] * m[i]) for i in range(1, n - 1)]
+        rhs[0] -= dx[1] * slopes[0]
+        rhs[-1] -= dx[n - 3] * slopes[-1]
+        for j in range(1, n - 2):  # row j (knot j+1): sub-diagonal dx[j+1], super-diagonal of row j-1 dx[j-1]
+            w = dx[j + 1] / diag[j - 1]
+            diag[j] -= w * dx[j - 1]
+            rhs[j] -= w * rhs[j - 1]
+        slopes[n - 2] = rhs[-1] / diag[-1]
+        for j in range(n - 4, -1, -1):
+            slopes[j + 1] = (rhs[j] - dx[j] * slopes[j + 2]) / diag[j]
+    coeffs = []
+    for i in range(n - 1):
+        t = (slopes[i] + slopes[i + 1] - 2.0 * m[i]) / dx[i]
+        coeffs.append((t / dx[i], (m[i] - slopes[i]) / dx[i] - t, slopes[i], y[i]))
+    return PiecewiseCubic(x, coeffs)
 
 
 def s_curve(duration: float, distance: float, ramp: float) -> PiecewiseCubic:
@@ -73,33 +117,40 @@ def s_curve(duration: float, distance: float, ramp: float) -> PiecewiseCubic:
     vals = [0.0, W * Ta / 12.0, W * Ta / 2.0, D - W * Ta / 2.0, D - W * Ta / 12.0, D]
     if math.isclose(Ta, T / 2.0):
         del knots[3], vals[3]
-    return PiecewiseCubic(CubicSpline(knots, vals, bc_type="clamped"))
+    return clamped_spline(knots, vals)
 
 
-def _rest_to_rest(times: np.ndarray, values: np.ndarray) -> PiecewiseCubic:
+def _rest_to_rest(times: list[float], values: list[float]) -> PiecewiseCubic:
     """Clamped spline through ``values`` with zero velocity and zero acceleration at both ends.
 
     Two free knots are inserted (in the first and the last interval) and their values solved
-    so that the second derivative vanishes at both ends; the spline is linear in them.
+    so that the second derivative vanishes at both ends; the spline is linear in them, so the
+    2x2 system is that of the end accelerations' responses to each free value.
     """
     if len(times) == 2:
         extra = [times[0] + (times[1] - times[0]) / 3.0, times[0] + 2.0 * (times[1] - times[0]) / 3.0]
     else:
         extra = [0.5 * (times[0] + times[1]), 0.5 * (times[-2] + times[-1])]
-    knots = np.concatenate(([times[0], extra[0]], times[1:-1], [extra[1], times[-1]]))
+    knots = [times[0], extra[0], *times[1:-1], extra[1], times[-1]]
 
-    def build(a: float, b: float) -> CubicSpline:
-        vals = np.concatenate(([values[0], a], values[1:-1], [b, values[-1]]))
-        return CubicSpline(knots, vals, bc_type="clamped")
+    def build(a: float, b: float) -> PiecewiseCubic:
+        return clamped_spline(knots, [values[0], a, *values[1:-1], b, values[-1]])
 
-    def end_acc(a: float, b: float) -> np.ndarray:
+    def end_acc(a: float, b: float) -> tuple[float, float]:
         s = build(a, b)
-        return np.array([s(knots[0], 2), s(knots[-1], 2)])
+        return s.start[2], s.end[2]
 
     base = end_acc(0.0, 0.0)
-    jac = np.column_stack([end_acc(1.0, 0.0) - base, end_acc(0.0, 1.0) - base])
-    a, b = np.linalg.solve(jac, -base)
-    return PiecewiseCubic(build(float(a), float(b)))
+    ca, cb = end_acc(1.0, 0.0), end_acc(0.0, 1.0)
+    j11, j21, j12, j22 = ca[0] - base[0], ca[1] - base[1], cb[0] - base[0], cb[1] - base[1]
+    det = j11 * j22 - j12 * j21
+    a = (-base[0] * j22 + base[1] * j12) / det
+    b = (-base[1] * j11 + base[0] * j21) / det
+    return build(a, b)
+
+
+def _floats(values: Sequence[float]) -> list[float]:
+    return [float(v) for v in values]
 
 
 class WaypointTrajectory:
@@ -117,23 +168,23 @@ class WaypointTrajectory:
 
     def __init__(self, times: Sequence[float], x: Sequence[float], y: Sequence[float],
                  z: Sequence[float], psi: Sequence[float]) -> None:
-        t = np.asarray(times, dtype=float)
-        if t.ndim != 1 or len(t) < 2:
+        t = _floats(times)
+        if len(t) < 2:
             raise ValueError(f"WaypointTrajectory: times needs at least 2 values, got {len(t)}")
-        if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0.0):
-            raise ValueError(f"WaypointTrajectory: times must be finite and strictly increasing, got {t.tolist()}")
+        if not all(map(math.isfinite, t)) or any(b <= a for a, b in pairwise(t)):
+            raise ValueError(f"WaypointTrajectory: times must be finite and strictly increasing, got {t}")
         axes = {"x": x, "y": y, "z": z, "psi": psi}
         self._axes = []
         for name, vals in axes.items():
-            v = np.asarray(vals, dtype=float)
-            if v.shape != t.shape:
-                raise ValueError(f"WaypointTrajectory: {name} has {v.size} values, times has {t.size}")
-            if not np.all(np.isfinite(v)):
-                raise ValueError(f"WaypointTrajectory: {name} has a non-finite value: {v.tolist()}")
+            v = _floats(vals)
+            if len(v) != len(t):
+                raise ValueError(f"WaypointTrajectory: {name} has {len(v)} values, times has {len(t)}")
+            if not all(map(math.isfinite, v)):
+                raise ValueError(f"WaypointTrajectory: {name} has a non-finite value: {v}")
             self._axes.append(_rest_to_rest(t, v))
-        self.times = t.tolist()
+        self.times = t
         self.knots = sorted(set(self._axes[0].breaks))
-        self.duration = float(t[-1])
+        self.duration = t[-1]
 
     @classmethod
     def from_table(cls, text: str) -> WaypointTrajectory:
