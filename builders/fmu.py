@@ -14,10 +14,10 @@ subclasses :class:`fmus.fmi3_slave.Fmi3Adapter` around the very slave class the 
 and its bundle's digest covers the FMI version, so both FMUs of a component load in one process.
 
 The FMU's binary ``binaries/linux64/<Model>.so`` (FMI 3.0: ``binaries/x86_64-linux/``) is the
-project's launcher (``builders/native.py``):
-it starts the Python runtime recorded in ``resources/python.cfg`` when the host is not Python,
-checks ``resources/requirements.txt``, then forwards every FMI call to pythonfmu's binary, shipped
-beside it. Without a C compiler or Python's headers the build falls back to pythonfmu's binary
+project's launcher (``builders/native.py``), with the runtime library ``libquadfmu-python.so.1``
+and pythonfmu's binary beside it: when the host is not Python it finds a CPython 3.10+ on the
+machine (the one recorded in ``resources/python.cfg`` is one candidate) and starts it, checks
+``resources/requirements.txt``, then forwards every FMI call to pythonfmu's binary. Without a C compiler or Python's headers the build falls back to pythonfmu's binary
 alone, with a :class:`BuildWarning`: such an FMU runs in Python hosts only.
 
 The archive is written to a temporary file beside the target and renamed into place only after
@@ -73,7 +73,7 @@ class Component:
 COMPONENTS = {
     "plant": Component("plant", "plant_slave", "QuadPlant", ()),
     "controller": Component("controller", "controller_slave", "QuadController", ()),
-    "trajectory": Component("trajectory", "trajectory_slave", "QuadTrajectory", ("numpy>=1.26", "scipy>=1.11")),
+    "trajectory": Component("trajectory", "trajectory_slave", "QuadTrajectory", ()),
 }
 
 
@@ -109,14 +109,20 @@ def _installed(spec: str) -> str:
 
 
 def runtime_needs(names: list[str] | None = None) -> str:
-    """What the FMUs of ``names`` (default all) need on a target machine, in a few lines."""
+    """What the FMUs of ``names`` (default all) need on a target machine, in a few lines: the short
+    form of docs/fmus.md, "Taking an FMU to another machine"."""
     runtime = native.python_runtime(_all_requirements())
     reqs = sorted({r for n in (names or COMPONENTS) for r in COMPONENTS[n].requirements})
-    lines = [f"the FMUs need Python {runtime['version']} (built with {runtime['full_version']}; in a host "
-             f"that is not Python they start {runtime['libpython']})"]
+    lines = [f"the FMUs need CPython 3.10 or newer (built with {runtime['full_version']}), with its shared library "
+             "in hosts that are not Python",
+             "  (Debian/Ubuntu: apt-get install libpython3.11). They look for it in this order: QUADFMU_PYTHON,",
+             f"  the recorded {runtime['libpython']},",
+             "  python3.X on the PATH, ldconfig -p, the usual library folders (docs/fmus.md)"]
     if reqs:
         lines.append("and " + ", ".join(f"{r} (built with {_installed(r)})" for r in reqs)
                      + ", found in " + ", ".join(runtime["site"]))
+    else:
+        lines.append("and nothing but the standard library")
     return "\n".join(lines)
 
 
@@ -181,7 +187,7 @@ def _stage(component: Component, package: Path, digest: str, resources: Path, fm
     reqs = "\n".join(f"{r}  # built with {_installed(r)}" for r in component.requirements)
     (resources / "requirements.txt").write_text(
         f"# Run-time requirements of the {component.name} FMU (checked when it starts; `pythonfmu deploy` "
-        f"installs them).\n# Python {runtime['version']} (built with {runtime['full_version']})\n"
+        f"installs them).\n# CPython 3.10 or newer (built with {runtime['full_version']})\n"
         + (reqs or "# the standard library is enough") + "\n", encoding="utf-8")
     (resources / "python.cfg").write_text(native.runtime_config(runtime, f"{component.cls}.so", _platform(fmi)),
                                           encoding="utf-8")
@@ -210,7 +216,9 @@ def _binaries(component: Component, fmi: int = 2) -> dict[str, Path]:
                       f"only (fmpy, libcosimpy), not in fmusim or other native hosts{limits}", BuildWarning,
                       stacklevel=3)
         return {main: pythonfmu_binary}
-    return {main: launcher, f"binaries/{_platform(fmi)}/{native.LAUNCHED_BINARY}": pythonfmu_binary}
+    runtime = native.compile_runtime()
+    return {main: launcher, f"binaries/{_platform(fmi)}/{native.RUNTIME_BINARY}": runtime,
+            f"binaries/{_platform(fmi)}/{native.LAUNCHED_BINARY}": pythonfmu_binary}
 
 
 def _load_slave_class(component: Component, resources: Path, entry: str, digest: str, fmi: int = 2) -> type:

@@ -2,17 +2,20 @@
 
 ``builders/csrc/`` holds the sources:
 
+* ``pyruntime.c`` + ``pyfind.c``: ``libquadfmu-python.so.1``, shipped in every FMU and shared by all
+  of them in a process (one per soname): it finds a CPython 3.10+ on the machine (``pyfind.c``)
+  and starts it once per process when the host is not Python. Compiled against the stable ABI.
 * ``fmi2_launcher.c`` + ``pystart.c``: the binary of every pythonfmu FMU the project builds
-  (``fmi3_launcher.c`` + ``pystart.c`` for the pythonfmu3 FMUs of FMI 3.0). It
-  starts the Python runtime recorded in the FMU's ``resources/python.cfg`` when the host is not
-  Python, runs ``prelude.py`` (site folders, requirements), then forwards each FMI call to
-  pythonfmu's own binary, shipped beside it (``docs/fmus.md``, "What a host needs").
+  (``fmi3_launcher.c`` + ``pystart.c`` for the pythonfmu3 FMUs of FMI 3.0), linked against that
+  library. It has Python started, runs ``prelude.py`` (the Python's fitness, requirements), then
+  forwards each FMI call to pythonfmu's own binary, shipped beside it (``docs/fmus.md``, "Taking an
+  FMU to another machine").
 * ``fmi_host.c``: a minimal FMI 2.0 (and, compiled with ``-DFMI3``, FMI 3.0) co-simulation host with
   no Python in it, used by
   ``quadfmu check`` and the tests.
 
-The compiler is ``$CC`` or ``cc``/``gcc`` on the PATH. The launcher is compiled against the headers
-of the Python that builds the FMU (its ``PyConfig`` layout is that version's).
+The compiler is ``$CC`` or ``cc``/``gcc`` on the PATH. The runtime library needs Python's headers
+(any CPython 3.10+; ``Py_LIMITED_API`` keeps it to the stable ABI); the launcher needs none.
 """
 
 from __future__ import annotations
@@ -31,12 +34,13 @@ import fmpy
 
 from .errors import NativeBuildError
 
-__all__ = ["CSRC", "FMI_HEADERS", "LAUNCHED_BINARY", "NativeBuildError", "compile_host", "compile_launcher",
-           "compile_shared", "compiler", "python_runtime", "runtime_config"]
+__all__ = ["CSRC", "FMI_HEADERS", "LAUNCHED_BINARY", "RUNTIME_BINARY", "NativeBuildError", "compile_host",
+           "compile_launcher", "compile_runtime", "compile_shared", "compiler", "python_runtime", "runtime_config"]
 
 CSRC = Path(__file__).resolve().parent / "csrc"
 FMI_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
 LAUNCHED_BINARY = "libpythonfmu-export.so"  # the name fmi2_launcher.c loads pythonfmu's binary by
+RUNTIME_BINARY = "libquadfmu-python.so.1"  # the soname of the shared runtime (pyruntime.h)
 _FLAGS = ["-O2", "-Wall", "-Wextra", "-Wno-unused-parameter", "-fvisibility=hidden"]
 
 
@@ -82,17 +86,29 @@ def _sources_key(*names: str) -> str:
     return "".join(f"{n}\0{(CSRC / n).read_text(encoding='utf-8')}\0" for n in names)
 
 
-def compile_launcher(cache: Path | None = None, fmi: int = 2) -> Path:
-    """The launcher of the pythonfmu FMUs (FMI 2.0) or of the pythonfmu3 FMUs (``fmi=3``), compiled for
-    this Python (cached by sources and Python)."""
+def compile_runtime(cache: Path | None = None) -> Path:
+    """``libquadfmu-python.so.1``: the Python runtime that all the project's FMUs in a process share
+    (``pyruntime.c`` and ``pyfind.c``), compiled against the stable ABI of CPython 3.10 (cached by
+    sources)."""
     include = Path(sysconfig.get_paths()["include"])
     if not (include / "Python.h").is_file():
         raise NativeBuildError(f"the launcher needs Python's C headers, not found in {include} "
                                f"(on Debian: apt-get install python{sysconfig.get_python_version()}-dev)")
+    key = f"{include}\0{compiler()}\0" + _sources_key("pyruntime.c", "pyfind.c", "pyruntime.h")
+    return _cached("libquadfmu-python", key, cache, lambda out: compile_shared(
+        [CSRC / "pyruntime.c", CSRC / "pyfind.c"], out, [CSRC, include],
+        [f"-Wl,-soname,{RUNTIME_BINARY}", "-Wl,-z,nodelete", "-ldl", "-lpthread"]))
+
+
+def compile_launcher(cache: Path | None = None, fmi: int = 2) -> Path:
+    """The launcher of the pythonfmu FMUs (FMI 2.0) or of the pythonfmu3 FMUs (``fmi=3``), linked
+    against :func:`compile_runtime`'s library, which the FMU ships beside it (cached by sources)."""
+    runtime = compile_runtime(cache)
     source = f"fmi{fmi}_launcher.c"
-    key = f"{sys.version}\0{include}\0{compiler()}\0" + _sources_key(source, "pystart.c", "pystart.h")
+    key = f"{compiler()}\0{runtime.name}\0" + _sources_key(source, "pystart.c", "pystart.h", "pyruntime.h")
     return _cached(f"fmi{fmi}_launcher", key, cache, lambda out: compile_shared(
-        [CSRC / source, CSRC / "pystart.c"], out, [CSRC, FMI_HEADERS, include], ["-ldl", "-lpthread"]))
+        [CSRC / source, CSRC / "pystart.c"], out, [CSRC, FMI_HEADERS],
+        [str(runtime), "-Wl,-rpath,$ORIGIN", "-Wl,--enable-new-dtags", "-ldl", "-lpthread"]))
 
 
 def compile_host(cache: Path | None = None, fmi: int = 2) -> Path:
@@ -138,9 +154,9 @@ def python_runtime(requirements: tuple[str, ...] = ()) -> dict[str, object]:
 
 def runtime_config(runtime: dict[str, object], binary: str, platform: str = "linux64") -> str:
     """``resources/python.cfg``: the runtime as ``key = value`` lines (``site`` repeated)."""
-    lines = [f"# The Python runtime this FMU was built with, read by its launcher binaries/{platform}/{binary}",
-             "# when the host is not Python. On another machine: the same Python at these paths, or rebuild",
-             "# the FMU there with `quadfmu build`."]
+    lines = [f"# The Python runtime this FMU was built with, tried by its launcher binaries/{platform}/{binary}",
+             "# when the host is not Python and QUADFMU_PYTHON names none; where it is not there, the launcher",
+             "# looks for the machine's own CPython 3.10+ (docs/fmus.md, \"Taking an FMU to another machine\")."]
     for key, value in runtime.items():
         for v in value if isinstance(value, list) else [value]:
             lines.append(f"{key} = {v}")

@@ -2,7 +2,8 @@
 
 Copied into each FMU as ``resources/quadfmu_prelude.py`` and executed in a namespace of its own
 (it is not imported, so FMUs of different builds never share it). It must only use the standard
-library: it runs before the build's site folders are on the path.
+library, and run on any Python the launcher may have found (it refuses the ones the FMU cannot
+run on by name); the site folders of that Python are on the path already (pyruntime.c).
 
 ``prepare(resources, started_here)`` returns ``""`` when the FMU can run, else one message that
 says what is missing and how to fix it; it never raises.
@@ -13,11 +14,7 @@ from __future__ import annotations
 import os
 import sys
 
-
-def _config(resources: str) -> list[tuple[str, str]]:
-    with open(os.path.join(resources, "python.cfg"), encoding="utf-8") as f:
-        return [(k.strip(), v.strip()) for k, _, v in (line.partition("=") for line in f)
-                if k.strip() and not k.startswith("#")]
+OLDEST = (3, 10)  # the oldest CPython the FMU's code runs on (docs/fmus.md)
 
 
 def _requirements(resources: str) -> list[tuple[str, str]]:
@@ -42,14 +39,19 @@ def _release(version: str) -> tuple[int, ...]:
     return tuple(parts)
 
 
-def add_site_folders(folders: list[str]) -> None:
-    """Put the build's site folders first on ``sys.path``, with their ``.pth`` files."""
-    import site
+def unfit_python() -> str:
+    """Why this interpreter cannot run the FMU, or ``""``."""
+    import sysconfig
 
-    present = [f for f in folders if os.path.isdir(f)]
-    sys.path[0:0] = [f for f in present if f not in sys.path]
-    for folder in present:
-        site.addsitedir(folder)
+    version = sys.version.split()[0]
+    if sys.implementation.name != "cpython":
+        return f"this process runs {sys.implementation.name} {version}; the FMU's binary needs CPython"
+    if sys.version_info[:2] < OLDEST:
+        return f"this process runs Python {version}; the FMU needs CPython {OLDEST[0]}.{OLDEST[1]} or newer"
+    if sysconfig.get_config_var("Py_GIL_DISABLED"):
+        return (f"this process runs a free-threaded build of Python {version}, which has no stable ABI for "
+                "pythonfmu's binary; use the standard build")
+    return ""
 
 
 def missing_requirements(requirements: list[tuple[str, str]]) -> list[str]:
@@ -69,21 +71,19 @@ def missing_requirements(requirements: list[tuple[str, str]]) -> list[str]:
 
 
 def prepare(resources: str, started_here: bool) -> str:
-    """Make this interpreter ready for the FMU in ``resources``; ``""`` or what is wrong."""
+    """Check that this interpreter can run the FMU in ``resources``; ``""`` or what is wrong."""
     try:
-        config = _config(resources)
-        folders = [v for k, v in config if k == "site"]
-        if started_here:
-            add_site_folders(folders)
+        unfit = unfit_python()
+        if unfit:
+            return unfit
         problems = missing_requirements(_requirements(resources))
         if not problems:
             return ""
-        where = f"Python {sys.version.split()[0]} at {sys.prefix}"
-        if started_here:
-            where += " with the build's site folders " + (", ".join(folders) or "(none recorded)")
+        how = "started by the FMU's launcher" if started_here else "of the host"
+        where = f"Python {sys.version.split()[0]} at {sys.prefix} ({how})"
         specs = " ".join(p.split(" (")[0] for p in problems)
         return (f"the FMU needs {', '.join(problems)}; {where} does not provide it. Install it "
-                f"({sys.executable} -m pip install '{specs}'), or rebuild the FMU with `quadfmu build` in an "
-                "environment that has it")
+                f"({sys.executable} -m pip install '{specs}'), or point the FMU at a Python that has it "
+                "with QUADFMU_PYTHON")
     except Exception as exc:  # the launcher turns any answer into a log message, so never raise
         return f"the FMU's prelude failed: {type(exc).__name__}: {exc}"

@@ -1,6 +1,6 @@
 /* Starting the Python runtime of a pythonfmu FMU inside a host that may not be Python.
  *
- * See pystart.c. Four functions: pystart_launch(), which every FMI launcher calls before it forwards
+ * See pystart.c (and pyruntime.h, the process-wide start it calls). Four functions: pystart_launch(), which every FMI launcher calls before it forwards
  * its first call to pythonfmu's binary, and the three it is made of: pystart_ensure() (start Python
  * and load the binary), pystart_uri_to_path() and pystart_library_folder(). Two X-macros bind the
  * forwarded calls.
@@ -13,10 +13,10 @@
 /* Receives one complete message about why Python could not be started. */
 typedef void (*pystart_report)(void *context, const char *message);
 
-/* Makes sure that this process runs the Python that the FMU was built with, started and
- * configured as python.cfg in `resources` says, and that the FMU's requirements import.
- * Then loads `library` (pythonfmu's binary) and returns its handle. On failure returns NULL
- * after passing one message, naming what is missing and how to fix it, to `report`. */
+/* Makes sure that this process runs a Python that can run the FMU in `resources` (pyruntime.h),
+ * and that the FMU's requirements import. Then loads `library` (pythonfmu's binary) and returns
+ * its handle. On failure returns NULL after passing one message, naming what is missing and how
+ * to fix it, to `report`. */
 void *pystart_ensure(const char *resources, const char *library, pystart_report report, void *context);
 
 /* The folder of a file URI (file:///a/b, file:/a/b, file://localhost/a/b, %-escapes decoded)

@@ -1,0 +1,231 @@
+/* Starting Python once per process for the project's FMUs: libquadfmu-python.so.1 (pyruntime.h).
+ *
+ * pythonfmu's binary calls Python's C API but is not linked against libpython: it only works in a
+ * process that already has Python's symbols. And when it has to start Python itself, it finalises
+ * the interpreter from a destructor that runs while the process exits, after the extension modules
+ * that Python loaded have run their own exit-time destructors, and the host crashes after its last
+ * FMI call. This library prevents both, before pythonfmu's binary is even loaded:
+ *
+ * 1. Python's symbols: if the process has none (the host is not Python), pyfind() finds a Python
+ *    and its libpython is loaded with RTLD_GLOBAL, so that pythonfmu's binary and the extension
+ *    modules both find them.
+ * 2. The interpreter: if it is not initialised, it is started here with its home and program
+ *    name set and no signal handlers (the host owns them), and the site folders of the Python
+ *    found are added. It is never finalised: pythonfmu sees an initialised Python and leaves it
+ *    alone, and the process exit takes it down without running its teardown.
+ *
+ * Compiled with Py_LIMITED_API for 3.10, so the compiler refuses any call outside the stable
+ * ABI; every Python function is looked up at run time, so that one build works with any CPython
+ * from 3.10 on, and a missing libpython is a message and not a failed dlopen.
+ */
+#define _GNU_SOURCE 1
+#define Py_LIMITED_API 0x030A0000
+#include <Python.h>
+#include <dlfcn.h>
+#include <pthread.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pyruntime.h"
+
+#define MESSAGE_SIZE (PYRUNTIME_TRAIL + 2048)
+
+static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER; /* one per process: see pyruntime.h */
+static int running = 0;                                  /* Python was found running or started */
+static int started = 0;                                  /* ... and it was started here */
+
+static void fail(pyruntime_report report, void *context, const char *format, ...) {
+    static char message[MESSAGE_SIZE]; /* under the lock: a host's thread may have a small stack */
+    va_list args;
+    va_start(args, format);
+    vsnprintf(message, sizeof message, format, args);
+    va_end(args);
+    report(context, message);
+}
+
+#define PY(name) static __typeof__(&name) name##_
+#define LOOK(name)                                                   \
+    do {                                                             \
+        name##_ = (__typeof__(&name))dlsym(RTLD_DEFAULT, #name);     \
+        if (!name##_ && !missing) missing = #name;                   \
+    } while (0)
+
+/* Py_SetPythonHome and Py_SetProgramName are deprecated since 3.11 in favour of PyConfig, which is
+ * not part of the stable ABI; they are the stable ABI's way to set the home before the start, and
+ * every CPython from 3.10 to 3.13 has them (measured). */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+PY(Py_GetVersion); PY(Py_IsInitialized); PY(Py_InitializeEx); PY(Py_SetPythonHome); PY(Py_SetProgramName);
+PY(Py_DecodeLocale); PY(PyEval_SaveThread); PY(PyGILState_Ensure); PY(PyGILState_Release); PY(Py_CompileString);
+PY(PyEval_EvalCode); PY(PyDict_New); PY(PyDict_GetItemString); PY(PyObject_Str); PY(PyUnicode_AsUTF8AndSize);
+PY(Py_DecRef); PY(PyErr_Print);
+
+/* Binds the Python functions of the process that every FMU needs, and with `to_start` those that
+ * start an interpreter; returns the name of a missing one, or NULL. */
+static const char *bind_python(int to_start) {
+    const char *missing = NULL;
+    LOOK(Py_GetVersion); LOOK(Py_IsInitialized); LOOK(PyGILState_Ensure); LOOK(PyGILState_Release);
+    LOOK(Py_CompileString); LOOK(PyEval_EvalCode); LOOK(PyDict_New); LOOK(PyDict_GetItemString);
+    LOOK(PyObject_Str); LOOK(PyUnicode_AsUTF8AndSize); LOOK(Py_DecRef); LOOK(PyErr_Print);
+    if (to_start) {
+        LOOK(Py_InitializeEx); LOOK(Py_SetPythonHome); LOOK(Py_SetProgramName); LOOK(Py_DecodeLocale);
+        LOOK(PyEval_SaveThread);
+    }
+    return missing;
+}
+#pragma GCC diagnostic pop
+
+/* The minor version of the running library's "3.X.Y (...)", or -1. */
+static int running_minor(const char **full) {
+    const char *v = Py_GetVersion_();
+    *full = v;
+    return !strncmp(v, "3.", 2) ? atoi(v + 2) : -1;
+}
+
+int quadfmu_python_exec(const char *code, const char *answer_name, char *answer, size_t size) {
+    if (answer && size) answer[0] = 0;
+    PyGILState_STATE gil = PyGILState_Ensure_();
+    PyObject *globals = PyDict_New_();
+    PyObject *compiled = globals ? Py_CompileString_(code, "<quadfmu launcher>", Py_file_input) : NULL;
+    PyObject *result = compiled ? PyEval_EvalCode_(compiled, globals, globals) : NULL;
+    int rc = result ? 0 : -1;
+    if (!result) PyErr_Print_();
+    if (result && answer_name) {
+        PyObject *value = PyDict_GetItemString_(globals, answer_name); /* borrowed */
+        PyObject *text = value ? PyObject_Str_(value) : NULL;
+        const char *utf8 = text ? PyUnicode_AsUTF8AndSize_(text, NULL) : NULL;
+        if (utf8) snprintf(answer, size, "%s", utf8);
+        else rc = -1, PyErr_Print_();
+        if (text) Py_DecRef_(text);
+    }
+    if (result) Py_DecRef_(result);
+    if (compiled) Py_DecRef_(compiled);
+    if (globals) Py_DecRef_(globals);
+    PyGILState_Release_(gil);
+    return rc;
+}
+
+static void hex(const char *s, char *out, size_t size) {
+    size_t k = 0;
+    for (; *s && k + 3 < size; s++, k += 2) snprintf(out + k, 3, "%02x", (unsigned char)*s);
+    out[k] = 0;
+}
+
+/* Puts the candidate's site folders (one per line) first on sys.path, with their .pth files. */
+static int add_site_folders(const PyCandidate *c) {
+    static char encoded[2 * PYRUNTIME_SITE + 1], code[2 * PYRUNTIME_SITE + 512];
+    hex(c->site, encoded, sizeof encoded);
+    snprintf(code, sizeof code,
+             "import os, site, sys\n"
+             "folders = [f for f in os.fsdecode(bytes.fromhex('%s')).splitlines() if os.path.isdir(f)]\n"
+             "sys.path[0:0] = [f for f in folders if f not in sys.path]\n"
+             "for f in folders:\n"
+             "    site.addsitedir(f)\n", encoded);
+    return quadfmu_python_exec(code, NULL, NULL, 0);
+}
+
+static const char FIX[] = "Install CPython 3.10 or newer with its shared library (on Debian and Ubuntu: apt-get "
+                          "install libpython3.11), or name an interpreter with QUADFMU_PYTHON=/path/to/python3 "
+                          "(docs/fmus.md, \"Taking an FMU to another machine\")";
+
+/* Starts the candidate's interpreter, already loaded; returns 0 or -1 after one message. */
+static int start(const PyCandidate *c, pyruntime_report report, void *context) {
+    /* Py_SetPythonHome and Py_SetProgramName keep the pointers: these strings live for the process */
+    wchar_t *home = Py_DecodeLocale_(c->home, NULL);
+    wchar_t *program = c->executable[0] ? Py_DecodeLocale_(c->executable, NULL) : NULL;
+    if (!home || (c->executable[0] && !program)) {
+        fail(report, context, "%s: its home %s or interpreter %s cannot be decoded", c->origin, c->home, c->executable);
+        return -1;
+    }
+    Py_SetPythonHome_(home);
+    if (program) Py_SetProgramName_(program);
+    Py_InitializeEx_(0); /* 0: no signal handlers, the host owns SIGINT and the others */
+    PyEval_SaveThread_(); /* the GIL is taken per call by pythonfmu */
+    started = 1;
+    if (c->site[0] && add_site_folders(c)) {
+        fail(report, context, "%s started, but adding its site folders failed; Python printed why on standard "
+             "error", c->origin);
+        return -1;
+    }
+    return 0;
+}
+
+static int ensure(const char *resources, pyruntime_report report, void *context) {
+    static PyCandidate c; /* under the lock, as are all the search's buffers */
+    static PyTrail trail;
+    trail.length = 0;
+    trail.text[0] = 0;
+    const char *full;
+    if (dlsym(RTLD_DEFAULT, "Py_IsInitialized")) { /* the host is Python, or has loaded it */
+        const char *missing = bind_python(0);
+        if (missing) {
+            fail(report, context, "the Python in this process has no %s: it is not a CPython 3.%d or newer",
+                 missing, PYRUNTIME_OLDEST_MINOR);
+            return -1;
+        }
+        int minor = running_minor(&full);
+        if (minor < PYRUNTIME_OLDEST_MINOR) {
+            fail(report, context, "this process runs Python %.*s, but the FMU needs CPython 3.%d or newer (the oldest "
+                 "its code and pythonfmu's binary run on): run it in a host with a newer Python",
+                 (int)strcspn(full, " "), full, PYRUNTIME_OLDEST_MINOR);
+            return -1;
+        }
+        if (Py_IsInitialized_()) return 0;
+        Dl_info info; /* loaded but not started: start it with the home its folder gives */
+        if ((missing = bind_python(1))) {
+            fail(report, context, "this process has loaded Python %.*s without starting it, and that Python has no "
+                 "%s to start it with (CPython 3.10 to 3.13 have it)", (int)strcspn(full, " "), full, missing);
+            return -1;
+        }
+        if (!dladdr((void *)Py_IsInitialized_, &info) || !info.dli_fname ||
+            !pyfind_library(info.dli_fname, "the libpython this process loaded", &c, &trail)) {
+            fail(report, context, "this process has loaded Python %.*s without starting it, and its home was not "
+                 "found: %s", (int)strcspn(full, " "), full, trail.length ? trail.text : "dladdr failed");
+            return -1;
+        }
+        return start(&c, report, context);
+    }
+    int found = pyfind(resources, &c, &trail);
+    if (trail.length && trail.text[trail.length - 1] == '\n') trail.text[--trail.length] = 0;
+    if (found == 2) {
+        fail(report, context, "the Python named for this FMU cannot run it: %s. %s", trail.text, FIX);
+        return -1;
+    }
+    if (found == 1) {
+        static char list[PYRUNTIME_TRAIL + 512];
+        size_t n = 0;
+        for (char *line = trail.text, *end; *line && n + 8 < sizeof list; line = *end ? end + 1 : end) {
+            end = line + strcspn(line, "\n");
+            n += (size_t)snprintf(list + n, sizeof list - n, "\n  - %.*s", (int)(end - line), line);
+        }
+        fail(report, context, "no Python that can run this FMU was found. Tried, in order:%s\n%s", list, FIX);
+        return -1;
+    }
+    if (!dlopen(c.libpython, RTLD_NOW | RTLD_GLOBAL)) {
+        fail(report, context, "%s: cannot load it: %s. %s", c.origin, dlerror(), FIX);
+        return -1;
+    }
+    const char *missing = bind_python(1);
+    if (missing) {
+        fail(report, context, "%s has no %s, which starting it needs (CPython 3.10 to 3.13 have it)", c.origin,
+             missing);
+        return -1;
+    }
+    if (running_minor(&full) != c.minor) {
+        fail(report, context, "%s is Python %.*s, not 3.%d as its name says", c.origin, (int)strcspn(full, " "), full,
+             c.minor);
+        return -1;
+    }
+    return Py_IsInitialized_() ? 0 : start(&c, report, context);
+}
+
+int quadfmu_python_start(const char *resources, pyruntime_report report, void *context, int *started_here) {
+    pthread_mutex_lock(&lock);
+    int rc = running ? 0 : ensure(resources, report, context);
+    if (!rc) running = 1;
+    *started_here = started;
+    pthread_mutex_unlock(&lock);
+    return rc;
+}
