@@ -88,15 +88,19 @@ def _read_rows(text: str, header: bool) -> tuple[list[str], list[list[float]]]:
 
 
 def run_fmusim(fmusim: Path, fmu: Path, stop: float, step: float, start: dict[str, float] | None = None,
-               timeout: float = 120.0) -> HostRun:
-    """Simulate ``fmu`` (co-simulation) in fmusim from 0 to ``stop``, output every ``step``."""
+               timeout: float = 120.0, env: dict[str, str] | None = None, wrapper: tuple[str, ...] = ()) -> HostRun:
+    """Simulate ``fmu`` (co-simulation) in fmusim from 0 to ``stop``, output every ``step``.
+
+    ``env`` replaces :func:`clean_environment`; ``wrapper`` is a command that runs fmusim's command
+    line given after it (e.g. one that enters a mount namespace first).
+    """
     with tempfile.TemporaryDirectory(prefix="quadfmu-fmusim-") as tmp:
         out = Path(tmp) / "out.csv"
         args = [str(fmusim), "--interface-type", "cs", "--logging-on", "--stop-time", repr(stop),
                 "--output-interval", repr(step), "--output-file", str(out)]
         for name, value in (start or {}).items():
             args += ["--start-value", name, repr(value)]
-        proc = _run([*args, str(fmu)], timeout)
+        proc = _run([*wrapper, *args, str(fmu)], timeout, env)
         columns, rows = _read_rows(out.read_text(encoding="utf-8"), True) if out.is_file() else ([], [])
     return HostRun(f"fmusim ({fmusim})", proc.returncode, proc.stdout + proc.stderr, columns, rows)
 
@@ -127,9 +131,10 @@ def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: d
     return HostRun(f"the C host ({host})", proc.returncode, proc.stderr, ["round", "instance", "time", *outputs], rows)
 
 
-def _run(args: list[str], timeout: float) -> subprocess.CompletedProcess:
+def _run(args: list[str], timeout: float, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
     try:
-        return subprocess.run(args, capture_output=True, text=True, timeout=timeout, env=clean_environment())
+        return subprocess.run(args, capture_output=True, text=True, timeout=timeout,
+                              env=env if env is not None else clean_environment())
     except subprocess.TimeoutExpired as exc:
         out = (exc.stdout or b"").decode(errors="replace") if isinstance(exc.stdout, bytes) else (exc.stdout or "")
         return subprocess.CompletedProcess(args, -9, out, f"timed out after {timeout:g} s")

@@ -204,7 +204,7 @@ def test_fmusim_ends_cleanly_after_a_refused_parameter_and_five_runs(built_fmus3
     assert bad.returncode > 0  # an error exit, not a signal
     assert "parameter m = -0.8 kg is invalid" in bad.log
     codes = [run_fmusim(fmusim, built_fmus3["trajectory"], 0.2, 0.01).returncode for _ in range(5)]
-    assert codes == [0] * 5  # the teardown of numpy and scipy in a host that is not Python
+    assert codes == [0] * 5  # Python's teardown in a host that is not Python
 
 
 # ------------------------------------------------------------------------------------------ the commands

@@ -61,7 +61,8 @@ def test_model_descriptions(built_fmus):
 def test_bundled_requirements(built_fmus):
     with zipfile.ZipFile(built_fmus["trajectory"]) as zf:
         req = zf.read("resources/requirements.txt").decode()
-        assert "numpy" in req and "scipy" in req
+        assert "# the standard library is enough" in req  # the spline needs neither numpy nor scipy
+        assert [line for line in req.splitlines() if not line.startswith("#")] == []
         names = zf.namelist()
     assert "binaries/linux64/QuadTrajectory.so" in names
     assert any(n.startswith("resources/quadfmu_trajectory_") and n.endswith("core/trajectory.py") for n in names)
@@ -245,8 +246,9 @@ def test_build_command(tmp_path):
     assert proc.returncode == 0, proc.stderr
     path, *needs = proc.stdout.strip().splitlines()
     assert path == str(tmp_path / "plant.fmu")
-    assert needs[0].startswith(f"the FMUs need Python {sys.version_info.major}.{sys.version_info.minor} (built with ")
-    assert "numpy" not in proc.stdout  # the plant needs the standard library only
+    assert needs[0].startswith("the FMUs need CPython 3.10 or newer (built with ")
+    assert "QUADFMU_PYTHON" in proc.stdout and "docs/fmus.md" in proc.stdout  # the short form of the docs
+    assert needs[-1] == "and nothing but the standard library"
     proc = subprocess.run([sys.executable, "-m", "cosim", "build", "--out", str(tmp_path), "rotor"],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 2

@@ -80,10 +80,12 @@ def test_trajectory_passes_its_climb_knot_in_fmusim(built_fmus, fmusim):
     assert _column(run, "z_d")[-1] == pytest.approx(2.0, abs=1e-9)  # half way up the 4 m climb of 10 s
 
 
-def test_trajectory_fmu_tears_down_cleanly_in_fmusim_ten_times(built_fmus, fmusim):
-    """The FMU that loads numpy and scipy crashed after its last call in about 60 % of runs."""
-    codes = [run_fmusim(fmusim, built_fmus["trajectory"], 0.2, 0.01).returncode for _ in range(10)]
-    assert codes == [0] * 10
+@pytest.mark.parametrize("name", ["plant", "controller", "trajectory"])
+def test_each_fmu_tears_down_cleanly_in_fmusim_fifty_times(built_fmus, fmusim, name):
+    """When it loaded numpy and scipy, the trajectory FMU crashed after its last call in about 60 % of runs;
+    the launcher never finalises the Python it starts, in a runtime library all FMUs share."""
+    codes = [run_fmusim(fmusim, built_fmus[name], 0.2, 0.01).returncode for _ in range(50)]
+    assert codes == [0] * 50
 
 
 def test_quadfmu_check_with_fmusim(built_fmus, fmusim):
@@ -117,23 +119,25 @@ def test_the_c_host_runs_every_fmu(built_fmus, c_host):
 
 
 # ------------------------------------------------------------------------- Python cannot start
-@pytest.mark.parametrize(("case", "member", "edit", "expected"), [
-    ("no libpython", "resources/python.cfg",
-     lambda s: s.replace("libpython = ", "libpython = /nowhere"),
-     ["cannot load the Python", "/nowhere", "quadfmu build"]),
-    ("other version", "resources/python.cfg",
-     lambda s: s.replace("version = 3.", "version = 2."), ["this process runs Python 3.", "built with Python 2."]),
-    ("no standard library", "resources/python.cfg",
-     lambda s: s.replace("stdlib = ", "stdlib = /nowhere"), ["standard library", "/nowhere", "no os.py"]),
+@pytest.mark.parametrize(("case", "member", "edit", "env", "expected"), [
+    ("a named Python that is not there", None, None, {"QUADFMU_PYTHON": "/nowhere/python3"},
+     ["the Python named for this FMU cannot run it", "QUADFMU_PYTHON (/nowhere/python3): no such file"]),
+    ("a named library that is not there", None, None, {"QUADFMU_PYTHON": "/nowhere/libpython3.12.so.1.0"},
+     ["QUADFMU_PYTHON (/nowhere/libpython3.12.so.1.0): Python 3.12, but its shared library", "is not there"]),
     ("missing package", "resources/requirements.txt",
-     lambda s: s + "quadfmu-no-such-package>=1.0\n", ["needs quadfmu-no-such-package>=1.0 (not installed)",
-                                                        "-m pip install"]),
+     lambda s: s + "quadfmu-no-such-package>=1.0\n", {}, ["needs quadfmu-no-such-package>=1.0 (not installed)",
+                                                         "-m pip install", "started by the FMU's launcher"]),
     ("too old a package", "resources/requirements.txt",
-     lambda s: s.replace("numpy>=1.26", "numpy>=999.0"), ["numpy>=999.0 (found ", "-m pip install"]),
+     lambda s: s + "numpy>=999.0\n", {}, ["numpy>=999.0 (found ", "-m pip install"]),
 ])
-def test_a_python_that_cannot_start_is_a_message_and_a_null_instance(built_fmus, c_host, tmp_path, case, member,
-                                                                    edit, expected):
-    fmu = _edited(built_fmus["trajectory"], tmp_path / "broken.fmu", member, edit)
+def test_a_python_that_cannot_start_is_a_message_and_a_null_instance(built_fmus, c_host, tmp_path, monkeypatch, case,
+                                                                    member, edit, env, expected):
+    fmu = built_fmus["trajectory"]
+    if member:
+        fmu = _edited(fmu, tmp_path / "broken.fmu", member, edit)
+    import cosim.hosts
+
+    monkeypatch.setattr(cosim.hosts, "clean_environment", lambda: {**clean_environment(), **env})
     run = run_c_host(fmu, 0.1, 0.01, ["z_d"], host=c_host)
     assert run.returncode == 1, run.log  # not a crash (negative) and not a load failure (2)
     assert "fmi2Instantiate returned NULL" in run.log
@@ -144,22 +148,21 @@ def test_a_python_that_cannot_start_is_a_message_and_a_null_instance(built_fmus,
 
 
 def test_a_missing_python_in_fmusim(built_fmus, fmusim, tmp_path):
-    fmu = _edited(built_fmus["plant"], tmp_path / "nopython.fmu", "resources/python.cfg",
-                  lambda s: s.replace("libpython = ", "libpython = /nowhere"))
-    run = run_fmusim(fmusim, fmu, 0.1, 0.01)
+    env = {**clean_environment(), "QUADFMU_PYTHON": "/nowhere/python3"}
+    run = run_fmusim(fmusim, built_fmus["plant"], 0.1, 0.01, env=env)
     assert run.returncode not in (0, 139, -11), run.log
-    assert "cannot load the Python" in run.log and "quadfmu build" in run.log
+    assert "QUADFMU_PYTHON (/nowhere/python3): no such file" in run.log and "docs/fmus.md" in run.log
 
 
 def test_quadfmu_check_says_why_an_fmu_does_not_work(built_fmus, c_host, tmp_path):
-    broken = _edited(built_fmus["plant"], tmp_path / "broken.fmu", "resources/python.cfg",
-                     lambda s: s.replace("libpython = ", "libpython = /nowhere"))
+    broken = _edited(built_fmus["plant"], tmp_path / "broken.fmu", "resources/requirements.txt",
+                     lambda s: s + "quadfmu-no-such-package>=1.0\n")
     proc = subprocess.run([sys.executable, "-m", "cosim", "check", str(built_fmus["plant"]), str(broken)],
                           capture_output=True, text=True, timeout=300, env={**os.environ, "PATH": "/usr/bin:/bin"})
     assert proc.returncode == 1, proc.stdout + proc.stderr
     good, bad = proc.stdout.splitlines()
     assert "works in the C host" in good
-    assert "does not work in the C host" in bad and "cannot load the Python" in bad
+    assert "does not work in the C host" in bad and "needs quadfmu-no-such-package>=1.0 (not installed)" in bad
     missing = subprocess.run([sys.executable, "-m", "cosim", "check", str(tmp_path / "none.fmu")],
                              capture_output=True, text=True, timeout=60)
     assert missing.returncode == 2 and "none.fmu: no such file" in missing.stderr
@@ -167,22 +170,18 @@ def test_quadfmu_check_says_why_an_fmu_does_not_work(built_fmus, c_host, tmp_pat
 
 # ------------------------------------------------------------------------- what an FMU records
 def test_each_fmu_says_what_it_needs(built_fmus):
-    for name, fmu in built_fmus.items():
+    for fmu in built_fmus.values():
         with zipfile.ZipFile(fmu) as zf:
             names = set(zf.namelist())
             cfg = dict(line.split(" = ", 1) for line in zf.read("resources/python.cfg").decode().splitlines()
                        if " = " in line and not line.startswith("#"))
             reqs = zf.read("resources/requirements.txt").decode()
-        assert {"binaries/linux64/" + native.LAUNCHED_BINARY, "resources/quadfmu_prelude.py"} <= names
+        assert {"binaries/linux64/" + native.LAUNCHED_BINARY, "binaries/linux64/" + native.RUNTIME_BINARY,
+                "resources/quadfmu_prelude.py"} <= names
         assert cfg["version"] == f"{sys.version_info.major}.{sys.version_info.minor}"
         assert Path(cfg["libpython"]).is_file() and Path(cfg["stdlib"], "os.py").is_file()
-        assert f"# Python {cfg['version']} (built with {cfg['full_version']})" in reqs
-        if name == "trajectory":
-            import numpy
-            import scipy
-
-            assert f"numpy>=1.26  # built with {numpy.__version__}" in reqs
-            assert f"scipy>=1.11  # built with {scipy.__version__}" in reqs
+        assert f"# CPython 3.10 or newer (built with {cfg['full_version']})" in reqs
+        assert "# the standard library is enough" in reqs  # the three FMUs need nothing but Python
 
 
 def test_without_a_compiler_the_build_warns_and_ships_pythonfmus_binary(tmp_path, monkeypatch):

@@ -66,4 +66,4 @@ def test_pythonfmu_deploy_finds_the_requirements(built_fmus):
     proc = subprocess.run([pythonfmu, "deploy", "-f", str(built_fmus["trajectory"])],
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    assert "numpy" in proc.stdout and "scipy" in proc.stdout
+    assert "Collecting" not in proc.stdout  # the FMU needs nothing but the standard library
