@@ -14,6 +14,7 @@ namespace tests fail instead (.ci/run installs the distribution's libpython3.11)
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import shutil
@@ -225,25 +226,28 @@ def test_a_recorded_python_that_is_gone_is_replaced_by_the_machines_own(built_fm
 # --------------------------------------------------------------------------------- fmpy elsewhere
 def _venv(minor: int, cache: Path) -> Path:
     """A virtual environment of CPython 3.<minor> holding fmpy (this suite's version) and what pip
-    installs with it; kept in the user's cache between runs."""
+    installs with it; kept in the user's cache between runs, made by one test process at a time."""
     exe = need_interpreter(minor)
     version = subprocess.run([str(exe), "-c", "import sys; print(sys.version.split()[0])"], capture_output=True,
                              text=True).stdout.strip()
     venv = cache / f"fmpy-{fmpy.__version__}-python{version}"
     python, ready = venv / "bin" / "python", venv / "ready"
-    if ready.is_file():
-        return python
-    shutil.rmtree(venv, ignore_errors=True)  # a venv records its own path, so it is made where it stays
-    made = subprocess.run([str(exe), "-m", "venv", str(venv)], capture_output=True, text=True, timeout=300)
-    if made.returncode != 0:
-        shutil.rmtree(venv, ignore_errors=True)
-        pytest.skip(f"CPython {version} cannot make a virtual environment: {made.stderr.strip()[-300:]}")
-    pip = subprocess.run([str(python), "-m", "pip", "install", "-q", f"fmpy=={fmpy.__version__}"],
-                         capture_output=True, text=True, timeout=900)
-    if pip.returncode != 0:
-        shutil.rmtree(venv, ignore_errors=True)
-        pytest.fail(f"pip could not install fmpy {fmpy.__version__} for CPython {version}: {pip.stderr[-1000:]}")
-    ready.write_text("fmpy and its dependencies, nothing else\n", encoding="utf-8")
+    cache.mkdir(parents=True, exist_ok=True)
+    with open(cache / f"{venv.name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # the xdist workers may want the same one at once
+        if ready.is_file():
+            return python
+        shutil.rmtree(venv, ignore_errors=True)  # a venv records its own path, so it is made where it stays
+        made = subprocess.run([str(exe), "-m", "venv", str(venv)], capture_output=True, text=True, timeout=300)
+        if made.returncode != 0:
+            shutil.rmtree(venv, ignore_errors=True)
+            pytest.skip(f"CPython {version} cannot make a virtual environment: {made.stderr.strip()[-300:]}")
+        pip = subprocess.run([str(python), "-m", "pip", "install", "-q", f"fmpy=={fmpy.__version__}"],
+                             capture_output=True, text=True, timeout=900)
+        if pip.returncode != 0:
+            shutil.rmtree(venv, ignore_errors=True)
+            pytest.fail(f"pip could not install fmpy {fmpy.__version__} for CPython {version}: {pip.stderr[-1000:]}")
+        ready.write_text("fmpy and its dependencies, nothing else\n", encoding="utf-8")
     return python
 
 
