@@ -17,8 +17,9 @@ The FMU's binary ``binaries/linux64/<Model>.so`` (FMI 3.0: ``binaries/x86_64-lin
 project's launcher (``builders/native.py``), with the runtime library ``libquadfmu-python.so.1``
 and pythonfmu's binary beside it: when the host is not Python it finds a CPython 3.10+ on the
 machine (the one recorded in ``resources/python.cfg`` is one candidate) and starts it, checks
-``resources/requirements.txt``, then forwards every FMI call to pythonfmu's binary. Without a C compiler or Python's headers the build falls back to pythonfmu's binary
-alone, with a :class:`BuildWarning`: such an FMU runs in Python hosts only.
+``resources/requirements.txt``, then forwards every FMI call to pythonfmu's binary. Without a C
+compiler or Python's headers the build falls back to pythonfmu's binary alone, with a
+:class:`BuildWarning`: such an FMU runs in Python hosts only.
 
 The archive is written to a temporary file beside the target and renamed into place only after
 validation, so a failed build leaves no FMU behind.
