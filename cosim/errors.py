@@ -17,8 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["FMI_STATUS", "STATUSES", "ArchiveError", "CosimError", "FmiError", "FmuLoadError", "LoopNotConverged",
-           "OptionsError",
+__all__ = ["FMI_STATUS", "STATUSES", "ArchiveError", "ContainerError", "CosimError", "FmiError", "FmuLoadError",
+           "LoopNotConverged", "OptionsError",
            "Outcome", "Problem", "RunEnded", "SessionError", "SspError", "SweepError", "SystemCheckError",
            "UsageError", "status_label"]
 
@@ -88,6 +88,10 @@ class ArchiveError(CosimError, ValueError):
 
 class SspError(CosimError, ValueError):
     """A system description that cannot be read; the message names the file and the element."""
+
+
+class ContainerError(CosimError):
+    """A system that cannot become one FMU (``quadfmu build --system``), or a container that could not be built."""
 
 
 class OptionsError(CosimError, ValueError):

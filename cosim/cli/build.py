@@ -1,4 +1,5 @@
-"""``quadfmu build``: the project's co-simulation FMUs, FMI 2.0 or 3.0, validated."""
+"""``quadfmu build``: the project's co-simulation FMUs, FMI 2.0 or 3.0, validated; or, with ``--system``, a
+whole system (by default the paper's closed loop) as one co-simulation FMU."""
 
 from __future__ import annotations
 
@@ -6,34 +7,94 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..errors import UsageError
-from .common import EXIT_OK, EXIT_RUN_FAILED, fmi_argument
+from ..errors import CosimError, UsageError
+from .arguments import input_file, output_file, output_folder
+from .common import EXIT_OK, EXIT_RUN_FAILED, RATE_HELP, fmi_argument, loaded_system
 
 __all__ = ["add", "run"]
+
+_MISSION = "the paper's mission"  # --system given without a file
 
 
 def add(sub: argparse._SubParsersAction) -> None:
     build = sub.add_parser(
-        "build", help="build the co-simulation FMUs (plant, controller, trajectory), FMI 2.0 or 3.0",
+        "build", help="build the co-simulation FMUs (plant, controller, trajectory), or a system as one FMU",
         description="Builds each named component (default all) into DIR/<name>.fmu for Linux x86-64 and "
-                    "validates it with fmpy; prints each path.")
+                    "validates it with fmpy; prints each path. With --system, builds a system (an .ssp archive "
+                    "or .ssd file; without one, the paper's mission) into one co-simulation FMU, for tools that "
+                    "import FMUs but not SSP (docs/fmus.md, \"The loop as one FMU\").")
     build.add_argument("names", nargs="*", metavar="NAME", help="plant, controller or trajectory")
     fmi_argument(build)
-    build.add_argument("--out", type=Path, default=Path("build/fmus"), help="output folder (default build/fmus)")
-    build.set_defaults(func=run, paths={"out": ("folder", "--out")})
+    build.add_argument("--out", type=Path, default=None,
+                       help="output folder (default build/fmus); with --system the FMU file (default "
+                            "build/<system>.fmu)")
+    system = build.add_argument_group("a system as one FMU")
+    system.add_argument("--system", nargs="?", const=_MISSION, default=None, metavar="SYSTEM",
+                        help="build this system (default: the paper's mission) as one FMU")
+    system.add_argument("--step", type=float, default=None, help="inner communication step [s] (default: the "
+                        "system's)")
+    system.add_argument("--output", action="append", default=[], metavar="COMP.VAR",
+                        help="expose this output (repeatable; default every output not named der_*)")
+    system.add_argument("--set", action="append", default=[], metavar="COMP.PARAM=VALUE",
+                        help="the system's value of a parameter, the FMU's start value (repeatable)")
+    system.add_argument("--fmu", action="append", default=[], metavar="COMP=PATH.fmu",
+                        help="this FMU in place of a component (repeatable)")
+    system.add_argument("--rate", action="append", default=[], metavar="COMP=SECONDS", help=RATE_HELP
+                        + "; refused: the container steps every FMU at its inner step")
+    system.add_argument("--fmu-dir", type=Path, default=None,
+                        help="where the project's FMUs are built and cached (default: a user cache folder)")
+    build.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    try:
+        return _run_system(args) if args.system is not None else _run_components(args)
+    except ValueError as exc:  # a path argument (arguments.py)
+        raise UsageError(str(exc)) from None
+
+
+def _run_components(args: argparse.Namespace) -> int:
     from builders.fmu import COMPONENTS, BuildError, build_all, runtime_needs
 
+    extra = [flag for flag, value in (("--step", args.step), ("--output", args.output), ("--set", args.set),
+                                      ("--fmu", args.fmu), ("--rate", args.rate)) if value]
+    if extra:
+        raise UsageError(f"{extra[0]} is an option of --system")
     unknown = [n for n in args.names if n not in COMPONENTS]
     if unknown:
         raise UsageError(f"unknown component {unknown[0]!r}; known: {', '.join(COMPONENTS)}")
+    out = output_folder(args.out or Path("build/fmus"), "--out")
     try:
-        for path in build_all(args.names, args.out, fmi=args.fmi):
+        for path in build_all(args.names, out, fmi=args.fmi):
             print(path)
     except BuildError as exc:
         print(f"quadfmu build: error: {exc}", file=sys.stderr)
         return EXIT_RUN_FAILED
     print(runtime_needs(args.names))
+    return EXIT_OK
+
+
+def _run_system(args: argparse.Namespace) -> int:
+    from ..system.container import build_system_fmu, container_plan
+
+    if args.names:
+        raise UsageError(f"--system builds a whole system; leave out the component names ({' '.join(args.names)})")
+    args.system = None if args.system == _MISSION else input_file(Path(args.system), "SYSTEM")
+    with loaded_system(args) as system:
+        out = output_file(args.out or Path("build") / f"{system.name}.fmu", "--out")
+        if out.suffix != ".fmu":
+            raise UsageError(f"--out {out}: the system FMU's file name must end in .fmu")
+        try:
+            _, order, exposed, h = container_plan(system, args.step, args.output or None)
+        except CosimError as exc:  # the system asks for what the container cannot do
+            raise UsageError(str(exc)) from None
+        try:
+            path = build_system_fmu(system, out, fmi=args.fmi, step=args.step, outputs=args.output or None)
+        except CosimError as exc:
+            print(f"quadfmu build: error: {exc}", file=sys.stderr)
+            return EXIT_RUN_FAILED
+    print(path)
+    print(f"the system {system.name!r} as one FMI {args.fmi}.0 co-simulation FMU: {', '.join(order)} stepped in "
+          f"this order every {h:g} s; {len(exposed)} outputs, the components' parameters as <component>.<name>")
+    print("its components run wherever they run (docs/fmus.md, \"Taking an FMU to another machine\")")
     return EXIT_OK

@@ -76,7 +76,8 @@ class System:
                                f"{', '.join(self.components)}")
         comps = dict(self.components)
         comps[name] = Component(name, Path(path), dict(self.components[name].parameters))
-        return dataclasses.replace(self, components=comps, connections=list(self.connections))
+        return dataclasses.replace(self, components=comps, connections=list(self.connections),
+                                   rates=dict(self.rates), connector_units=dict(self.connector_units))
 
     def with_parameters(self, settings: Mapping[str, Any]) -> System:
         """A copy with ``{"comp.param": value}`` set on top of the components' own parameters.
@@ -92,7 +93,8 @@ class System:
             if isinstance(found, Problem):
                 raise SystemCheckError([found])
             comps[found].parameters[name.partition(".")[2]] = value
-        return dataclasses.replace(self, components=comps, connections=list(self.connections))
+        return dataclasses.replace(self, components=comps, connections=list(self.connections),
+                                   rates=dict(self.rates), connector_units=dict(self.connector_units))
 
     def component_of(self, name: str) -> str | Problem:
         """The component of the setting ``comp.param``, or the problem when there is no such component."""
