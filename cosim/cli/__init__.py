@@ -11,13 +11,13 @@ import sys
 from collections.abc import Sequence
 
 from ..errors import UsageError
-from . import build, check, export, linearize, params, reference, simulate, sweep
+from . import animate, build, check, export, linearize, params, reference, simulate, sweep
 from .arguments import check_paths, check_times, with_negative_values
 from .common import EXIT_USAGE
 
 __all__ = ["COMMANDS", "main", "parser"]
 
-COMMANDS = (reference, build, check, simulate, sweep, linearize, export, params)
+COMMANDS = (reference, build, check, simulate, animate, sweep, linearize, export, params)
 
 
 def parser() -> argparse.ArgumentParser:

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from ..engine.loops import METHODS
 from ..errors import CosimError, SystemCheckError, UsageError
+from .animate import animation_arguments, write_animation
 from .common import (
     EXIT_RUN_FAILED,
     EXIT_USAGE,
@@ -50,6 +51,9 @@ def add(sub: argparse._SubParsersAction) -> None:
                      help="residual of a solved loop, relative to 1 + |value| (default 1e-10)")
     sim.add_argument("--loop-iterations", type=int, default=100, metavar="N",
                      help="the most iterations of one loop solve; beyond, the run fails naming the loop (default 100)")
+    sim.add_argument("--animate", action="store_true", help="also write the flight as a video, "
+                     "OUT/flight.mp4 (see quadfmu animate; with --gif a GIF)")
+    animation_arguments(sim)
     sim.set_defaults(func=run, paths=SYSTEM_PATHS | {"out": ("folder", "--out")})
 
 
@@ -82,6 +86,8 @@ def run(args: argparse.Namespace) -> int:
 
         plots = plot_run(Path(args.out) / "results.csv", Path(args.out))
     report(summary, Path(args.out), plots)
+    if args.animate and summary.get("rows"):
+        write_animation(Path(args.out), None, args, "simulate")
     if summary["status"] == "timeout":
         # an FMU is still inside its step in another thread: with everything written, end the process
         # without the interpreter's teardown, which would wait on or run into that FMU
