@@ -48,7 +48,7 @@ def add(sub: argparse._SubParsersAction) -> None:
                      help="how Gauss-Seidel solves algebraic loops at each communication point: Aitken-relaxed "
                           "fixed point (default) or Newton with a finite-difference Jacobian")
     sim.add_argument("--loop-tolerance", type=float, default=1e-10, metavar="TOL",
-                     help="residual of a solved loop, relative to 1 + |value| (default 1e-10)")
+                     help="residual of a solved loop, relative to 1 + abs(value) (default 1e-10)")
     sim.add_argument("--loop-iterations", type=int, default=100, metavar="N",
                      help="the most iterations of one loop solve; beyond, the run fails naming the loop (default 100)")
     sim.add_argument("--animate", action="store_true", help="also write the flight as a video, "

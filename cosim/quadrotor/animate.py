@@ -23,6 +23,8 @@ from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from fmus.core.rotation import rotation
+
 from ..errors import UsageError
 from ..observe.recorder import read_csv
 
@@ -61,14 +63,6 @@ def _columns(run_dir: Path) -> dict[str, np.ndarray]:
 def _sampled(c: dict[str, np.ndarray], times: np.ndarray) -> dict[str, np.ndarray]:
     t = c["time"]
     return {n: np.interp(times, t, v) for n, v in c.items() if n != "time" and np.issubdtype(v.dtype, np.number)}
-
-
-def _rotation(phi: float, theta: float, psi: float) -> np.ndarray:
-    sph, cph, sth, cth, sps, cps = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), \
-        math.sin(psi), math.cos(psi)
-    return np.array([[cps * cth, cps * sth * sph - sps * cph, cps * sth * cph + sps * sph],
-                     [sps * cth, sps * sth * sph + cps * cph, sps * sth * cph - cps * sph],
-                     [-sth, cth * sph, cth * cph]])
 
 
 class _Scene:
@@ -132,7 +126,7 @@ class _Scene:
 
     def draw(self, s: dict[str, np.ndarray], k: int, t: float) -> np.ndarray:
         pos = np.array([s["plant.x"][k], s["plant.y"][k], s["plant.z"][k]])
-        R = _rotation(s["plant.phi"][k], s["plant.theta"][k], s["plant.psi"][k])
+        R = np.array(rotation(s["plant.phi"][k], s["plant.theta"][k], s["plant.psi"][k])).reshape(3, 3)
         hubs = pos + self.hubs @ R.T
         for line, (a, b) in zip(self.arms, ((0, 2), (1, 3)), strict=True):
             line.set_data_3d(*np.stack([hubs[a], hubs[b]]).T)
