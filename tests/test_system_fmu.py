@@ -105,6 +105,21 @@ def test_the_systems_own_values_are_the_start_values(system, tmp_path, fmusim):
     assert largest_difference(ref, *fmusim_run(fmusim, fmu, stop=5.0)) <= TOL  # nothing set by the host
 
 
+def test_an_ssp_becomes_one_fmu_with_its_values(system, tmp_path, fmusim):
+    from cosim import write_ssp
+
+    ssp = write_ssp(system.with_parameters({"plant.m": 0.9, "trajectory.circle_radius": 3.0}), tmp_path / "s.ssp")
+    out = tmp_path / "from_ssp.fmu"
+    proc = subprocess.run([sys.executable, "-m", "cosim", "build", "--system", str(ssp), "--out", str(out)],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    starts = {v.name: v.start for v in read_model_description(str(out)).modelVariables}
+    assert float(starts["plant.m"]) == 0.9 and float(starts["trajectory.circle_radius"]) == 3.0  # the .ssv values
+    ref = reference(system.with_parameters({"plant.m": 0.9, "trajectory.circle_radius": 3.0}), tmp_path / "ref",
+                    stop=5.0)
+    assert largest_difference(ref, *fmusim_run(fmusim, out, stop=5.0)) <= TOL
+
+
 def test_the_fmi3_system_fmu_flies_too(built_fmus3, flown, fmusim, tmp_path):
     fmu = build_system_fmu(quadrotor_system(built_fmus3), tmp_path / "quadrotor3.fmu", fmi=3, step=STEP)
     assert read_model_description(str(fmu)).fmiVersion == "3.0"
