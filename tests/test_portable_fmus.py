@@ -215,6 +215,15 @@ def test_a_python_the_fmu_cannot_run_on_is_refused_by_name(built_fmus, fmusim, t
     assert "Python 3.9 is older than 3.10, the oldest the FMU's code and pythonfmu's binary run on" in run.log
 
 
+def test_a_pythonhome_meant_for_another_python_does_not_disturb_the_start(built_fmus, fmusim):
+    named = {"QUADFMU_PYTHON": str(exe)} if (exe := interpreter(12)) else {}
+    for env in ({}, named):
+        run = run_fmusim(fmusim, built_fmus["plant"], 1.0, 0.01, start={w: 0.0 for w in OMEGAS},
+                         env={**clean_environment(), "PYTHONHOME": "/nowhere", **env})
+        assert run.returncode == 0, run.log
+        assert column(run, "z")[-1] == pytest.approx(-G / 2, abs=1e-9)
+
+
 def test_a_recorded_python_that_is_gone_is_replaced_by_the_machines_own(built_fmus, fmusim, tmp_path):
     fmu = edited(built_fmus["plant"], tmp_path / "moved.fmu", "resources/python.cfg",
                  lambda s: s.replace("libpython = ", "libpython = /nowhere"))

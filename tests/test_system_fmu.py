@@ -149,7 +149,9 @@ def test_names_units_and_descriptions(system_fmu, built_fmus):
 
 
 def test_only_the_outputs_asked_for(system, tmp_path):
-    fmu = build_system_fmu(system, tmp_path / "xyz.fmu", outputs=["plant.x", "plant.y", "plant.z"])
+    fmu = build_system_fmu(system, tmp_path / "2-xyz loop.fmu", outputs=["plant.x", "plant.y", "plant.z"])
+    assert read_model_description(str(fmu)).coSimulation.modelIdentifier == "system_2_xyz_loop"  # a C name
+    assert validate_fmu(str(fmu)) == []
     outputs = [v.name for v in read_model_description(str(fmu)).modelVariables if v.causality == "output"]
     assert outputs == ["plant.x", "plant.y", "plant.z"]
 

@@ -17,6 +17,7 @@ linear transformation (it copies values unchanged), and any problem :func:`check
 from __future__ import annotations
 
 import logging
+import re
 import shutil
 import tempfile
 import xml.etree.ElementTree as ET
@@ -156,7 +157,10 @@ def build_system_fmu(system: System, out: Path, *, fmi: int = 2, step: float | N
         work = Path(tmp)
         for name in order:  # each FMU under its component's name: the container's names are <component>.<var>
             shutil.copy2(system.components[name].source, work / f"{name}.fmu")
-        node = AssemblyNode(f"{out.stem}.fmu", step_size=h, sequential=True, auto_link=False, auto_input=False,
+        identifier = re.sub(r"\W", "_", out.stem)  # the model identifier: a C name, as FMI asks
+        if not identifier or identifier[0].isdigit():
+            identifier = f"system_{identifier}"
+        node = AssemblyNode(f"{identifier}.fmu", step_size=h, sequential=True, auto_link=False, auto_input=False,
                             auto_output=False, auto_parameter=True)
         for name in order:
             node.add_fmu(f"{name}.fmu")
@@ -174,7 +178,7 @@ def build_system_fmu(system: System, out: Path, *, fmi: int = 2, step: float | N
             raise ContainerError(f"fmu-manipulation-toolbox refused the system: {exc.reason}") from None
         finally:
             toolbox.setLevel(level)
-        built = work / f"{out.stem}.fmu"
+        built = work / f"{identifier}.fmu"
         if not built.is_file():
             raise ContainerError("fmu-manipulation-toolbox wrote no container (its log above says why)")
         members = _members(built)
