@@ -106,10 +106,12 @@ def run_fmusim(fmusim: Path, fmu: Path, stop: float, step: float, start: dict[st
 
 
 def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: dict[str, float] | None = None,
-               rounds: int = 1, alive: int = 1, timeout: float = 120.0, host: Path | None = None) -> HostRun:
+               rounds: int = 1, alive: int = 1, timeout: float = 120.0, host: Path | None = None,
+               env: dict[str, str] | None = None) -> HostRun:
     """Run ``fmu`` in the project's C host (``builders/csrc/fmi_host.c``, of the FMU's FMI version).
 
     ``rounds`` times, ``alive`` instances at once; rows are ``round, instance, time, *outputs``.
+    ``env`` replaces :func:`clean_environment`.
     """
     md = inspect_fmu(Path(fmu).stem, Path(fmu))
     refs = {v.name: v.valueReference for v in md.modelVariables}
@@ -126,7 +128,7 @@ def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: d
         for name, value in (start or {}).items():
             args += ["-s", f"{refs[name]}={value!r}"]
         args += [str(binary), resources, md.guid, repr(stop), repr(step)]
-        proc = _run(args + [str(refs[n]) for n in outputs], timeout)
+        proc = _run(args + [str(refs[n]) for n in outputs], timeout, env)
     _, rows = _read_rows(proc.stdout, False)
     return HostRun(f"the C host ({host})", proc.returncode, proc.stderr, ["round", "instance", "time", *outputs], rows)
 

@@ -19,6 +19,7 @@ import pytest
 from builders import native
 from cosim.hosts import check_fmu, clean_environment, run_c_host, run_fmusim
 
+from .archives import edited
 from .conftest import HOVER_RPM
 
 G = 9.81  # m/s², the plant's default gravity (docs/model.md)
@@ -36,15 +37,6 @@ def c_host() -> Path:
 def _column(run, name: str) -> list[float]:
     k = run.columns.index(name)
     return [row[k] for row in run.rows]
-
-
-def _edited(fmu: Path, out: Path, member: str, edit) -> Path:
-    """A copy of ``fmu`` with the text of one archive member changed by ``edit``."""
-    with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
-        for info in zin.infolist():
-            data = zin.read(info)
-            zout.writestr(info, edit(data.decode("utf-8")).encode("utf-8") if info.filename == member else data)
-    return out
 
 
 # ------------------------------------------------------------------------------------------ fmusim
@@ -130,15 +122,12 @@ def test_the_c_host_runs_every_fmu(built_fmus, c_host):
     ("too old a package", "resources/requirements.txt",
      lambda s: s + "numpy>=999.0\n", {}, ["numpy>=999.0 (found ", "-m pip install"]),
 ])
-def test_a_python_that_cannot_start_is_a_message_and_a_null_instance(built_fmus, c_host, tmp_path, monkeypatch, case,
-                                                                    member, edit, env, expected):
+def test_a_python_that_cannot_start_is_a_message_and_a_null_instance(built_fmus, c_host, tmp_path, case, member, edit,
+                                                                    env, expected):
     fmu = built_fmus["trajectory"]
     if member:
-        fmu = _edited(fmu, tmp_path / "broken.fmu", member, edit)
-    import cosim.hosts
-
-    monkeypatch.setattr(cosim.hosts, "clean_environment", lambda: {**clean_environment(), **env})
-    run = run_c_host(fmu, 0.1, 0.01, ["z_d"], host=c_host)
+        fmu = edited(fmu, tmp_path / "broken.fmu", member, edit)
+    run = run_c_host(fmu, 0.1, 0.01, ["z_d"], host=c_host, env={**clean_environment(), **env})
     assert run.returncode == 1, run.log  # not a crash (negative) and not a load failure (2)
     assert "fmi2Instantiate returned NULL" in run.log
     for text in expected:
@@ -155,7 +144,7 @@ def test_a_missing_python_in_fmusim(built_fmus, fmusim, tmp_path):
 
 
 def test_quadfmu_check_says_why_an_fmu_does_not_work(built_fmus, c_host, tmp_path):
-    broken = _edited(built_fmus["plant"], tmp_path / "broken.fmu", "resources/requirements.txt",
+    broken = edited(built_fmus["plant"], tmp_path / "broken.fmu", "resources/requirements.txt",
                      lambda s: s + "quadfmu-no-such-package>=1.0\n")
     proc = subprocess.run([sys.executable, "-m", "cosim", "check", str(built_fmus["plant"]), str(broken)],
                           capture_output=True, text=True, timeout=300, env={**os.environ, "PATH": "/usr/bin:/bin"})

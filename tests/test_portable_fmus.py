@@ -31,6 +31,7 @@ from fmpy import read_model_description
 from builders import native
 from cosim.hosts import clean_environment, run_fmusim
 
+from .archives import edited
 from .conftest import HOVER_RPM
 
 REPO = Path(__file__).resolve().parents[1]
@@ -54,15 +55,6 @@ def need_interpreter(minor: int) -> Path:
     if exe is None:
         pytest.skip(f"no CPython 3.{minor} on this machine (looked under pyenv's versions and /usr/bin)")
     return exe
-
-
-def edited(fmu: Path, out: Path, member: str, edit) -> Path:
-    """A copy of ``fmu`` with the text of one archive member changed by ``edit``."""
-    with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
-        for info in zin.infolist():
-            data = zin.read(info)
-            zout.writestr(info, edit(data.decode("utf-8")).encode("utf-8") if info.filename == member else data)
-    return out
 
 
 def needing_a_package(fmu: Path, out: Path) -> Path:

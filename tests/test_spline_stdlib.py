@@ -40,7 +40,7 @@ def test_clamped_spline_equals_scipy(n):
     ours, ref = clamped_spline(knots, values, *slopes), scipy_spline(knots, values, *slopes)
     assert ours.breaks == ref.breaks
     for t in np.linspace(knots[0], knots[-1], 2001)[1:-1]:
-        assert ours(float(t)) == pytest.approx(ref(float(t)), abs=TOL * 100)  # steep random data
+        assert ours(float(t)) == pytest.approx(ref(float(t)), rel=TOL, abs=TOL)
     for k, v in zip(knots, values, strict=True):  # through its knots, at the end slopes given
         assert ours(k)[0] == pytest.approx(v, abs=1e-12)
     assert ours.start[1] == pytest.approx(slopes[0], abs=1e-12)

@@ -130,13 +130,15 @@ def test_the_fmi3_system_fmu_flies_too(built_fmus3, flown, fmusim, tmp_path):
 def test_names_units_and_descriptions(system_fmu, built_fmus):
     md = read_model_description(str(system_fmu))
     variables = {v.name: v for v in md.modelVariables}
-    plant = {v.name: v for v in read_model_description(str(built_fmus["plant"])).modelVariables}
+    inner = {(c, v.name): v for c in ("plant", "controller", "trajectory")
+             for v in read_model_description(str(built_fmus[c])).modelVariables}
+    plant = {name: v for (c, name), v in inner.items() if c == "plant"}
     outputs = {n for n, v in variables.items() if v.causality == "output"}
     assert {"plant.x", "plant.z", "controller.omega1", "controller.beta_hat", "trajectory.z_d"} <= outputs
     assert not any(n.split(".", 1)[1].startswith("der_") for n in outputs)
     for name, unit in (("plant.m", "kg"), ("plant.x", "m"), ("controller.omega1", "rpm"),
-                       ("trajectory.circle_radius", "m"), ("controller.Gamma1", None)):
-        assert variables[name].unit == (unit or variables[name].unit)
+                       ("trajectory.circle_radius", "m"), ("controller.Gamma1", "s2/m2")):
+        assert variables[name].unit == unit == inner[tuple(name.split("."))].unit, name
     assert variables["plant.m"].causality == "parameter"
     assert variables["plant.m"].description == plant["m"].description
     assert variables["controller.Gamma1"].causality == "parameter"

@@ -85,16 +85,17 @@ def _run_system(args: argparse.Namespace) -> int:
         if out.suffix != ".fmu":
             raise UsageError(f"--out {out}: the system FMU's file name must end in .fmu")
         try:
-            _, order, exposed, h = container_plan(system, args.step, args.output or None)
+            plan = container_plan(system, args.step, args.output or None)
         except CosimError as exc:  # the system asks for what the container cannot do
             raise UsageError(str(exc)) from None
         try:
-            path = build_system_fmu(system, out, fmi=args.fmi, step=args.step, outputs=args.output or None)
+            path = build_system_fmu(system, out, fmi=args.fmi, plan=plan)
         except CosimError as exc:
             print(f"quadfmu build: error: {exc}", file=sys.stderr)
             return EXIT_RUN_FAILED
     print(path)
-    print(f"the system {system.name!r} as one FMI {args.fmi}.0 co-simulation FMU: {', '.join(order)} stepped in "
-          f"this order every {h:g} s; {len(exposed)} outputs, the components' parameters as <component>.<name>")
+    print(f"the system {system.name!r} as one FMI {args.fmi}.0 co-simulation FMU: {', '.join(plan.order)} stepped "
+          f"in this order every {plan.step:g} s; {len(plan.outputs)} outputs, the components' parameters as "
+          "<component>.<name>")
     print("its components run wherever they run (docs/fmus.md, \"Taking an FMU to another machine\")")
     return EXIT_OK

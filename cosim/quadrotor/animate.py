@@ -74,20 +74,20 @@ class _Scene:
         self.ax = self.fig.add_axes((0.0, 0.22, 1.0, 0.78), projection="3d")
         self.err_ax = self.fig.add_axes((0.1, 0.06, 0.85, 0.13))
         ax = self.ax
-        x, y, z = c["plant.x"], c["plant.y"], c["plant.z"]
         pad = ARM * 2.0
-        has_ref = all(f"trajectory.{q}_d" in c for q in "xyz")
-        lo = np.minimum([x.min(), y.min(), z.min()], [c[f"trajectory.{q}_d"].min() for q in "xyz"] if has_ref
-                        else [x.min(), y.min(), z.min()]) - pad
-        hi = np.maximum([x.max(), y.max(), z.max()], [c[f"trajectory.{q}_d"].max() for q in "xyz"] if has_ref
-                        else [x.max(), y.max(), z.max()]) + pad
+        self.has_ref = all(f"trajectory.{q}_d" in c for q in "xyz")
+        paths = [np.stack([c[f"plant.{q}"] for q in "xyz"])]
+        if self.has_ref:
+            paths.append(np.stack([c[f"trajectory.{q}_d"] for q in "xyz"]))
+        points = np.concatenate(paths, axis=1)
+        lo, hi = points.min(axis=1) - pad, points.max(axis=1) + pad
         span = float(np.max(hi - lo))
         centre = (lo + hi) / 2.0
         ax.set_xlim(centre[0] - span / 2, centre[0] + span / 2)
         ax.set_ylim(centre[1] - span / 2, centre[1] + span / 2)
         ax.set_zlim(max(lo[2], centre[2] - span / 2), max(lo[2], centre[2] - span / 2) + span)
         ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
-        if has_ref:
+        if self.has_ref:
             ax.plot(c["trajectory.x_d"], c["trajectory.y_d"], c["trajectory.z_d"], "k:", lw=0.8, label="reference")
         (self.trail,) = ax.plot([], [], [], "C0", lw=1.2, label="flown")
         self.arms = [ax.plot([], [], [], "k", lw=2.0)[0] for _ in range(2)]
@@ -114,7 +114,7 @@ class _Scene:
 
     def _error(self, c: dict[str, np.ndarray]):
         ax, t = self.err_ax, c["time"]
-        if all(f"trajectory.{q}_d" in c for q in "xyz"):
+        if self.has_ref:
             e = np.sqrt(sum((c[f"plant.{q}"] - c[f"trajectory.{q}_d"]) ** 2 for q in "xyz"))
             ax.plot(t, e, "C3", lw=1.0)
             ax.set_ylim(0.0, max(float(e.max()) * 1.1, 1e-6))
@@ -147,7 +147,7 @@ class _Scene:
         upto = max(k + 1, 2)
         self.trail.set_data_3d(s["plant.x"][:upto], s["plant.y"][:upto], s["plant.z"][:upto])
         err = ""
-        if all(f"trajectory.{q}_d" in s for q in "xyz"):
+        if self.has_ref:
             e = math.sqrt(sum((s[f"plant.{q}"][k] - s[f"trajectory.{q}_d"][k]) ** 2 for q in "xyz"))
             err = f"   |e| = {e * 1000:7.2f} mm" if e >= 1e-3 else f"   |e| = {e * 1e6:7.2f} um"
         self.clock.set_text(f"t = {t:6.2f} s{err}")

@@ -23,6 +23,7 @@ import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -34,11 +35,11 @@ from .checks import check_system, coerce_value, real_scale
 from .graph import loops, step_order
 from .model import System
 
-__all__ = ["ContainerError", "build_system_fmu", "container_plan"]
+__all__ = ["ContainerError", "ContainerPlan", "build_system_fmu", "container_plan"]
 
 
-def _changed_parameters(system: System, mds: dict[str, Any]) -> list[tuple[str, Any, str, Any]]:
-    """``(component, Component, parameter, value)`` of the system's values that differ from the start
+def _changed_parameters(system: System, mds: dict[str, Any]) -> list[tuple[str, str, Any]]:
+    """``(component, parameter, value)`` of the system's values that differ from the start
     value the component's FMU declares. Only these become the container's start values: the
     container applies its start values in fmi2SetupExperiment, over what a host set before it (fmusim
     sets start values right after fmi2Instantiate), so a value the FMU has already is left to it."""
@@ -48,7 +49,7 @@ def _changed_parameters(system: System, mds: dict[str, Any]) -> list[tuple[str, 
         for par, value in comp.parameters.items():
             var = declared.get(par)
             if var is None or not _same(coerce_value(var, value), var.start, var.type):
-                changed.append((name, comp, par, value))
+                changed.append((name, par, value))
     return changed
 
 
@@ -71,10 +72,19 @@ def _value_text(value: Any) -> str | bool:
     return repr(value) if isinstance(value, float) else str(value)
 
 
-def container_plan(system: System, step: float | None = None, outputs: Sequence[str] | None = None
-                   ) -> tuple[dict[str, Any], list[str], list[tuple[str, str]], float]:
-    """The model descriptions, the stepping order, the exposed outputs ``(component, variable)`` and
-    the inner step of ``system`` as one FMU.
+@dataclass(frozen=True)
+class ContainerPlan:
+    """What a system becomes as one FMU: its components' model descriptions, their stepping order,
+    the exposed outputs ``(component, variable)`` and the inner step [s]."""
+
+    mds: dict[str, Any]
+    order: list[str]
+    outputs: list[tuple[str, str]]
+    step: float
+
+
+def container_plan(system: System, step: float | None = None, outputs: Sequence[str] | None = None) -> ContainerPlan:
+    """How ``system`` becomes one FMU, checked against what the container can do.
 
     Raises
     ------
@@ -99,11 +109,11 @@ def container_plan(system: System, step: float | None = None, outputs: Sequence[
                              "iterate; co-simulate it with quadfmu simulate")
     for c in system.connections:
         src = next(v for v in mds[c.src].modelVariables if v.name == c.src_var)
-        if src.type in ("Real", "Float64", "Float32") and not real_scale(system, mds, c).identity:
-            raise ContainerError(f"connection {c} converts its value ({real_scale(system, mds, c).text}): the "
-                                 "container copies values unchanged; connect variables of the same unit")
-    exposed = _outputs(system, mds, outputs)
-    return mds, step_order(system, mds), exposed, float(h)
+        scale = real_scale(system, mds, c) if src.type in ("Real", "Float64", "Float32") else None
+        if scale is not None and not scale.identity:
+            raise ContainerError(f"connection {c} converts its value ({scale.text}): the container copies values "
+                                 "unchanged; connect variables of the same unit")
+    return ContainerPlan(mds, step_order(system, mds), _outputs(system, mds, outputs), float(h))
 
 
 def _outputs(system: System, mds: dict[str, Any], names: Sequence[str] | None) -> list[tuple[str, str]]:
@@ -124,7 +134,7 @@ def _outputs(system: System, mds: dict[str, Any], names: Sequence[str] | None) -
 
 
 def build_system_fmu(system: System, out: Path, *, fmi: int = 2, step: float | None = None,
-                     outputs: Sequence[str] | None = None) -> Path:
+                     outputs: Sequence[str] | None = None, plan: ContainerPlan | None = None) -> Path:
     """Build ``system`` into the co-simulation FMU ``out`` and return its path.
 
     Parameters
@@ -139,6 +149,8 @@ def build_system_fmu(system: System, out: Path, *, fmi: int = 2, step: float | N
         Inner communication step [s] (default: the system's).
     outputs : sequence of str, optional
         ``component.variable`` outputs to expose (default: every output not named ``der_*``).
+    plan : ContainerPlan, optional
+        :func:`container_plan` of ``system``, ``step`` and ``outputs``, when the caller has it already.
 
     Raises
     ------
@@ -150,7 +162,8 @@ def build_system_fmu(system: System, out: Path, *, fmi: int = 2, step: float | N
 
     if fmi not in (2, 3):
         raise ContainerError(f"FMI version {fmi!r}: choose 2 or 3")
-    mds, order, exposed, h = container_plan(system, step, outputs)
+    plan = plan or container_plan(system, step, outputs)
+    mds, order, exposed, h = plan.mds, plan.order, plan.outputs, plan.step
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="quadfmu-container-") as tmp:
@@ -168,7 +181,7 @@ def build_system_fmu(system: System, out: Path, *, fmi: int = 2, step: float | N
             node.add_link(f"{c.src}.fmu", c.src_var, f"{c.dst}.fmu", c.dst_var)
         for comp, var in exposed:
             node.add_output(f"{comp}.fmu", var, f"{comp}.{var}")
-        for name, _, par, value in _changed_parameters(system, mds):
+        for name, par, value in _changed_parameters(system, mds):
             node.add_start_value(f"{name}.fmu", par, _value_text(value))
         toolbox = logging.getLogger("fmu_manipulation_toolbox")
         level, toolbox.level = toolbox.level, logging.ERROR  # its per-port notes are not the user's business
