@@ -47,6 +47,7 @@ class QuadPlant(ComponentSlave):
 
     def _configure(self) -> None:
         self.params = PlantParams(**self.group_values("plant"))
+        self.constants = plant.constants(self.params)
         self.bound = plant.bind(self.params)
 
     def _start(self) -> None:
@@ -64,7 +65,8 @@ class QuadPlant(ComponentSlave):
     def _publish(self) -> None:
         v = self._values
         v[self._ox[0]:self._ox[1]] = self._x
-        v[self._oy[0]:self._oy[1]] = plant.outputs(0.0, self._x, self.held_inputs(), self.params)
+        w1, w2, w3, w4 = self.held_inputs()
+        v[self._oy[0]:self._oy[1]] = plant.diagnostics(self.constants, self._x, w1, w2, w3, w4)
 
     def _hidden(self) -> list[float]:
         return list(self._x)

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from fmus.core import controller, plant
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
-from fmus.core.trajectory import Mission
+from fmus.core.trajectory import Mission, polynomial
 
 SETTINGS = settings(max_examples=60, deadline=None)
 angle = st.floats(-1.2, 1.2)
@@ -71,8 +71,8 @@ def missions(draw):
 def _piece_limits(spline):
     """Value, slope and curvature at each interior break, from the left and from the right."""
     for k in range(1, len(spline.coeffs)):
-        left = spline._at(k - 1, spline.breaks[k] - spline.breaks[k - 1])
-        right = spline._at(k, 0.0)
+        left = polynomial(spline.coeffs, k - 1, spline.breaks[k] - spline.breaks[k - 1])
+        right = polynomial(spline.coeffs, k, 0.0)
         yield left, right
 
 

@@ -69,7 +69,7 @@ class ClosedLoop:
         xp = z[:NP]
         ref = self.trajectory.reference(t)
         dxc, y = self._controller(tuple(xp) + ref)(t, z[NP:], True)
-        return self._plant(y[:4])(t, xp) + dxc
+        return [*self._plant(y[:4])(t, xp), *dxc]
 
     def evaluate(self, t: float, z: Sequence[float]) -> tuple[list[float], tuple[float, ...]]:
         """``dz/dt`` and every logged signal (in the order of :attr:`signal_names`) at ``t``."""
@@ -77,5 +77,5 @@ class ClosedLoop:
         ref = self.trajectory.reference(t)
         dxc, y = self._controller(xp + ref)(t, z[NP:], True)
         omega = y[:4]
-        dz = self._plant(omega)(t, xp) + dxc
+        dz = [*self._plant(omega)(t, xp), *dxc]
         return dz, xp + plant.outputs(t, xp, omega, self.plant_params) + ref + y

@@ -15,19 +15,26 @@ plant states followed by the 12 reference signals of :data:`~fmus.core.layout.RE
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from math import atan2, cos, sin, sqrt
+from math import atan2, cos, nan, sin, sqrt
 from typing import Any
 
 from .layout import CONTROLLER_STATE, PLANT_STATE, REFERENCE
-from .mixer import speeds_sq_from_controls
+from .mixer import speeds_sq
 from .params import ControllerParams
 from .rotation import rotation
 
-__all__ = ["N_INPUTS", "Law", "bind", "derivatives", "evaluate", "initial_state", "outputs", "with_inputs"]
+__all__ = ["KERNELS", "N_INPUTS", "Law", "bind", "constants", "derivatives", "evaluate", "hold", "initial_state",
+           "law_outputs", "law_rates", "outputs", "singular", "with_inputs"]
 
 N_INPUTS = len(PLANT_STATE) + len(REFERENCE)
 Law = Callable[..., Any]  # law(t, xc) -> dxc; law(t, xc, True) -> (dxc, y)
+Constants = tuple[float, ...]
 _SQRT2 = sqrt(2.0)
+_SINGULAR = 1e-9  # below this magnitude a divisor of the law is taken as zero
+SINGULAR_NAMES = ("", "cos(psi)cos(theta)cos(phi)", "cos(psi)cos(phi) + sin(psi)sin(theta)sin(phi)",
+                  "phi_z^T xi_hat + cos(theta)cos(phi)", "U1 [N]")
+"""By the code :func:`hold` and :func:`law_rates` return: the quantity that vanished (code 0: none)."""
+_NAN14 = (nan,) * len(CONTROLLER_STATE)
 
 
 def initial_state() -> list[float]:
@@ -35,128 +42,194 @@ def initial_state() -> list[float]:
     return [0.0] * len(CONTROLLER_STATE)
 
 
-_SINGULAR = 1e-9  # below this magnitude a divisor of the law is taken as zero
+def constants(p: ControllerParams) -> Constants:
+    """The parameter-only factors that the kernels read (gains, filter coefficients, inertia ratios), as floats."""
+    m, g = p.m, p.g
+    Ixx, Iyy, Izz = p.Ixx, p.Iyy, p.Izz
+    c1, c2, lam1 = p.c1, p.c2, p.lam1
+    c3, c4, lam2 = p.c3, p.c4, p.lam2
+    c5, c6, lam3 = p.c5, p.c6, p.lam3
+    c7, c8, lam4 = p.c7, p.c8, p.lam4
+    wn, zeta = p.filter_wn, p.filter_zeta
+    return (
+        m, g, c1, lam1, 1.0 + lam1 - c1 * c1, c1 + c2, c1 * lam1,  # 0-6: altitude
+        c3, lam2, 1.0 + lam2 - c3 * c3, c3 + c4, c3 * lam2,  # 7-11: x
+        c5, lam3, 1.0 + lam3 - c5 * c5, c5 + c6, c5 * lam3,  # 12-16: y
+        p.Gamma1, p.Gamma2, wn * wn, 2.0 * zeta * wn,  # 17-20: estimator and command filters
+        p.c_ux, p.K_ux, p.c_bth, p.K_bth, _SQRT2 * Iyy / p.l, (Izz - Ixx) / Iyy,  # 21-26: pitch
+        p.c_uy, p.K_uy, p.c_bph, p.K_bph, _SQRT2 * Ixx / p.l, (Iyy - Izz) / Ixx,  # 27-32: roll
+        c7, lam4, -(Ixx - Iyy) / Izz, 1.0 + lam4 - c7 * c7, c7 + c8, c7 * lam4, Izz,  # 33-39: yaw
+        p.Cf, p.Cq,  # 40-41: mixer
+    )
 
 
-def _nonzero(value: float, name: str) -> float:
-    if not abs(value) > _SINGULAR:  # also catches NaN
-        raise ZeroDivisionError(f"controller: {name} = {value!r}; the control law is singular here")
-    return value
+def singular(value: float) -> bool:
+    """Whether a divisor of the law is taken as zero (also for NaN)."""
+    return not abs(value) > _SINGULAR
+
+
+# ------------------------------------------------------------------------------------------------ kernels
+# Plain functions of floats and of the constants' tuple: the FMU and the reference runs call them from
+# Python, the batch engine compiles these very functions (cosim/batch).
+
+def hold(c: Constants, x: Sequence[float], r: Sequence[float]) -> tuple[int, float, tuple[float, ...]]:
+    """What depends on the inputs alone: the measured state ``x`` (12) and the reference ``r`` (12).
+
+    The rotation matrix, the flapping regressors, the tracking errors and the attitude terms of the
+    pitch, roll and yaw channels. Returns ``(code, value, held)``: ``code`` > 0 when the attitude is
+    singular (:data:`SINGULAR_NAMES`, ``value`` the vanishing divisor), else 0.
+    """
+    g, c1, z_pos = c[1], c[2], c[4]
+    c3, x_pos, c5, y_pos = c[7], c[9], c[12], c[14]
+    th_ratio, ph_ratio, c7, yaw_ratio, yaw_pos_gain = c[26], c[32], c[33], c[35], c[36]
+    x1, x2, x3, phi, th, psi, x7, x8, x9, x10, x11, x12 = x
+    xr, xr_d, xr_dd, yr, yr_d, yr_dd, zr, zr_d, zr_dd, psr, psr_d, psr_dd = r
+
+    # regressors (eq 8) and the flapping disturbance estimates
+    R11, R12, R13, R21, R22, R23, R31, R32, R33 = rotation(phi, th, psi)
+    ub = R11 * x7 + R21 * x8 + R31 * x9
+    vb = R12 * x7 + R22 * x8 + R32 * x9
+    alpha = atan2(vb, ub)
+    ca, sa = cos(alpha), sin(alpha)
+    phx1, phx2 = R11 * ca + R12 * sa, R11 * sa - R12 * ca
+    phy1, phy2 = R21 * ca + R22 * sa, R21 * sa - R22 * ca
+    phz1, phz2 = R31 * ca + R32 * sa, R31 * sa - R32 * ca
+
+    # altitude (eqs 11-16), x and y virtual controls (eqs 17-24): the state-free parts
+    e1 = zr - x3
+    z_drive, z_prop = g + z_pos * e1, c1 * e1
+    e3 = xr - x1
+    x_drive, x_prop = x_pos * e3, c3 * e3
+    e5 = yr - x2
+    y_drive, y_prop = y_pos * e5, c5 * e5
+
+    # pitch channel (eqs 29-33) and roll channel (eqs 34-38): the attitude terms
+    sph, cph = sin(phi), cos(phi)
+    sth = sin(th)
+    sps, cps = sin(psi), cos(psi)
+    a_th = cps * R33
+    th_rate12, th_rate10 = (sps * sth * cph - cps * sph) * x12, (cps * sth * sph - sps * cph) * x10
+    th_coupling = th_ratio * x12 * x10
+    a_ph = R22
+    ph_rate12, ph_rate11 = (sps * sph + cps * sth * cph) * x12, sps * R33 * x11
+    ph_coupling = ph_ratio * x11 * x12
+
+    # yaw (eqs 39-48)
+    e7 = psr - psi
+    yaw_drive = yaw_ratio * x10 * x11 + yaw_pos_gain * e7
+    yaw_prop = c7 * e7
+    held = (e1, e3, e5, e7, zr_d, zr_dd, z_prop, z_drive, x9, xr_d, xr_dd, x_prop, x_drive, x7,
+            yr_d, yr_dd, y_prop, y_drive, x8, phx1, phx2, phy1, phy2, phz1, phz2, R13, R23, R33,
+            a_th, th_rate12, th_rate10, th_coupling, a_ph, ph_rate12, ph_rate11, ph_coupling,
+            x10, x11, x12, psr_d, psr_dd, yaw_prop, yaw_drive)
+    if singular(a_th):
+        return 1, a_th, held
+    if singular(a_ph):
+        return 2, a_ph, held
+    return 0, 0.0, held
+
+
+def law_rates(c: Constants, hd: Sequence[float], xc: Sequence[float]) -> tuple[int, float, float, tuple[float, ...]]:
+    """``(code, value, U1, dxc)``: the derivative of the 14 states ``xc`` with the inputs' part ``hd``
+    of :func:`hold` held, and the thrust U1 [N]; ``code`` > 0 (and ``dxc`` NaN) where the law is
+    singular (:data:`SINGULAR_NAMES`)."""
+    m, lam1, z_gain, z_int = c[0], c[3], c[5], c[6]
+    lam2, x_gain, x_int, lam3, y_gain, y_int = c[8], c[10], c[11], c[13], c[15], c[16]
+    Gamma1, Gamma2, wn2, zw2 = c[17], c[18], c[19], c[20]
+    c_ux, K_ux, c_uy, K_uy = c[21], c[22], c[27], c[28]
+    (e1, e3, e5, e7, zr_d, zr_dd, z_prop, z_drive, x9, xr_d, xr_dd, x_prop, x_drive, x7,
+     yr_d, yr_dd, y_prop, y_drive, x8, phx1, phx2, phy1, phy2, phz1, phz2, R13, R23, R33,
+     a_th, th_rate12, th_rate10, _, a_ph, ph_rate12, ph_rate11, _, _, _, _, _, _, _, _) = hd
+    I1, I3, I5, _, bh, bph, qux, qux_d, quy, quy_d, qth, qth_d, qph, qph_d = xc
+    e2 = zr_d + lam1 * I1 + z_prop - x9
+    den = phz1 * bh + phz2 * bph + R33
+    if singular(den):
+        return 3, den, nan, _NAN14
+    U1 = m / den * (z_drive + z_gain * e2 + zr_dd - z_int * I1)
+    if singular(U1):
+        return 4, U1, U1, _NAN14
+    m_U1 = m / U1
+    U1_m = U1 / m
+    e4 = xr_d + lam2 * I3 + x_prop - x7
+    beta_ux = m_U1 * (x_drive + x_gain * e4 + xr_dd - x_int * I3) - (phx1 * bh + phx2 * bph)
+    e6 = yr_d + lam3 * I5 + y_prop - x8
+    beta_uy = m_U1 * (y_drive + y_gain * e6 + yr_dd - y_int * I5) - (phy1 * bh + phy2 * bph)
+
+    # flapping-angle estimator (corrected eq 27: the law of the estimate)
+    dbh = -U1_m * Gamma1 * (e2 * phz1 + e4 * phx1 + e6 * phy1)
+    dbph = -U1_m * Gamma2 * (e2 * phz2 + e4 * phx2 + e6 * phy2)
+
+    # stage-1 command filters give beta_u*,c and their derivatives
+    e_ux = qux - R13
+    beta_th = (qux_d + th_rate12 + th_rate10 + (U1_m * e4 + c_ux * e_ux) / K_ux) / a_th
+    e_uy = quy - R23
+    beta_ph = (-quy_d + ph_rate12 + ph_rate11 - (U1_m * e6 + c_uy * e_uy) / K_uy) / a_ph
+    return 0, 0.0, U1, (
+        e1, e3, e5, e7, dbh, dbph,
+        qux_d, wn2 * (beta_ux - qux) - zw2 * qux_d,
+        quy_d, wn2 * (beta_uy - quy) - zw2 * quy_d,
+        qth_d, wn2 * (beta_th - qth) - zw2 * qth_d,
+        qph_d, wn2 * (beta_ph - qph) - zw2 * qph_d,
+    )
+
+
+def law_outputs(c: Constants, hd: Sequence[float], xc: Sequence[float], U1: float) -> tuple[float, ...]:
+    """The outputs (:data:`~fmus.core.layout.CONTROLLER_OUTPUTS`) for the thrust ``U1`` [N] of
+    :func:`law_rates`: U2..U4, then the mixer, whose negative squared speeds are clipped to zero."""
+    K_ux, c_bth, K_bth, th_scale = c[22], c[23], c[24], c[25]
+    K_uy, c_bph, K_bph, ph_scale = c[28], c[29], c[30], c[31]
+    lam4, yaw_gain, yaw_int, Izz, Cf, Cq = c[34], c[37], c[38], c[39], c[40], c[41]
+    e1, e3, e5, e7, R13, R23 = hd[0], hd[1], hd[2], hd[3], hd[25], hd[26]
+    a_th, th_coupling, a_ph, ph_coupling = hd[28], hd[31], hd[32], hd[35]
+    x10, x11, x12, psr_d, psr_dd, yaw_prop, yaw_drive = hd[36], hd[37], hd[38], hd[39], hd[40], hd[41], hd[42]
+    _, _, _, I7, bh, bph, qux, _, quy, _, qth, qth_d, qph, qph_d = xc
+    e_ux = qux - R13
+    e_uy = quy - R23
+    e_bth = qth - x11
+    U3 = th_scale * (qth_d - th_coupling + (K_ux * e_ux * a_th + c_bth * e_bth) / K_bth)
+    e_bph = qph - x10
+    U2 = ph_scale * (qph_d - ph_coupling + (-K_uy * e_uy * a_ph + c_bph * e_bph) / K_bph)
+    e8 = psr_d + lam4 * I7 + yaw_prop - x12
+    U4 = Izz * (yaw_drive + yaw_gain * e8 + psr_dd - yaw_int * I7)
+    s1, s2, s3, s4 = speeds_sq(U1, U2, U3, U4, Cf, Cq)
+    saturated = (s1 < 0.0) + (s2 < 0.0) + (s3 < 0.0) + (s4 < 0.0)
+    return (
+        sqrt(s1) if s1 > 0.0 else 0.0, sqrt(s2) if s2 > 0.0 else 0.0,
+        sqrt(s3) if s3 > 0.0 else 0.0, sqrt(s4) if s4 > 0.0 else 0.0,
+        U1, U2, U3, U4, s1, s2, s3, s4, bh, bph, e3, e5, e1, e7, float(saturated),
+    )
+
+
+KERNELS = (singular, hold, law_rates, law_outputs)
+"""The controller's kernels, callees before callers (what a compiler of the core takes)."""
+
+
+# ------------------------------------------------------------------------------------------------ API
+def _raise(code: int, value: float) -> None:
+    raise ZeroDivisionError(f"controller: {SINGULAR_NAMES[code]} = {value!r}; the control law is singular here")
 
 
 def bind(p: ControllerParams) -> Callable[[Sequence[float]], Law]:
     """The control law for the parameters ``p``: ``bind(p)(u)`` is ``with_inputs(u, p)``.
 
-    What depends on the parameters alone (gains, filter coefficients, inertia ratios) is
-    computed once here, so a caller that keeps the bound law pays only for the inputs per step.
+    What depends on the parameters alone (:func:`constants`) is computed once here, so a caller
+    that keeps the bound law pays only for the inputs per step.
     """
-    m, g = p.m, p.g
-    Ixx, Iyy, Izz = p.Ixx, p.Iyy, p.Izz
-    c1, c2, lam1 = p.c1, p.c2, p.lam1
-    z_pos, z_gain, z_int = 1.0 + lam1 - c1 * c1, c1 + c2, c1 * lam1
-    c3, c4, lam2 = p.c3, p.c4, p.lam2
-    x_pos, x_gain, x_int = 1.0 + lam2 - c3 * c3, c3 + c4, c3 * lam2
-    c5, c6, lam3 = p.c5, p.c6, p.lam3
-    y_pos, y_gain, y_int = 1.0 + lam3 - c5 * c5, c5 + c6, c5 * lam3
-    Gamma1, Gamma2 = p.Gamma1, p.Gamma2
-    wn, zeta = p.filter_wn, p.filter_zeta
-    wn2, zw2 = wn * wn, 2.0 * zeta * wn
-    c_ux, K_ux, c_bth, K_bth = p.c_ux, p.K_ux, p.c_bth, p.K_bth
-    th_scale, th_ratio = _SQRT2 * Iyy / p.l, (Izz - Ixx) / Iyy
-    c_uy, K_uy, c_bph, K_bph = p.c_uy, p.K_uy, p.c_bph, p.K_bph
-    ph_scale, ph_ratio = _SQRT2 * Ixx / p.l, (Iyy - Izz) / Ixx
-    c7, c8, lam4 = p.c7, p.c8, p.lam4
-    yaw_ratio, yaw_pos_gain = -(Ixx - Iyy) / Izz, 1.0 + lam4 - c7 * c7
-    yaw_gain, yaw_int = c7 + c8, c7 * lam4
+    c = constants(p)
+    n = len(PLANT_STATE)
 
     def with_inputs(u: Sequence[float]) -> Law:
-        (x1, x2, x3, phi, th, psi, x7, x8, x9, x10, x11, x12,
-         xr, xr_d, xr_dd, yr, yr_d, yr_dd, zr, zr_d, zr_dd, psr, psr_d, psr_dd) = u
-
-        # regressors (eq 8) and the flapping disturbance estimates
-        R11, R12, R13, R21, R22, R23, R31, R32, R33 = rotation(phi, th, psi)
-        ub = R11 * x7 + R21 * x8 + R31 * x9
-        vb = R12 * x7 + R22 * x8 + R32 * x9
-        alpha = atan2(vb, ub)
-        ca, sa = cos(alpha), sin(alpha)
-        phx1, phx2 = R11 * ca + R12 * sa, R11 * sa - R12 * ca
-        phy1, phy2 = R21 * ca + R22 * sa, R21 * sa - R22 * ca
-        phz1, phz2 = R31 * ca + R32 * sa, R31 * sa - R32 * ca
-
-        # altitude (eqs 11-16), x and y virtual controls (eqs 17-24): the state-free parts
-        e1 = zr - x3
-        z_drive, z_prop = g + z_pos * e1, c1 * e1
-        e3 = xr - x1
-        x_drive, x_prop = x_pos * e3, c3 * e3
-        e5 = yr - x2
-        y_drive, y_prop = y_pos * e5, c5 * e5
-
-        # pitch channel (eqs 29-33) and roll channel (eqs 34-38): the attitude terms
-        sph, cph = sin(phi), cos(phi)
-        sth = sin(th)
-        sps, cps = sin(psi), cos(psi)
-        a_th = _nonzero(cps * R33, "cos(psi)cos(theta)cos(phi)")
-        th_rate12, th_rate10 = (sps * sth * cph - cps * sph) * x12, (cps * sth * sph - sps * cph) * x10
-        th_coupling = th_ratio * x12 * x10
-        a_ph = _nonzero(R22, "cos(psi)cos(phi) + sin(psi)sin(theta)sin(phi)")
-        ph_rate12, ph_rate11 = (sps * sph + cps * sth * cph) * x12, sps * R33 * x11
-        ph_coupling = ph_ratio * x11 * x12
-
-        # yaw (eqs 39-48)
-        e7 = psr - psi
-        yaw_drive = yaw_ratio * x10 * x11 + yaw_pos_gain * e7
-        yaw_prop = c7 * e7
+        code, value, hd = hold(c, u[:n], u[n:])
+        if code:
+            _raise(code, value)
 
         def law(t: float, xc: Sequence[float], outputs: bool = False):
-            I1, I3, I5, I7, bh, bph, qux, qux_d, quy, quy_d, qth, qth_d, qph, qph_d = xc
-            e2 = zr_d + lam1 * I1 + z_prop - x9
-            den = phz1 * bh + phz2 * bph + R33
-            if not abs(den) > _SINGULAR:
-                _nonzero(den, "phi_z^T xi_hat + cos(theta)cos(phi)")
-            U1 = m / den * (z_drive + z_gain * e2 + zr_dd - z_int * I1)
-            if not abs(U1) > _SINGULAR:
-                _nonzero(U1, "U1 [N]")
-            m_U1 = m / U1
-            U1_m = U1 / m
-            e4 = xr_d + lam2 * I3 + x_prop - x7
-            beta_ux = m_U1 * (x_drive + x_gain * e4 + xr_dd - x_int * I3) - (phx1 * bh + phx2 * bph)
-            e6 = yr_d + lam3 * I5 + y_prop - x8
-            beta_uy = m_U1 * (y_drive + y_gain * e6 + yr_dd - y_int * I5) - (phy1 * bh + phy2 * bph)
-
-            # flapping-angle estimator (corrected eq 27: the law of the estimate)
-            dbh = -U1_m * Gamma1 * (e2 * phz1 + e4 * phx1 + e6 * phy1)
-            dbph = -U1_m * Gamma2 * (e2 * phz2 + e4 * phx2 + e6 * phy2)
-
-            # stage-1 command filters give beta_u*,c and their derivatives
-            e_ux = qux - R13
-            beta_th = (qux_d + th_rate12 + th_rate10 + (U1_m * e4 + c_ux * e_ux) / K_ux) / a_th
-            e_uy = quy - R23
-            beta_ph = (-quy_d + ph_rate12 + ph_rate11 - (U1_m * e6 + c_uy * e_uy) / K_uy) / a_ph
-            dxc = [
-                e1, e3, e5, e7, dbh, dbph,
-                qux_d, wn2 * (beta_ux - qux) - zw2 * qux_d,
-                quy_d, wn2 * (beta_uy - quy) - zw2 * quy_d,
-                qth_d, wn2 * (beta_th - qth) - zw2 * qth_d,
-                qph_d, wn2 * (beta_ph - qph) - zw2 * qph_d,
-            ]
+            code, value, U1, dxc = law_rates(c, hd, xc)
+            if code:
+                _raise(code, value)
             if not outputs:
                 return dxc
-            e_bth = qth - x11
-            U3 = th_scale * (qth_d - th_coupling + (K_ux * e_ux * a_th + c_bth * e_bth) / K_bth)
-            e_bph = qph - x10
-            U2 = ph_scale * (qph_d - ph_coupling + (-K_uy * e_uy * a_ph + c_bph * e_bph) / K_bph)
-            e8 = psr_d + lam4 * I7 + yaw_prop - x12
-            U4 = Izz * (yaw_drive + yaw_gain * e8 + psr_dd - yaw_int * I7)
-
-            # mixer: negative squared speeds cannot be produced and are clipped to zero
-            s1, s2, s3, s4 = speeds_sq_from_controls(U1, U2, U3, U4, p)
-            saturated = (s1 < 0.0) + (s2 < 0.0) + (s3 < 0.0) + (s4 < 0.0)
-            y = (
-                sqrt(s1) if s1 > 0.0 else 0.0, sqrt(s2) if s2 > 0.0 else 0.0,
-                sqrt(s3) if s3 > 0.0 else 0.0, sqrt(s4) if s4 > 0.0 else 0.0,
-                U1, U2, U3, U4, s1, s2, s3, s4, bh, bph, e3, e5, e1, e7, float(saturated),
-            )
-            return dxc, y
+            return dxc, law_outputs(c, hd, xc, U1)
 
         return law
 
@@ -211,12 +284,13 @@ def evaluate(
         If the law is singular at this point (zero thrust, thrust direction horizontal, or
         yaw at +-90 degrees), naming the vanishing quantity.
     """
-    return with_inputs(u, p)(t, xc, True)
+    dxc, y = with_inputs(u, p)(t, xc, True)
+    return list(dxc), y
 
 
 def derivatives(t: float, xc: Sequence[float], u: Sequence[float], p: ControllerParams) -> list[float]:
     """Controller state derivative (see :func:`evaluate`)."""
-    return with_inputs(u, p)(t, xc)
+    return list(with_inputs(u, p)(t, xc))
 
 
 def outputs(t: float, xc: Sequence[float], u: Sequence[float], p: ControllerParams) -> tuple[float, ...]:

@@ -13,13 +13,17 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from math import atan2, inf, sqrt
 
-from .mixer import controls_from_speeds_sq
+from .mixer import controls
 from .params import PlantParams
 from .rotation import rotation
 
-__all__ = ["bind", "derivatives", "flapping_gain", "hover_speed", "outputs", "with_inputs"]
+__all__ = ["KERNELS", "bind", "clip", "constants", "derivatives", "diagnostics", "flapping_gain", "gain", "hold",
+           "hover_speed", "outputs", "rates", "with_inputs"]
 
 _SQRT2 = sqrt(2.0)
+_MODES = ("rms", "mean", "per_rotor")  # flap_omega, as the code that constants() passes on
+
+Constants = tuple[float, ...]
 
 
 def hover_speed(p: PlantParams) -> float:
@@ -27,26 +31,36 @@ def hover_speed(p: PlantParams) -> float:
     return sqrt(p.m * p.g / (4.0 * p.Cf))
 
 
-def flapping_gain(w1: float, w2: float, w3: float, w4: float, thrust: float, p: PlantParams) -> float:
-    """Return ``k = Tf / Vtip`` [N s/m], the factor of the in-plane flapping force.
+def constants(p: PlantParams) -> Constants:
+    """What the plant's kernels (:func:`hold`, :func:`rates`, :func:`diagnostics`) read of ``p``, as floats.
 
-    The in-plane body force is ``-k * [[A1c, A1s], [-A1s, A1c]] @ [u, v]``. Written this way
-    the force has no division by the speed and is smooth at zero body velocity (the alpha-free
-    form of docs/model.md §2.2). ``w1..w4`` are the clipped rotor speeds [rpm].
+    ``(flap_on, A1c, A1s, m, g, Cf, Cq, Cf/(k_w r), k_w r, mode, roll_gain, roll_arm, pitch_gain,
+    pitch_arm, yaw_gain, Izz)``: the flag and the mode of the flapping model as 1/0 and the index of
+    ``flap_omega`` in (rms, mean, per_rotor), the inertia ratios and arm over inertia factors of eq 2b.
     """
-    scale = p.Cf / (p.k_w * p.r)
-    mode = p.flap_omega
-    if mode == "rms":
-        # Tf / (k_w r wbar) with wbar = sqrt(Tf / (4 Cf)) equals 4 Cf wbar / (k_w r)
+    Ixx, Iyy, Izz = p.Ixx, p.Iyy, p.Izz
+    return (1.0 if p.flap_on else 0.0, p.A1c, p.A1s, p.m, p.g, p.Cf, p.Cq, p.Cf / (p.k_w * p.r), p.k_w * p.r,
+            float(_MODES.index(p.flap_omega)), (Iyy - Izz) / Ixx, p.l / (_SQRT2 * Ixx), (Izz - Ixx) / Iyy,
+            p.l / (_SQRT2 * Iyy), (Ixx - Iyy) / Izz, Izz)
+
+
+# ------------------------------------------------------------------------------------------------ kernels
+# Plain functions of floats and of the constants' tuple: the FMU and the reference runs call them from
+# Python, the batch engine compiles these very functions (cosim/batch).
+
+def gain(c: Constants, w1: float, w2: float, w3: float, w4: float, thrust: float) -> float:
+    """``k = Tf / Vtip`` [N s/m] from the clipped rotor speeds [rpm] (see :func:`flapping_gain`)."""
+    scale, kwr, mode = c[7], c[8], c[9]
+    if mode == 0.0:  # rms: Tf / (k_w r wbar) with wbar = sqrt(Tf / (4 Cf)) equals 4 Cf wbar / (k_w r)
         return 4.0 * scale * sqrt(0.25 * (w1 * w1 + w2 * w2 + w3 * w3 + w4 * w4))
-    if mode == "per_rotor":
+    if mode == 2.0:  # per_rotor
         return scale * (w1 + w2 + w3 + w4)
-    wbar = 0.25 * (w1 + w2 + w3 + w4)  # "mean"
-    return thrust / (p.k_w * p.r * wbar) if wbar > 0.0 else 0.0
+    wbar = 0.25 * (w1 + w2 + w3 + w4)  # mean
+    return thrust / (kwr * wbar) if wbar > 0.0 else 0.0
 
 
-def _clip(u: Sequence[float]) -> tuple[float, float, float, float, int]:
-    w1, w2, w3, w4 = u
+def clip(w1: float, w2: float, w3: float, w4: float) -> tuple[float, float, float, float, int]:
+    """The rotor speeds with negative ones set to zero, and how many were."""
     clipped = 0
     if w1 < 0.0:
         w1, clipped = 0.0, clipped + 1
@@ -59,50 +73,93 @@ def _clip(u: Sequence[float]) -> tuple[float, float, float, float, int]:
     return w1, w2, w3, w4, clipped
 
 
-def bind(p: PlantParams) -> Callable[[Sequence[float]], Callable[[float, Sequence[float]], list[float]]]:
+def hold(c: Constants, w1: float, w2: float, w3: float, w4: float) -> tuple[float, float, float, float, float]:
+    """What depends on the rotor speeds [rpm] alone: ``(U1, k, roll, pitch, yaw inputs)`` (eq 7, the flapping gain)."""
+    flap_on, Cf, Cq, roll_arm, pitch_arm, Izz = c[0], c[5], c[6], c[11], c[13], c[15]
+    w1, w2, w3, w4, _ = clip(w1, w2, w3, w4)
+    U1, U2, U3, U4 = controls(w1 * w1, w2 * w2, w3 * w3, w4 * w4, Cf, Cq)
+    k = gain(c, w1, w2, w3, w4, U1) if flap_on else 0.0
+    return U1, k, roll_arm * U2, pitch_arm * U3, U4 / Izz
+
+
+def rates(c: Constants, hd: Sequence[float], x: Sequence[float]) -> tuple[float, ...]:
+    """``dx/dt`` of the 12 states ``x`` with the speeds' part ``hd`` of :func:`hold` held."""
+    flap_on, A1c, A1s, m, g = c[0], c[1], c[2], c[3], c[4]
+    roll_gain, pitch_gain, yaw_gain = c[10], c[12], c[14]
+    U1, k, roll_input, pitch_input, yaw_input = hd
+    _, _, _, phi, theta, psi, xd, yd, zd, phid, thd, psid = x
+    R11, R12, R13, R21, R22, R23, R31, R32, R33 = rotation(phi, theta, psi)
+    fx = fy = 0.0
+    if flap_on:
+        ub = R11 * xd + R21 * yd + R31 * zd  # body velocity, v^B = R^T v^W (w dropped)
+        vb = R12 * xd + R22 * yd + R32 * zd
+        fx = -k * (A1c * ub + A1s * vb)
+        fy = -k * (-A1s * ub + A1c * vb)
+    return (
+        xd, yd, zd, phid, thd, psid,
+        (R11 * fx + R12 * fy + R13 * U1) / m,
+        (R21 * fx + R22 * fy + R23 * U1) / m,
+        (R31 * fx + R32 * fy + R33 * U1) / m - g,
+        roll_gain * thd * psid + roll_input,
+        pitch_gain * psid * phid + pitch_input,
+        yaw_gain * phid * thd + yaw_input,
+    )
+
+
+def diagnostics(c: Constants, x: Sequence[float], w1: float, w2: float, w3: float,
+                w4: float) -> tuple[float, float, float, float, float, float]:
+    """The outputs of :func:`outputs` from the constants and the rotor speeds [rpm]."""
+    on, A1c, A1s, Cf = c[0], c[1], c[2], c[5]
+    phi, theta, psi, xd, yd, zd = x[3], x[4], x[5], x[6], x[7], x[8]
+    w1, w2, w3, w4, clipped = clip(w1, w2, w3, w4)
+    thrust = Cf * (w1 * w1 + w2 * w2 + w3 * w3 + w4 * w4)
+    R11, R12, _, R21, R22, _, R31, R32, _ = rotation(phi, theta, psi)
+    ub = R11 * xd + R21 * yd + R31 * zd
+    vb = R12 * xd + R22 * yd + R32 * zd
+    speed = sqrt(ub * ub + vb * vb)
+    if thrust > 0.0:
+        mu = gain(c, w1, w2, w3, w4, thrust) * speed / thrust
+    else:
+        mu = 0.0 if speed == 0.0 else inf
+    return (-mu * A1c * on, -mu * A1s * on, mu, atan2(vb, ub), thrust, float(clipped))
+
+
+KERNELS = (gain, clip, hold, rates, diagnostics)
+"""The plant's kernels, callees before callers (what a compiler of the core takes)."""
+
+
+# ------------------------------------------------------------------------------------------------ API
+def flapping_gain(w1: float, w2: float, w3: float, w4: float, thrust: float, p: PlantParams) -> float:
+    """Return ``k = Tf / Vtip`` [N s/m], the factor of the in-plane flapping force.
+
+    The in-plane body force is ``-k * [[A1c, A1s], [-A1s, A1c]] @ [u, v]``. Written this way
+    the force has no division by the speed and is smooth at zero body velocity (the alpha-free
+    form of docs/model.md §2.2). ``w1..w4`` are the clipped rotor speeds [rpm].
+    """
+    return gain(constants(p), w1, w2, w3, w4, thrust)
+
+
+def bind(p: PlantParams) -> Callable[[Sequence[float]], Callable[[float, Sequence[float]], tuple[float, ...]]]:
     """The plant for the parameters ``p``: ``bind(p)(u)`` is ``with_inputs(u, p)``.
 
-    The parameter-only factors (inertia ratios, arm over inertia) are computed once here.
+    The parameter-only factors (:func:`constants`) are computed once here, the speeds' part
+    (:func:`hold`) once per ``u``.
     """
-    flap_on = p.flap_on
-    A1c, A1s = p.A1c, p.A1s
-    m, g = p.m, p.g
-    Ixx, Iyy, Izz = p.Ixx, p.Iyy, p.Izz
-    roll_gain, roll_arm = (Iyy - Izz) / Ixx, p.l / (_SQRT2 * Ixx)
-    pitch_gain, pitch_arm = (Izz - Ixx) / Iyy, p.l / (_SQRT2 * Iyy)
-    yaw_gain = (Ixx - Iyy) / Izz
+    c = constants(p)
 
-    def with_inputs(u: Sequence[float]) -> Callable[[float, Sequence[float]], list[float]]:
-        w1, w2, w3, w4, _ = _clip(u)
-        U1, U2, U3, U4 = controls_from_speeds_sq(w1 * w1, w2 * w2, w3 * w3, w4 * w4, p)
-        k = flapping_gain(w1, w2, w3, w4, U1, p) if flap_on else 0.0
-        roll_input, pitch_input, yaw_input = roll_arm * U2, pitch_arm * U3, U4 / Izz
+    def with_inputs(u: Sequence[float]) -> Callable[[float, Sequence[float]], tuple[float, ...]]:
+        w1, w2, w3, w4 = u
+        hd = hold(c, w1, w2, w3, w4)
 
-        def f(t: float, x: Sequence[float]) -> list[float]:
-            _, _, _, phi, theta, psi, xd, yd, zd, phid, thd, psid = x
-            R11, R12, R13, R21, R22, R23, R31, R32, R33 = rotation(phi, theta, psi)
-            fx = fy = 0.0
-            if flap_on:
-                ub = R11 * xd + R21 * yd + R31 * zd  # body velocity, v^B = R^T v^W (w dropped)
-                vb = R12 * xd + R22 * yd + R32 * zd
-                fx = -k * (A1c * ub + A1s * vb)
-                fy = -k * (-A1s * ub + A1c * vb)
-            return [
-                xd, yd, zd, phid, thd, psid,
-                (R11 * fx + R12 * fy + R13 * U1) / m,
-                (R21 * fx + R22 * fy + R23 * U1) / m,
-                (R31 * fx + R32 * fy + R33 * U1) / m - g,
-                roll_gain * thd * psid + roll_input,
-                pitch_gain * psid * phid + pitch_input,
-                yaw_gain * phid * thd + yaw_input,
-            ]
+        def f(t: float, x: Sequence[float]) -> tuple[float, ...]:
+            return rates(c, hd, x)
 
         return f
 
     return with_inputs
 
 
-def with_inputs(u: Sequence[float], p: PlantParams) -> Callable[[float, Sequence[float]], list[float]]:
+def with_inputs(u: Sequence[float], p: PlantParams) -> Callable[[float, Sequence[float]], tuple[float, ...]]:
     """The plant's right-hand side ``f(t, x)`` with the rotor speeds ``u`` [rpm] held.
 
     What depends on the speeds alone (clipping, eq 7, the flapping gain) is computed once here,
@@ -131,7 +188,7 @@ def derivatives(t: float, x: Sequence[float], u: Sequence[float], p: PlantParams
     list of 12 floats
         ``dx/dt``: velocities, Euler rates, accelerations [m/s2] and angular accelerations [rad/s2].
     """
-    return with_inputs(u, p)(t, x)
+    return list(with_inputs(u, p)(t, x))
 
 
 def outputs(t: float, x: Sequence[float], u: Sequence[float], p: PlantParams) -> tuple[float, ...]:
@@ -142,16 +199,5 @@ def outputs(t: float, x: Sequence[float], u: Sequence[float], p: PlantParams) ->
     of the horizontal body velocity [rad] (``atan2(0, 0) = 0``), the applied thrust [N] and the
     number of clipped rotor speeds.
     """
-    _, _, _, phi, theta, psi, xd, yd, zd = x[:9]
-    w1, w2, w3, w4, clipped = _clip(u)
-    thrust = p.Cf * (w1 * w1 + w2 * w2 + w3 * w3 + w4 * w4)
-    R11, R12, _, R21, R22, _, R31, R32, _ = rotation(phi, theta, psi)
-    ub = R11 * xd + R21 * yd + R31 * zd
-    vb = R12 * xd + R22 * yd + R32 * zd
-    speed = sqrt(ub * ub + vb * vb)
-    if thrust > 0.0:
-        mu = flapping_gain(w1, w2, w3, w4, thrust, p) * speed / thrust
-    else:
-        mu = 0.0 if speed == 0.0 else inf
-    on = 1.0 if p.flap_on else 0.0
-    return (-mu * p.A1c * on, -mu * p.A1s * on, mu, atan2(vb, ub), thrust, float(clipped))
+    w1, w2, w3, w4 = u
+    return diagnostics(constants(p), x, w1, w2, w3, w4)

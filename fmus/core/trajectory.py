@@ -10,13 +10,67 @@ rule per step), so that the trajectory FMU needs nothing but Python; they equal 
 from __future__ import annotations
 
 import math
-from bisect import bisect_right
 from collections.abc import Sequence
 from itertools import pairwise
 
 from .params import MissionParams
 
-__all__ = ["Mission", "PiecewiseCubic", "WaypointTrajectory", "clamped_spline", "s_curve"]
+__all__ = ["KERNELS", "Mission", "PiecewiseCubic", "WaypointTrajectory", "clamped_spline", "cubic_at",
+           "mission_reference", "s_curve"]
+
+
+# ------------------------------------------------------------------------------------------------ kernels
+# Plain functions of floats and of sequences that the trajectory's classes call and the batch engine
+# compiles (cosim/batch): there the breaks and coefficients are rows of arrays.
+
+def polynomial(coeffs: Sequence[Sequence[float]], k: int, dt: float) -> tuple[float, float, float]:
+    """Value, first and second derivative of interval ``k``'s cubic at ``dt`` past its break."""
+    c3, c2, c1, c0 = coeffs[k]
+    return (((c3 * dt + c2) * dt + c1) * dt + c0, (3.0 * c3 * dt + 2.0 * c2) * dt + c1, 6.0 * c3 * dt + 2.0 * c2)
+
+
+def cubic_at(breaks: Sequence[float], coeffs: Sequence[Sequence[float]], last: int,
+             t: float) -> tuple[float, float, float]:
+    """A spline of ``last + 1`` intervals at ``t``: value and derivatives, at rest at its end values outside.
+
+    ``breaks`` holds at least ``last + 2`` breakpoints (later entries are ignored), ``coeffs[k]``
+    the ``(c3, c2, c1, c0)`` of interval ``k``.
+    """
+    if t <= breaks[0]:
+        return (polynomial(coeffs, 0, 0.0)[0], 0.0, 0.0)
+    if t >= breaks[last + 1]:
+        return (polynomial(coeffs, last, breaks[last + 1] - breaks[last])[0], 0.0, 0.0)
+    k = 0
+    while k < last and breaks[k + 1] <= t:
+        k += 1
+    return polynomial(coeffs, k, t - breaks[k])
+
+
+def mission_reference(t: float, geo: Sequence[float], climb_breaks: Sequence[float],
+                      climb_coeffs: Sequence[Sequence[float]], climb_last: int, angle_breaks: Sequence[float],
+                      angle_coeffs: Sequence[Sequence[float]], angle_last: int) -> tuple[float, ...]:
+    """The 12 reference signals of the mission at ``t`` [s] (see :meth:`Mission.reference`).
+
+    ``geo`` is :attr:`Mission.geometry`; the climb's and the circle angle's splines are given as
+    for :func:`cubic_at`.
+    """
+    t1, t2, x0, y0, z0, ztop, psi, rc, xc, yc, angle0, s = geo
+    if t < t1:
+        z, zd, zdd = cubic_at(climb_breaks, climb_coeffs, climb_last, t)
+        return (x0, 0.0, 0.0, y0, 0.0, 0.0, z0 + z, zd, zdd, psi, 0.0, 0.0)
+    if t < t2:
+        th, w1, w2 = cubic_at(angle_breaks, angle_coeffs, angle_last, t - t1)
+        ang = angle0 + s * th
+        w1, w2 = s * w1, s * w2
+        c, sn = math.cos(ang), math.sin(ang)
+        return (xc + rc * c, -rc * sn * w1, -rc * (c * w1 * w1 + sn * w2),
+                yc + rc * sn, rc * c * w1, rc * (-sn * w1 * w1 + c * w2),
+                ztop, 0.0, 0.0, psi, 0.0, 0.0)
+    return (x0, 0.0, 0.0, y0, 0.0, 0.0, ztop, 0.0, 0.0, psi, 0.0, 0.0)
+
+
+KERNELS = (polynomial, cubic_at, mission_reference)
+"""The trajectory's kernels, callees before callers (what a compiler of the core takes)."""
 
 
 class PiecewiseCubic:
@@ -33,23 +87,13 @@ class PiecewiseCubic:
     def __init__(self, breaks: Sequence[float], coeffs: Sequence[tuple[float, float, float, float]]) -> None:
         self.breaks = [float(b) for b in breaks]
         self.coeffs = [tuple(float(c) for c in k) for k in coeffs]
-        self._last = len(self.coeffs) - 1
-        self.start = self._at(0, 0.0)
-        self.end = self._at(self._last, self.breaks[-1] - self.breaks[-2])
-
-    def _at(self, k: int, dt: float) -> tuple[float, float, float]:
-        c3, c2, c1, c0 = self.coeffs[k]
-        return (((c3 * dt + c2) * dt + c1) * dt + c0, (3.0 * c3 * dt + 2.0 * c2) * dt + c1,
-                6.0 * c3 * dt + 2.0 * c2)
+        self.last = len(self.coeffs) - 1
+        self.start = polynomial(self.coeffs, 0, 0.0)
+        self.end = polynomial(self.coeffs, self.last, self.breaks[-1] - self.breaks[-2])
 
     def __call__(self, t: float) -> tuple[float, float, float]:
         """Value, first and second derivative at ``t``; rest at the end values outside the range."""
-        if t <= self.breaks[0]:
-            return (self.start[0], 0.0, 0.0)
-        if t >= self.breaks[-1]:
-            return (self.end[0], 0.0, 0.0)
-        k = min(bisect_right(self.breaks, t) - 1, self._last)
-        return self._at(k, t - self.breaks[k])
+        return cubic_at(self.breaks, self.coeffs, self.last, t)
 
 
 def clamped_spline(knots: Sequence[float], values: Sequence[float], start_slope: float = 0.0,
@@ -224,32 +268,19 @@ class Mission:
         self.params = p = p if p is not None else MissionParams()
         self._climb = s_curve(p.climb_time, p.climb_height, p.climb_ramp)
         self._angle = s_curve(p.circle_time, 2.0 * math.pi, p.circle_ramp)
-        self._t1 = p.climb_time
-        self._t2 = p.climb_time + p.circle_time
-        self._top = (p.x0, p.y0, p.z0 + p.climb_height)
-        self._centre = p.centre
-        self._angle0 = p.circle_centre_bearing + math.pi  # angle of the top seen from the centre
-        self._sense = 1.0 if p.counter_clockwise else -1.0
+        xc, yc = p.centre
+        self.geometry = (p.climb_time, p.climb_time + p.circle_time, p.x0, p.y0, p.z0, p.z0 + p.climb_height,
+                         p.psi, p.circle_radius, xc, yc,
+                         p.circle_centre_bearing + math.pi,  # the angle of the top seen from the centre
+                         1.0 if p.counter_clockwise else -1.0)
+        """``(t1, t2, x0, y0, z0, z_top, psi, radius, x_centre, y_centre, angle0, sense)``: the end times of
+        the climb and the circle [s], the positions [m], the yaw and the angle of the top seen from the
+        centre [rad], the circle's sense (1 counter-clockwise, -1 clockwise)."""
         self.duration = p.duration
-        self.knots = sorted(set(self._climb.breaks + [self._t1 + b for b in self._angle.breaks]
+        self.knots = sorted(set(self._climb.breaks + [p.climb_time + b for b in self._angle.breaks]
                                 + [self.duration]))
 
     def reference(self, t: float) -> tuple[float, ...]:
         """The 12 reference signals at time ``t`` [s] (see :data:`~fmus.core.layout.REFERENCE`)."""
-        p = self.params
-        x0, y0, ztop = self._top
-        if t < self._t1:
-            z, zd, zdd = self._climb(t)
-            return (x0, 0.0, 0.0, y0, 0.0, 0.0, p.z0 + z, zd, zdd, p.psi, 0.0, 0.0)
-        if t < self._t2:
-            th, w1, w2 = self._angle(t - self._t1)
-            s = self._sense
-            ang = self._angle0 + s * th
-            w1, w2 = s * w1, s * w2
-            c, sn = math.cos(ang), math.sin(ang)
-            rc = p.circle_radius
-            xc, yc = self._centre
-            return (xc + rc * c, -rc * sn * w1, -rc * (c * w1 * w1 + sn * w2),
-                    yc + rc * sn, rc * c * w1, rc * (-sn * w1 * w1 + c * w2),
-                    ztop, 0.0, 0.0, p.psi, 0.0, 0.0)
-        return (x0, 0.0, 0.0, y0, 0.0, 0.0, ztop, 0.0, 0.0, p.psi, 0.0, 0.0)
+        c, a = self._climb, self._angle
+        return mission_reference(t, self.geometry, c.breaks, c.coeffs, c.last, a.breaks, a.coeffs, a.last)
