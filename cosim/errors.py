@@ -18,7 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = ["FMI_STATUS", "STATUSES", "ArchiveError", "ContainerError", "CosimError", "FmiError", "FmuLoadError",
-           "LoopNotConverged", "OptionsError",
+           "LoopNotConverged", "MissingExtra", "OptionsError",
            "Outcome", "Problem", "RunEnded", "SessionError", "SspError", "SweepError", "SystemCheckError",
            "UsageError", "status_label"]
 
@@ -100,6 +100,13 @@ class OptionsError(CosimError, ValueError):
 
 class SweepError(CosimError, ValueError):
     """A sweep specification that cannot be read or resumed; the message quotes it."""
+
+
+class MissingExtra(SweepError):  # noqa: N818  (a SweepError whose message names the extra to install)
+    """A sweep that needs an optional dependency that is not installed: the message says which extra brings it."""
+
+    def __init__(self, what: str, extra: str) -> None:
+        super().__init__(f"{what} need the {extra} extra: pip install 'quadrotor-fmi[{extra}]'")
 
 
 class UsageError(CosimError, ValueError):

@@ -34,6 +34,9 @@ def add(sub: argparse._SubParsersAction) -> None:
     sw.add_argument("--out", type=Path, default=Path("results/sweep"), help="output folder")
     sw.add_argument("--resume", action="store_true",
                     help="continue the sweep in --out: run only the runs runs.csv does not hold yet")
+    sw.add_argument("--engine", choices=("fmu", "batch"), default="fmu",
+                    help="fmu (default): every run co-simulates the system's FMUs; batch: the default system's "
+                         "equations compiled (numba), thousands of vehicles at once, the same table")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sw.set_defaults(func=run, paths=SYSTEM_PATHS | {"out": ("folder", "--out")})
 
@@ -59,6 +62,12 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         settings, sampled = _plan(args)
+        if args.engine == "batch":
+            given = [flag for flag, value in (("a system file", args.system), ("--fmu", args.fmu),
+                                              ("--rate", args.rate)) if value]
+            if given:
+                raise UsageError(f"--engine batch flies the default system alone, without {' or '.join(given)}: "
+                                 "use --engine fmu")
         with loaded_system(args) as system:
             stop = args.stop if args.stop is not None else system.stop
             step = args.step if args.step is not None else system.step
@@ -76,14 +85,16 @@ def run(args: argparse.Namespace) -> int:
             result = sweep(ssp, settings, args.out, stop=stop, step=step, algorithm=args.algorithm,
                            timeout=args.timeout, workers=args.workers, scheduler=args.scheduler,
                            dask_local=args.dask_local, keep_results=args.keep_results,
-                           progress=not args.quiet and sys.stderr.isatty(), sampled=sampled, resume=args.resume)
+                           progress=not args.quiet and sys.stderr.isatty(), sampled=sampled, resume=args.resume,
+                           engine=args.engine)
     except UsageError:
         raise
     except (CosimError, OSError) as exc:
         raise UsageError(str(exc)) from None
     s = result.summary
     print(f"runs: {s['runs']} ({', '.join(f'{k} {v}' for k, v in sorted(s['statuses'].items()))}) "
-          f"on {s['execution']} with {s['workers']} workers in {s['wall_time_s']:.1f} s"
+          f"on {s['execution'] if s['engine'] == 'fmu' else 'the batch engine'} with {s['workers']} "
+          f"{'workers' if s['engine'] == 'fmu' else 'threads'} in {s['wall_time_s']:.1f} s"
           + (f"; {s['resumed_from']} were done before" if s["resumed_from"] else ""))
     print(f"table: {result.runs}")
     for p in result.plots:

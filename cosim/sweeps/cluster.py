@@ -10,19 +10,32 @@ down: the worker process below it is replaced.
 
 from __future__ import annotations
 
+import contextlib
 import tempfile
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import replace
 from pathlib import Path
 
-from distributed import WorkerPlugin, as_completed, get_worker
+from distributed import Client, LocalCluster, WorkerPlugin, as_completed, get_worker
 
 from .workers import Job, WorkerProcess
 
-__all__ = ["PLUGIN", "QuadfmuWorkers", "run_dask"]
+__all__ = ["PLUGIN", "QuadfmuWorkers", "dask_client", "run_dask"]
 
 PLUGIN = "quadfmu-workers"
+
+
+@contextlib.contextmanager
+def dask_client(scheduler: str | None, workers: int) -> Iterator[Client]:
+    """A client of the cluster at ``scheduler``, or of a local cluster of ``workers`` processes of one thread."""
+    with contextlib.ExitStack() as stack:
+        if scheduler:
+            yield stack.enter_context(Client(scheduler))
+            return
+        cluster = stack.enter_context(LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                   dashboard_address=None))
+        yield stack.enter_context(Client(cluster))
 
 
 class QuadfmuWorkers(WorkerPlugin):

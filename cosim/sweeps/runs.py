@@ -26,12 +26,15 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import SweepError
+from ..errors import MissingExtra, SweepError
 from ..observe.progress import RunProgress
 from .table import RunsTable, write_atomic
 from .workers import Job
 
-__all__ = ["COLUMNS", "SweepResult", "result_values", "sweep"]
+__all__ = ["COLUMNS", "ENGINES", "SweepResult", "result_values", "sweep"]
+
+ENGINES = ("fmu", "batch")
+"""How a sweep's runs are flown: the system's FMUs, or the batch engine (:mod:`cosim.batch`)."""
 
 COLUMNS = ("status", "message", "t_end", "max_abs_error_x", "max_abs_error_y", "max_abs_error_z",
            "max_abs_error_psi", "max_tilt_deg", "rotor_speed_sq_min_rpm2", "rotor_speed_sq_max_rpm2",
@@ -98,8 +101,13 @@ def _write_json(path: Path, data: dict) -> None:
 def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: float, step: float,
           algorithm: str = "gauss-seidel", timeout: float = 3600.0, workers: int | None = None,
           scheduler: str | None = None, dask_local: bool = False, keep_results: bool = False,
-          progress: bool = False, sampled: Iterable[str] = (), resume: bool = False) -> SweepResult:
+          progress: bool = False, sampled: Iterable[str] = (), resume: bool = False,
+          engine: str = "fmu") -> SweepResult:
     """Run the sweep and write ``runs.csv``, ``sweep.json`` and the plots into ``out_dir``.
+
+    ``engine`` is ``fmu`` (every run a co-simulation of the system's FMUs in a worker process) or
+    ``batch`` (the default system's equations compiled, many vehicles at once: :mod:`cosim.sweeps.batch`);
+    both write the same table.
 
     With ``resume``, the runs already in ``out_dir/runs.csv`` are kept and not run again; the
     sweep must be the one planned there (same system, plan, stop, step and algorithm).
@@ -108,8 +116,10 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
     Raises
     ------
     SweepError
-        A sweep that cannot resume, or Dask missing.
+        A sweep that cannot resume, Dask missing, an unknown engine, or a system the batch engine cannot fly.
     """
+    if engine not in ENGINES:
+        raise SweepError(f"engine {engine!r} is unknown; use {' or '.join(ENGINES)}")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     names = sorted({n for s in settings for n in s})
@@ -127,11 +137,12 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
     except ValueError as exc:
         raise SweepError(f"--resume: {exc}") from None
     skipped = len(table.finished)
-    _write_json(state, {"spec": spec, "status": "running", "execution": execution, "workers": workers})
+    _write_json(state, {"spec": spec, "status": "running", "engine": engine, "execution": execution,
+                        "workers": workers})
     jobs = [Job(i, str(ssp), digest, s, stop, step, algorithm,
                 keep=str(out_dir / "runs" / f"run-{i:05d}") if keep_results else None)
             for i, s in enumerate(settings) if i not in table.finished]
-    status, processes = "completed", None
+    status, processes, chunks = "completed", None, None
     pids: set[int] = set()
     loads = 0
     started = time.perf_counter()
@@ -145,7 +156,12 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
             loads += bool(worker.get("loaded_system"))
 
         try:
-            if execution == "pool":
+            if engine == "batch":
+                from .batch import run_batch
+
+                chunks = run_batch(ssp, jobs, stop, step, algorithm, on_row, workers=workers, scheduler=scheduler,
+                                   dask_local=dask_local)
+            elif execution == "pool":
                 from .pool import run_local
 
                 processes = run_local(jobs, workers, timeout, on_row)
@@ -160,9 +176,12 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
         statuses[r["status"]] = statuses.get(r["status"], 0) + 1
     summary = {"spec": spec, "status": status, "runs": len(rows), "planned": len(settings), "resumed_from": skipped,
                "statuses": statuses, "parameters": names, "sampled": sorted(sampled), "stop": stop, "step": step,
-               "algorithm": algorithm, "execution": execution, "workers": workers, "wall_time_s": wall,
+               "algorithm": algorithm, "engine": engine, "execution": execution, "workers": workers,
+               "wall_time_s": wall,
                # the worker processes started (pool), those that answered, and how many runs loaded the system
                "worker_processes": processes, "answering_processes": len(pids - {None}), "system_loads": loads}
+    if engine == "batch":
+        summary["chunks"] = chunks  # the vehicles flown together, in one call of the compiled loop
     _write_json(state, summary)
     from .plots import plot_sweep
 
@@ -172,16 +191,8 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
 
 def _on_dask(jobs: list[Job], data: bytes, timeout: float, on_row, scheduler: str | None, workers: int) -> None:
     try:
-        from distributed import Client, LocalCluster
+        from .cluster import dask_client, run_dask
     except ImportError:
-        raise SweepError("sweeps on Dask need the dask extra: pip install 'quadrotor-fmi[dask]'") from None
-    from .cluster import run_dask
-
-    with contextlib.ExitStack() as stack:
-        if scheduler:
-            client = stack.enter_context(Client(scheduler))
-        else:
-            cluster = stack.enter_context(LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                       dashboard_address=None))
-            client = stack.enter_context(Client(cluster))
+        raise MissingExtra("sweeps on Dask", "dask") from None
+    with dask_client(scheduler, workers) as client:
         run_dask(client, jobs, data, timeout, on_row)

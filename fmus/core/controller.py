@@ -192,11 +192,13 @@ def law_outputs(c: Constants, hd: Sequence[float], xc: Sequence[float], U1: floa
     e8 = psr_d + lam4 * I7 + yaw_prop - x12
     U4 = Izz * (yaw_drive + yaw_gain * e8 + psr_dd - yaw_int * I7)
     s1, s2, s3, s4 = speeds_sq(U1, U2, U3, U4, Cf, Cq)
-    saturated = (s1 < 0.0) + (s2 < 0.0) + (s3 < 0.0) + (s4 < 0.0)
+    # counted in floats: numpy's booleans would add as a logical or
+    saturated = (1.0 if s1 < 0.0 else 0.0) + (1.0 if s2 < 0.0 else 0.0) + (1.0 if s3 < 0.0 else 0.0) + (
+        1.0 if s4 < 0.0 else 0.0)
     return (
         sqrt(s1) if s1 > 0.0 else 0.0, sqrt(s2) if s2 > 0.0 else 0.0,
         sqrt(s3) if s3 > 0.0 else 0.0, sqrt(s4) if s4 > 0.0 else 0.0,
-        U1, U2, U3, U4, s1, s2, s3, s4, bh, bph, e3, e5, e1, e7, float(saturated),
+        U1, U2, U3, U4, s1, s2, s3, s4, bh, bph, e3, e5, e1, e7, saturated,
     )
 
 

@@ -266,8 +266,8 @@ class Mission:
 
     def __init__(self, p: MissionParams | None = None) -> None:
         self.params = p = p if p is not None else MissionParams()
-        self._climb = s_curve(p.climb_time, p.climb_height, p.climb_ramp)
-        self._angle = s_curve(p.circle_time, 2.0 * math.pi, p.circle_ramp)
+        self.climb_spline = s_curve(p.climb_time, p.climb_height, p.climb_ramp)
+        self.angle_spline = s_curve(p.circle_time, 2.0 * math.pi, p.circle_ramp)
         xc, yc = p.centre
         self.geometry = (p.climb_time, p.climb_time + p.circle_time, p.x0, p.y0, p.z0, p.z0 + p.climb_height,
                          p.psi, p.circle_radius, xc, yc,
@@ -277,10 +277,10 @@ class Mission:
         the climb and the circle [s], the positions [m], the yaw and the angle of the top seen from the
         centre [rad], the circle's sense (1 counter-clockwise, -1 clockwise)."""
         self.duration = p.duration
-        self.knots = sorted(set(self._climb.breaks + [p.climb_time + b for b in self._angle.breaks]
+        self.knots = sorted(set(self.climb_spline.breaks + [p.climb_time + b for b in self.angle_spline.breaks]
                                 + [self.duration]))
 
     def reference(self, t: float) -> tuple[float, ...]:
         """The 12 reference signals at time ``t`` [s] (see :data:`~fmus.core.layout.REFERENCE`)."""
-        c, a = self._climb, self._angle
+        c, a = self.climb_spline, self.angle_spline
         return mission_reference(t, self.geometry, c.breaks, c.coeffs, c.last, a.breaks, a.coeffs, a.last)

@@ -1,0 +1,102 @@
+"""What a sweep calls: fly a list of vehicles with the batch engine and get each one's summary."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from ..quadrotor.checks import project_component
+from ..quadrotor.system import COMPONENTS, default_system
+from ..system.model import System
+from .fleet import Fleet, supports
+
+__all__ = ["TABLE_BYTES", "fly_vehicles", "refusals", "unsupported"]
+
+TABLE_BYTES = 256 * 2**20
+"""The largest table of reference signals shared by the vehicles [bytes]: the reference of each distinct
+mission at every grid point is computed once when it fits, else in each vehicle's loop."""
+
+
+def unsupported(names: Sequence[str]) -> list[str]:
+    """The ``comp.param`` names among ``names`` that the batch engine cannot set."""
+    return [n for n in names if not supports(n)]
+
+
+def refusals(system: System, mds: Mapping[str, Any], names: Sequence[str],
+             algorithm: str = "gauss-seidel") -> list[str]:
+    """Why the batch engine cannot fly ``system`` with the parameters ``names`` varied (empty: it can).
+
+    The batch engine flies the default system alone: this project's plant, controller and trajectory
+    FMUs connected as :func:`~cosim.quadrotor.system.default_system` connects them, every component
+    at the base step, under Gauss-Seidel. Every parameter the system or the sweep sets must be one
+    of :func:`~cosim.batch.fleet.supports`.
+    """
+    why = []
+    models = {n: project_component(md) for n, md in mds.items()}
+    if sorted(models.items()) != sorted((n, n) for n in COMPONENTS):
+        found = ", ".join(f"{n} ({m or 'not one of this project'})" for n, m in sorted(models.items()))
+        why.append(f"the batch engine flies this project's plant, controller and trajectory FMUs only; this system "
+                   f"has {found}")
+    else:
+        default = {(c.src, c.src_var, c.dst, c.dst_var)
+                   for c in default_system(dict.fromkeys(COMPONENTS, "")).connections}
+        given = {(c.src, c.src_var, c.dst, c.dst_var) for c in system.connections}
+        if given != default or any(c.transform not in (None, (1.0, 0.0)) for c in system.connections):
+            why.append("the batch engine flies the default system's connections only; this system connects "
+                       "its components otherwise")
+    if system.rates:
+        why.append(f"the batch engine steps every component at the base step; this system has rates "
+                   f"({', '.join(f'{n}={r:g} s' for n, r in sorted(system.rates.items()))})")
+    if algorithm != "gauss-seidel":
+        why.append(f"the batch engine runs Gauss-Seidel only, not {algorithm}")
+    fixed = [f"{n}.{p}" for n, comp in sorted(system.components.items()) for p in comp.parameters]
+    bad = unsupported(sorted(set(names) | set(fixed)))
+    if bad:
+        why.append(f"the batch engine cannot set {', '.join(bad)}")
+    return [f"{w}: use --engine fmu" for w in why]
+
+
+def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: float, steps: int,
+                 max_tilt_deg: float = 80.0, box: float = 1000.0) -> list[dict]:
+    """Fly ``vehicles`` from ``start`` over ``steps`` communication steps of ``step`` [s]; their summaries.
+
+    Parameters
+    ----------
+    vehicles : sequence of mapping
+        ``{"comp.param": value}`` per vehicle: every value it flies with (the system's and the run's).
+    start, step : float
+        Start time and communication step [s].
+    steps : int
+        Number of steps.
+    max_tilt_deg, box : float
+        The mission's guards: the tilt [deg] and the half-width of the box [m] beyond which a run diverges.
+
+    Raises
+    ------
+    ValueError
+        A vehicle whose values the parameter classes refuse.
+    """
+    from .fleet import summaries
+    from .kernel import METRICS, ROW, fly, reference_tables
+
+    fleet = Fleet.of(vehicles, step)
+    n = len(vehicles)
+    status, kend = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+    detail, metrics, rows = np.zeros((n, 2)), np.zeros((n, len(METRICS))), np.zeros((n, ROW))
+    if n:
+        bound = math.inf if max_tilt_deg <= 0.0 else -math.inf if max_tilt_deg >= 180.0 else (
+            math.cos(math.radians(max_tilt_deg)) + 1e-9)
+        f = fleet
+        missions, tix = f.missions()
+        if len(missions) * (steps + 1) * 12 * 8 <= TABLE_BYTES:
+            m = [a[missions] for a in (f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al)]
+            table = reference_tables(*m, float(start), float(step), int(steps))
+        else:
+            table = np.empty((0, 1, 12))
+        fly(f.pc, f.cc, f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al, table, tix, f.xp0, f.xc0, f.nsp, f.nsc,
+            float(start), float(step), int(steps), bound, float(max_tilt_deg), float(box), status, kend, detail,
+            metrics, rows)
+    return summaries(status, kend, detail, metrics, rows, start, step, max_tilt_deg, box)

@@ -1,0 +1,188 @@
+"""A fleet of vehicles for the batch engine: their parameters as arrays, their ends as the FMU route's summaries.
+
+A vehicle is a mapping ``{"comp.param": value}`` over the three components of the default system,
+``plant``, ``controller`` and ``trajectory``, with the values as the FMUs take them (text or
+numbers). :func:`supports` tells what the batch engine can vary: every field of the three
+parameter classes, each component's ``max_step`` and the ``<state>_start`` values of the plant and
+the controller; not the trajectory's ``waypoints``.
+
+:class:`Fleet` holds the arrays :func:`cosim.batch.kernel.fly` reads, one row per vehicle, built
+from the same parameter classes and the same ``constants`` functions as the FMUs
+(:mod:`fmus.core`). :func:`summaries` turns what the kernel wrote into the summaries that
+``quadfmu sweep`` puts into ``runs.csv`` (:func:`cosim.sweeps.runs.result_values`), with the
+messages of the FMU route.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from fmus.core import controller, plant
+from fmus.core.fields import describe, with_changes
+from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_OUTPUTS, PLANT_STATE, REFERENCE
+from fmus.core.params import ControllerParams, MissionParams, PlantParams
+from fmus.core.trajectory import Mission
+
+from .kernel import METRICS, ROW
+
+__all__ = ["COLUMNS", "Fleet", "summaries", "supports"]
+
+_CLASSES = {"plant": PlantParams, "controller": ControllerParams, "trajectory": MissionParams}
+_STATES = {"plant": PLANT_STATE, "controller": CONTROLLER_STATE}
+_MAX_STEP = 1e-3  # the FMUs' default max_step [s]
+
+COLUMNS = (tuple(f"trajectory.{n}" for n in REFERENCE.names) + tuple(f"plant.{n}" for n in PLANT_STATE.names)
+           + tuple(f"plant.{n}" for n in PLANT_OUTPUTS.names) + tuple(f"plant.der_{n}" for n in PLANT_STATE.names)
+           + tuple(f"controller.{n}" for n in CONTROLLER_OUTPUTS.names)
+           + tuple(f"controller.der_{n}" for n in CONTROLLER_STATE.names))
+"""The watched outputs of the default system in the order of a run's sample (the rows of ``rows``)."""
+assert len(COLUMNS) == ROW
+
+
+def supports(name: str) -> bool:
+    """Whether the batch engine can set ``comp.param`` per vehicle."""
+    comp, _, par = name.partition(".")
+    if comp not in _CLASSES:
+        return False
+    if par in describe(_CLASSES[comp]):
+        return True
+    if comp in _STATES and (par == "max_step" or par.removesuffix("_start") in _STATES[comp].names):
+        return par == "max_step" or par.endswith("_start")
+    return False
+
+
+def _substeps(h: float, max_step: float) -> int:
+    """As the FMUs split a communication step into RK4 steps (``ComponentSlave.substeps``)."""
+    return max(1, math.ceil(h / max_step - 1e-9))
+
+
+def _spline_rows(spline, width: int) -> tuple[list[float], list[list[float]], int]:
+    breaks = spline.breaks + [spline.breaks[-1]] * (width + 1 - len(spline.breaks))
+    coeffs = [list(c) for c in spline.coeffs] + [[0.0] * 4] * (width - len(spline.coeffs))
+    return breaks, coeffs, spline.last
+
+
+@dataclass
+class Fleet:
+    """The arrays of :func:`cosim.batch.kernel.fly`, one row per vehicle (see its parameters)."""
+
+    pc: np.ndarray
+    cc: np.ndarray
+    geo: np.ndarray
+    cb: np.ndarray
+    ccf: np.ndarray
+    cl: np.ndarray
+    ab: np.ndarray
+    acf: np.ndarray
+    al: np.ndarray
+    xp0: np.ndarray
+    xc0: np.ndarray
+    nsp: np.ndarray
+    nsc: np.ndarray
+
+    @classmethod
+    def of(cls, vehicles: Sequence[Mapping[str, object]], h: float) -> Fleet:
+        """The fleet of ``vehicles`` for the communication step ``h`` [s].
+
+        Raises
+        ------
+        ValueError
+            A value the parameter classes refuse (the class's message), naming the vehicle's index.
+        """
+        rows: dict[str, list] = {k: [] for k in cls.__dataclass_fields__}
+        width = 5  # intervals of an s-curve spline
+        for n, vehicle in enumerate(vehicles):
+            split: dict[str, dict[str, object]] = {c: {} for c in _CLASSES}
+            for name, value in vehicle.items():
+                comp, _, par = name.partition(".")
+                split[comp][par] = value
+            try:
+                params = {c: with_changes(_CLASSES[c](), {k: (str(v).lower() if isinstance(v, bool) else str(v))
+                                                          for k, v in split[c].items() if k in describe(_CLASSES[c])})
+                          for c in _CLASSES}
+                mission = Mission(params["trajectory"])
+            except (KeyError, ValueError) as exc:
+                raise ValueError(f"vehicle {n}: {exc.args[0] if exc.args else exc}") from None
+            rows["pc"].append(plant.constants(params["plant"]))
+            rows["cc"].append(controller.constants(params["controller"]))
+            rows["geo"].append(mission.geometry)
+            for key, spline in (("c", mission.climb_spline), ("a", mission.angle_spline)):
+                b, c, last = _spline_rows(spline, width)
+                rows[f"{key}b"].append(b)
+                rows[f"{key}cf"].append(c)
+                rows[f"{key}l"].append(last)
+            for comp, key in (("plant", "xp0"), ("controller", "xc0")):
+                rows[key].append([float(split[comp].get(f"{s}_start", 0.0)) for s in _STATES[comp].names])
+            rows["nsp"].append(_substeps(h, float(split["plant"].get("max_step", _MAX_STEP))))
+            rows["nsc"].append(_substeps(h, float(split["controller"].get("max_step", _MAX_STEP))))
+        ints = {"cl", "al", "nsp", "nsc"}
+        return cls(**{k: np.asarray(v, dtype=np.int64 if k in ints else np.float64) for k, v in rows.items()})
+
+
+    def missions(self) -> tuple[np.ndarray, np.ndarray]:
+        """The first vehicle of each distinct mission, and each vehicle's index among those."""
+        n = self.geo.shape[0]
+        keys = np.concatenate([a.reshape(n, -1).astype(np.float64) for a in
+                               (self.geo, self.cb, self.ccf, self.cl, self.ab, self.acf, self.al)], axis=1)
+        _, first, index = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+        return first, index.reshape(n).astype(np.int64)
+
+
+def _num(v: float) -> float | None:
+    return v if math.isfinite(v) else None
+
+
+def _degrees(c: float) -> float:
+    return math.degrees(math.acos(max(-1.0, min(1.0, c))))
+
+
+def _failed_step(code: int, t: float, row: np.ndarray, detail: np.ndarray) -> str:
+    """The FMU route's message for a step that a component ended (its ``do_step`` returned false)."""
+    if code == 4:
+        names, values = PLANT_STATE.names + PLANT_OUTPUTS.names, row[12:30]
+    elif code == 6:
+        names, values = CONTROLLER_STATE.names, row[61:75]
+    if code == 5:
+        why = (f"step from t = {t!r} s failed: ZeroDivisionError: controller: "
+               f"{controller.SINGULAR_NAMES[int(detail[1])]} = {float(detail[0])!r}; the control law is singular here")
+    else:
+        bad = [n for n, v in zip(names, values, strict=True) if not math.isfinite(v)]
+        why = f"non-finite values after the step from t = {t!r} s: {', '.join(bad)}"
+    comp = "plant" if code == 4 else "controller"
+    return (f"{comp}: asked to end the simulation (fmi2DoStep returned discard with fmi2Terminated) at "
+            f"t = {t:.9g} s: {comp}: {why}")
+
+
+def summaries(status: np.ndarray, kend: np.ndarray, detail: np.ndarray, metrics: np.ndarray, rows: np.ndarray,
+              t0: float, h: float, max_tilt_deg: float, box: float) -> list[dict]:
+    """The summary of each vehicle's run, as the FMU route's (status, message, ``t_end``, ``mission``)."""
+    out = []
+    for i in range(status.shape[0]):
+        code, k = int(status[i]), int(kend[i])
+        t = t0 + k * h
+        m = [float(v) for v in metrics[i]]
+        summary = {"status": "completed", "message": "", "t_end": t}
+        if code == 1:
+            bad = [c for c, v in zip(COLUMNS, rows[i], strict=True) if not math.isfinite(v)]
+            summary.update(status="diverged", message=f"non-finite value at t = {t:.9g} s: {', '.join(bad[:6])}")
+        elif code == 2:
+            summary.update(status="diverged", message=f"tilt {_degrees(float(detail[i, 0])):.3g} deg beyond "
+                                                      f"{max_tilt_deg:g} deg at t = {t:.9g} s")
+        elif code == 3:
+            summary.update(status="diverged", message=f"position {float(detail[i, 0]):.4g} m from the origin along "
+                                                      f"an axis, outside the box of +-{box:g} m, at t = {t:.9g} s")
+        elif code in (4, 5, 6):
+            summary.update(status="terminated", message=_failed_step(code, t, rows[i], detail[i]))
+        summary["mission"] = {
+            "max_abs_error": {axis: _num(v) for axis, v in zip(("x", "y", "z", "psi"), m[:4], strict=True)},
+            "max_tilt_deg": _degrees(m[4]) if m[4] <= 1.0 else 0.0,
+            "rotor_speed_sq_min_rpm2": _num(m[5]), "rotor_speed_sq_max_rpm2": _num(m[6]),
+            "clipped_samples": int(m[7]),
+        }
+        out.append(summary)
+    assert metrics.shape[1] == len(METRICS)
+    return out

@@ -1,0 +1,262 @@
+"""The batch engine's flight loop: every vehicle of a chunk through the FMU route's scheme, compiled.
+
+:func:`fly` takes the vehicles in parallel (numba's ``prange``, one thread per core); each vehicle
+runs its whole flight in a loop of plain floats, with nothing allocated per step. The scheme is the
+one ``quadfmu simulate`` runs with the three FMUs under Gauss-Seidel (``t_k = t0 + k*h``):
+
+1. the trajectory publishes its reference at ``t_k + h``;
+2. the plant integrates over ``[t_k, t_k + h]`` with the rotor speeds of the controller's last
+   outputs held (its RK4 sub-steps), then gives its state and diagnostics;
+3. the controller takes that state and the new reference, integrates its own state over the same
+   step with them held, and gives its outputs at the new state;
+4. the sample at ``t_k + h``: every watched output (the reference, the plant's state, diagnostics
+   and derivatives, the controller's outputs and derivatives) must be finite, then the mission's
+   metrics are updated and its tilt and box guards applied.
+
+The step functions are the core's own kernels (:mod:`cosim.batch.compiled`). What each vehicle ends
+with is coded in ``status`` (:data:`STATUS`); :mod:`cosim.batch.fleet` turns it into the FMU
+route's summary.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from .compiled import JIT, compiled_kernels
+
+__all__ = ["METRICS", "ROW", "STATUS", "fly", "reference_tables"]
+
+_K = compiled_kernels()
+plant_hold, plant_rates, plant_diagnostics = _K.plant_hold, _K.plant_rates, _K.plant_diagnostics
+controller_hold, controller_rates, controller_outputs = _K.controller_hold, _K.controller_law_rates, \
+    _K.controller_law_outputs
+mission_reference = _K.trajectory_mission_reference
+
+STATUS = ("completed", "non-finite output", "tilt", "box", "plant outputs not finite after its step",
+          "controller singular in its step", "controller state not finite after its step")
+"""What ``status[i]`` codes: the run's end (0 completed, 1-3 diverged at a sample, 4-6 a component's step failed).
+
+The row of a vehicle that ended with 4 holds the plant's state and diagnostics after the step in
+their places; with 6, the controller's state in the place of its derivatives."""
+METRICS = ("max_abs_error_x", "max_abs_error_y", "max_abs_error_z", "max_abs_error_psi", "min_cos_tilt",
+           "rotor_speed_sq_min_rpm2", "rotor_speed_sq_max_rpm2", "clipped_samples")
+"""The columns of ``metrics``: the running extremes of the mission's observer."""
+ROW = 75  # reference 12, plant state 12, diagnostics 6, plant derivatives 12, controller outputs 19 and derivatives 14
+_RAD_TO_DEG = 180.0 / math.pi  # what math.degrees multiplies by
+_NAN19 = (math.nan,) * 19
+_NAN14 = (math.nan,) * 14
+
+
+@numba.njit(inline="always", **JIT)
+def _load(values, out):
+    for j in range(out.size):
+        out[j] = values[j]
+
+
+@numba.njit(inline="always", **JIT)
+def _stage(x, k, c, out):
+    for j in range(x.size):
+        out[j] = x[j] + c * k[j]
+
+
+@numba.njit(inline="always", **JIT)
+def _combine(x, k, h6):
+    for j in range(x.size):
+        x[j] = x[j] + h6 * (k[0, j] + 2.0 * (k[1, j] + k[2, j]) + k[3, j])
+
+
+@numba.njit(inline="always", **JIT)
+def _plant_step(c, hd, x, h, n, k, s):
+    """``n`` RK4 steps of the plant over ``h`` (``fmus.core.integrators.rk4``), in place."""
+    dt = h / n if n > 1 else h
+    h2, h6 = 0.5 * dt, dt / 6.0
+    for _ in range(n):
+        _load(plant_rates(c, hd, x), k[0])
+        _stage(x, k[0], h2, s)
+        _load(plant_rates(c, hd, s), k[1])
+        _stage(x, k[1], h2, s)
+        _load(plant_rates(c, hd, s), k[2])
+        _stage(x, k[2], dt, s)
+        _load(plant_rates(c, hd, s), k[3])
+        _combine(x, k, h6)
+
+
+@numba.njit(inline="always", **JIT)
+def _controller_step(c, hd, x, h, n, k, s):
+    """As :func:`_plant_step` for the controller; a singular law stops it: ``(code, value)``."""
+    dt = h / n if n > 1 else h
+    h2, h6 = 0.5 * dt, dt / 6.0
+    for _ in range(n):
+        for stage in range(4):
+            code, value, _, r = controller_rates(c, hd, x if stage == 0 else s)
+            if code:
+                return code, value
+            _load(r, k[stage])
+            if stage < 3:
+                _stage(x, k[stage], dt if stage == 2 else h2, s)
+        _combine(x, k, h6)
+    return 0, 0.0
+
+
+@numba.njit(inline="always", **JIT)
+def _finite(values) -> bool:
+    for v in values:
+        if not math.isfinite(v):
+            return False
+    return True
+
+
+@numba.njit(inline="always", **JIT)
+def _outputs(c, hd, xc):
+    """The controller's outputs and derivatives as its FMU gives them: NaN where the law is singular."""
+    code, _, U1, dxc = controller_rates(c, hd, xc)
+    if code:
+        return _NAN19, dxc
+    return controller_outputs(c, hd, xc, U1), dxc
+
+
+@numba.njit(inline="always", **JIT)
+def _reference(k, t, h, table, ix, g, cb, ccf, cl, ab, acf, al, out):
+    """The trajectory's outputs after ``k`` steps into ``out``: from the table row, or computed at ``t``."""
+    if table.shape[0]:
+        out[:] = table[ix, k]
+    else:
+        _load(mission_reference(t, g, cb, ccf, cl, ab, acf, al), out)
+
+
+@numba.njit(parallel=True, **JIT)
+def reference_tables(geo, cb, ccf, cl, ab, acf, al, t0, h, nsteps):
+    """The trajectory's outputs of each mission (one per row of the arguments) at the grid's points.
+
+    Row ``k + 1`` is the reference at ``(t0 + k*h) + h``, the time its FMU is given at the end of step ``k``.
+    """
+    out = np.empty((geo.shape[0], nsteps + 1, 12))
+    for m in numba.prange(geo.shape[0]):
+        for k in range(nsteps + 1):
+            t = t0 if k == 0 else (t0 + (k - 1) * h) + h
+            _load(mission_reference(t, geo[m], cb[m], ccf[m], cl[m], ab[m], acf[m], al[m]), out[m, k])
+    return out
+
+
+@numba.njit(**JIT)
+def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
+             tilt_limit, box, status, kend, detail, metrics, rows):
+    cp_, cc_, g, ix = pc[i], cc[i], geo[i], tix[i]
+    cb_, ccf_, cl_, ab_, acf_, al_ = cb[i], ccf[i], cl[i], ab[i], acf[i], al[i]
+    xp, xc = xp0[i].copy(), xc0[i].copy()
+    kp, sp = np.empty((4, xp.size)), np.empty(xp.size)
+    kc, sc = np.empty((4, xc.size)), np.empty(xc.size)
+    ref = np.empty(12)
+    err = np.zeros(4)
+    min_cos, sq_min, sq_max, clipped = math.inf, math.inf, -math.inf, 0
+    _reference(0, t0, h, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_, ref)
+    code, _, hd = controller_hold(cc_, xp, ref)
+    y, dxc = _NAN19, _NAN14
+    if code == 0:
+        y, dxc = _outputs(cc_, hd, xc)
+    w1, w2, w3, w4 = y[0], y[1], y[2], y[3]  # the plant's inputs: the rotor speeds it steps with
+    hdp = plant_hold(cp_, w1, w2, w3, w4)
+    dg = plant_diagnostics(cp_, xp, w1, w2, w3, w4)
+    end, k, value = 0, 0, 0.0
+    while True:
+        t = t0 + k * h
+        # the sample at t: every watched output finite, then the mission's observer
+        der = plant_rates(cp_, hdp, xp)
+        if not (_finite(ref) and _finite(xp) and _finite(dg) and _finite(der) and _finite(y) and _finite(dxc)):
+            _row(rows[i], ref, xp, dg, der, y, dxc)
+            end = 1
+            break
+        for a in range(4):
+            e = abs(y[14 + a])
+            if e > err[a] or e != e:
+                err[a] = e
+        cos_tilt = math.cos(xp[3]) * math.cos(xp[4])
+        if cos_tilt < min_cos:
+            min_cos = cos_tilt
+        lo = hi = y[8]
+        for j in range(9, 12):
+            if y[j] < lo:
+                lo = y[j]
+            if y[j] > hi:
+                hi = y[j]
+        if lo < sq_min:
+            sq_min = lo
+        if hi > sq_max:
+            sq_max = hi
+        worst = y[18] if not dg[5] > y[18] else dg[5]  # max(saturated, clipped)
+        if worst > 0.0:
+            clipped += 1
+        if cos_tilt < cos_bound:
+            tilt = _RAD_TO_DEG * math.acos(max(-1.0, min(1.0, cos_tilt)))
+            if tilt > tilt_limit:
+                end, value = 2, cos_tilt
+                break
+        extent = abs(xp[0])
+        for j in (1, 2):
+            if abs(xp[j]) > extent:
+                extent = abs(xp[j])
+        if extent > box:
+            end, value = 3, extent
+            break
+        if k == nsteps:
+            break
+        # the macro step from t: trajectory, plant, controller
+        _reference(k + 1, t + h, h, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_, ref)
+        w1, w2, w3, w4 = y[0], y[1], y[2], y[3]
+        hdp = plant_hold(cp_, w1, w2, w3, w4)
+        _plant_step(cp_, hdp, xp, h, nsp[i], kp, sp)
+        dg = plant_diagnostics(cp_, xp, w1, w2, w3, w4)
+        if not (_finite(xp) and _finite(dg)):
+            _row(rows[i], ref, xp, dg, der, y, dxc)  # the plant's outputs that were not finite, for the message
+            end = 4
+            break
+        code, value, hd = controller_hold(cc_, xp, ref)
+        if code == 0:
+            code, value = _controller_step(cc_, hd, xc, h, nsc[i], kc, sc)
+        if code:
+            end = 5
+            detail[i, 1] = code
+            break
+        if not _finite(xc):
+            _row(rows[i], ref, xp, dg, der, y, xc)  # the states that were not finite, for the message
+            end = 6
+            break
+        y, dxc = _outputs(cc_, hd, xc)
+        k += 1
+    status[i], kend[i], detail[i, 0] = end, k, value
+    metrics[i, 0:4] = err
+    metrics[i, 4], metrics[i, 5], metrics[i, 6], metrics[i, 7] = min_cos, sq_min, sq_max, clipped
+
+
+@numba.njit(**JIT)
+def _row(row, ref, xp, dg, der, y, dxc):
+    """The watched outputs of a sample in their order (:data:`ROW` values)."""
+    row[0:12] = ref
+    row[12:24] = xp
+    _load(dg, row[24:30])
+    _load(der, row[30:42])
+    _load(y, row[42:61])
+    _load(dxc, row[61:75])
+
+
+@numba.njit(parallel=True, **JIT)
+def fly(pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound, tilt_limit,
+        box, status, kend, detail, metrics, rows):
+    """Fly every vehicle of the arrays (one per row) from ``t0`` over ``nsteps`` steps of ``h`` [s].
+
+    Parameters are per vehicle: the plant's and the controller's constants (``pc``, ``cc``), the
+    mission's geometry and splines (``geo``; climb and angle breaks, coefficients and last
+    interval), the initial states and the RK4 sub-steps per communication step of each component.
+    ``table`` holds the reference of each distinct mission at every grid point (:func:`reference_tables`)
+    and ``tix`` each vehicle's row of it; an empty table has the reference computed in the loop.
+    ``cos_bound`` and ``tilt_limit`` [deg] are the tilt guard's, ``box`` [m] the box guard's.
+    Written per vehicle: ``status`` (:data:`STATUS`), ``kend`` (grid points passed), ``detail``
+    (the cosine of the tilt, the extent [m] or the vanishing divisor; the singular code),
+    ``metrics`` (:data:`METRICS`) and ``rows`` (the last sample's watched outputs).
+    """
+    for i in numba.prange(pc.shape[0]):
+        _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
+                 tilt_limit, box, status, kend, detail, metrics, rows)

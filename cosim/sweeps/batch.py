@@ -1,0 +1,134 @@
+"""A sweep's runs on the batch engine (:mod:`cosim.batch`): chunks of vehicles, here or on Dask workers.
+
+Each run's parameter values are checked as the FMU route checks them (the model descriptions'
+types and ranges, the parameter classes' bounds): a run they refuse is ``refused`` with the same
+message, and is not flown. The others are flown in chunks, in index order; ``on_row`` gets each
+run's summary as its chunk ends, so the table and the progress bar move chunk by chunk and an
+interrupted sweep keeps every chunk it finished.
+
+* **Here**: chunks of :data:`CHUNK` vehicles, each flown by all the cores (numba's threads; ``workers``
+  sets how many).
+* **Dask** (``scheduler`` or ``dask_local``): the vehicles split into one chunk per Dask worker, each
+  flown there; a worker compiles the engine on its first chunk, or loads it from its cache.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from ..errors import MissingExtra, SweepError
+from .workers import Job
+
+__all__ = ["CHUNK", "plan_vehicles", "run_batch"]
+
+CHUNK = 256
+"""Vehicles per chunk on the local machine."""
+
+
+def plan_vehicles(ssp: Path, jobs: Sequence[Job], algorithm: str) -> tuple[list[tuple[Job, dict]], dict[int, dict]]:
+    """The vehicles of ``jobs`` (each with every value it flies with) and the summaries of the refused runs.
+
+    Raises
+    ------
+    SweepError
+        A system the batch engine cannot fly (the message says why and points to ``--engine fmu``).
+    """
+    from ..batch.engine import refusals
+    from ..fmi.loader import inspect_fmu
+    from ..quadrotor.checks import PARAMETER_BOUNDS
+    from ..system.checks import parameter_problems
+    from ..system.ssp import read_ssp
+
+    system, extracted = read_ssp(Path(ssp))
+    try:
+        mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
+        names = sorted({n for job in jobs for n in job.settings})
+        why = refusals(system, mds, names, algorithm)
+        if why:
+            raise SweepError("; ".join(why))
+        flown, refused = [], {}
+        for job in jobs:
+            own = system.with_parameters(job.settings)
+            problems = [p for p in parameter_problems(own, mds) + PARAMETER_BOUNDS(own, mds) if p.level == "error"]
+            if problems:
+                refused[job.index] = {"status": "refused", "message": "; ".join(str(p) for p in problems)}
+            else:
+                flown.append((job, {f"{n}.{p}": v for n, c in own.components.items() for p, v in c.parameters.items()}))
+        return flown, refused
+    finally:
+        if extracted is not None:
+            shutil.rmtree(extracted, ignore_errors=True)
+
+
+def _chunks(items: list, size: int) -> list[list]:
+    return [items[i:i + size] for i in range(0, len(items), size)]
+
+
+def run_batch(ssp: Path, jobs: Sequence[Job], stop: float, step: float, algorithm: str,
+              on_row: Callable[[Job, dict], None], *, workers: int | None = None, scheduler: str | None = None,
+              dask_local: bool = False, start: float = 0.0) -> int:
+    """Fly ``jobs`` on the batch engine, calling ``on_row(job, summary)`` for each; the number of chunks.
+
+    Raises
+    ------
+    SweepError
+        A system the batch engine cannot fly, or Dask missing.
+    """
+    try:
+        import numba
+    except ImportError:
+        raise MissingExtra("sweeps on the batch engine", "batch") from None
+    flown, refused = plan_vehicles(ssp, jobs, algorithm)
+    for job in jobs:
+        if job.index in refused:
+            on_row(job, refused[job.index])
+    steps = round((stop - start) / step)
+    if scheduler or dask_local:
+        return _on_dask(flown, start, step, steps, on_row, scheduler, workers)
+    from ..batch.engine import fly_vehicles
+
+    if workers:
+        numba.set_num_threads(min(workers, numba.config.NUMBA_NUM_THREADS))
+    chunks = _chunks(flown, CHUNK)
+    for chunk in chunks:
+        for (job, _), summary in zip(chunk, fly_vehicles([v for _, v in chunk], start, step, steps), strict=True):
+            on_row(job, summary)
+    return len(chunks)
+
+
+def _fly_chunk(vehicles: list[dict], start: float, step: float, steps: int) -> list[dict]:
+    """On a Dask worker: its chunk, on as many threads as the worker has."""
+    import numba
+    from distributed import get_worker
+
+    from ..batch.engine import fly_vehicles
+
+    worker = get_worker()
+    threads = getattr(getattr(worker, "state", worker), "nthreads", 1) or 1
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    return fly_vehicles(vehicles, start, step, steps)
+
+
+def _on_dask(flown: list[tuple[Job, dict]], start: float, step: float, steps: int, on_row, scheduler: str | None,
+             workers: int | None) -> int:
+    try:
+        from distributed import as_completed
+
+        from .cluster import dask_client
+    except ImportError:
+        raise MissingExtra("sweeps on Dask", "dask") from None
+    with dask_client(scheduler, workers or 2) as client:
+        count = max(1, len(client.scheduler_info()["workers"]))
+        chunks = _chunks(flown, max(1, math.ceil(len(flown) / count))) if flown else []
+        futures = {client.submit(_fly_chunk, [v for _, v in c], start, step, steps, pure=False): c for c in chunks}
+        try:
+            for fut in as_completed(futures):
+                for (job, _), summary in zip(futures[fut], fut.result(), strict=True):
+                    on_row(job, summary)
+        except BaseException:
+            client.cancel(list(futures))
+            raise
+        return len(chunks)

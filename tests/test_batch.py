@@ -1,0 +1,156 @@
+"""The batch engine: the core's kernels compiled as they are, and runs equal to the FMU route's, row by row.
+
+Compiling takes about a minute the first time on a machine (cached after: ``~/.cache/quadrotor-fmi``);
+the tests of this file run in one process (``--dist loadfile``), so it is paid once.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import random
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cosim import write_ssp
+from cosim.quadrotor import default_system
+from cosim.sweeps.runs import COLUMNS, sweep
+from fmus.core import controller, plant
+from fmus.core.params import ControllerParams, MissionParams, PlantParams
+from fmus.core.trajectory import Mission
+
+pytest.importorskip("numba")
+
+VEHICLES = [
+    {},
+    {"plant.m": "0.2"},  # diverges: tilt beyond 80 deg at 11.84 s
+    {"controller.Cf": "1e-7"},  # all four rotors stop: the plant's flapping outputs are not finite (terminated)
+    {"trajectory.circle_time": "11", "trajectory.circle_ramp": "5", "controller.m": "1.2", "plant.flap_on": "false"},
+    {"plant.A1c": "3.0", "controller.c1": "0.5", "trajectory.climb_height": "6"},
+    {"plant.m": "-1"},  # refused by the parameter class
+    {"plant.flap_omega": "mean", "plant.max_step": "2.5e-4", "controller.max_step": "5e-4", "plant.z_start": "0.5"},
+    {"controller.c3": "60", "controller.c4": "0.5"},  # diverges: tilt
+]
+
+
+def quadfmu(*args, timeout=900):
+    return subprocess.run([sys.executable, "-m", "cosim", *args], capture_output=True, text=True, timeout=timeout)
+
+
+def table(path):
+    with open(path, encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
+
+
+@pytest.fixture(scope="module")
+def kernels():
+    from cosim.batch.compiled import compiled_kernels
+
+    return compiled_kernels()
+
+
+def test_the_compiled_kernels_return_the_cores_bits(kernels):
+    """Each compiled kernel against the Python function it was compiled from, on random valid inputs."""
+    rng = random.Random(3)
+    for mode in ("rms", "mean", "per_rotor"):
+        pp = PlantParams(m=rng.uniform(0.5, 1.5), A1c=rng.uniform(0, 3), flap_omega=mode, flap_on=mode != "mean")
+        cp = ControllerParams(c1=rng.uniform(1, 5), K_ux=rng.uniform(0.2, 2), Ixx=rng.uniform(1e-3, 3e-3))
+        mission = Mission(MissionParams(circle_time=rng.uniform(20, 60), counter_clockwise=mode != "rms"))
+        pc, cc = np.array(plant.constants(pp)), np.array(controller.constants(cp))
+        for _ in range(200):
+            x = np.array([rng.gauss(0, 0.5) for _ in range(12)])
+            xc = np.array([rng.gauss(0, 0.05) for _ in range(14)])
+            w = [rng.uniform(-100, 2000) for _ in range(4)]
+            hd = plant.hold(tuple(pc), *w)
+            assert kernels.plant_hold(pc, *w) == hd
+            assert kernels.plant_rates(pc, hd, x) == plant.rates(tuple(pc), hd, list(x))
+            assert kernels.plant_diagnostics(pc, x, *w) == plant.diagnostics(tuple(pc), list(x), *w)
+            t = rng.uniform(-1, 75)
+            ref = mission.reference(t)
+            c, a = mission.climb_spline, mission.angle_spline
+            assert kernels.trajectory_mission_reference(
+                t, np.array(mission.geometry), np.array(c.breaks), np.array(c.coeffs), c.last, np.array(a.breaks),
+                np.array(a.coeffs), a.last) == ref
+            code, value, held = controller.hold(tuple(cc), list(x), ref)
+            assert kernels.controller_hold(cc, x, np.array(ref)) == (code, value, held)
+            rates = controller.law_rates(tuple(cc), held, list(xc))
+            compiled = kernels.controller_law_rates(cc, held, xc)
+            assert compiled[:3] == rates[:3] or math.isnan(rates[2])
+            assert compiled[3] == rates[3] or rates[0] != 0
+            if rates[0] == 0:
+                assert kernels.controller_law_outputs(cc, held, xc, rates[2]) == controller.law_outputs(
+                    tuple(cc), held, list(xc), rates[2])
+
+
+def _numeric(row):
+    return {k: row[k] for k in COLUMNS if k not in ("status", "message")}
+
+
+def test_each_vehicle_equals_its_fmu_route_run(built_fmus, tmp_path):
+    """Parameters of all three components varied; two runs diverge, one ends at a non-finite output, one is refused."""
+    ssp = write_ssp(default_system(built_fmus), tmp_path / "system.ssp")
+    results = {}
+    for engine in ("fmu", "batch"):
+        out = tmp_path / engine
+        res = sweep(ssp, VEHICLES, out, stop=12.0, step=1e-3, workers=2, sampled=(), engine=engine)
+        assert res.summary["engine"] == engine
+        results[engine] = table(res.runs)
+    statuses = [r["status"] for r in results["fmu"]]
+    assert statuses == ["completed", "diverged", "terminated", "completed", "completed", "refused", "completed",
+                        "diverged"], [r["message"] for r in results["fmu"]]
+    worst = 0.0
+    for a, b in zip(results["fmu"], results["batch"], strict=True):
+        assert (a["status"], a["message"]) == (b["status"], b["message"])
+        for k, va in _numeric(a).items():
+            vb = b[k]
+            assert (va == "") == (vb == ""), (k, va, vb)
+            if va:
+                x, y = float(va), float(vb)
+                assert abs(x - y) <= 1e-9 * max(abs(x), abs(y)), (a["index"], k, x, y)
+                worst = max(worst, abs(x - y) / max(abs(x), abs(y), 1e-300))
+    print(f"largest relative difference from the FMU route: {worst:.3g}")
+
+
+def test_the_command_line_refuses_what_the_batch_engine_cannot_fly(built_fmus, tmp_path):
+    fmu_dir = str(built_fmus["plant"].parent)
+    base = ["sweep", "--engine", "batch", "--param", "plant.m=0.8,0.9", "--stop", "0.1", "--fmu-dir", fmu_dir,
+            "--out", str(tmp_path / "out"), "--quiet"]
+    cases = {
+        ("--fmu", f"plant={built_fmus['plant']}"): "without --fmu: use --engine fmu",
+        ("--rate", "controller=0.002"): "without --rate: use --engine fmu",
+        ("--algorithm", "jacobi"): "Gauss-Seidel only, not jacobi: use --engine fmu",
+        ("--set", "trajectory.waypoints=0 0 0 0 0"): "cannot set trajectory.waypoints: use --engine fmu",
+    }
+    for extra, message in cases.items():
+        proc = quadfmu(*base, *extra)
+        assert proc.returncode == 2 and message in proc.stderr, (extra, proc.stderr[-2000:])
+    proc = quadfmu(*base[:-3], str(tmp_path / "system.ssp"), "--out", str(tmp_path / "o2"))
+    assert proc.returncode == 2
+
+
+def test_a_batch_sweep_from_the_command_line_resumes_and_runs_on_dask(built_fmus, tmp_path):
+    fmu_dir = str(built_fmus["plant"].parent)
+    spec = ["sweep", "--engine", "batch", "--sample", "plant.m=uniform:0.6:1.0", "--sample",
+            "trajectory.climb_height=uniform:2:6", "--param", "controller.c3=4,8", "--runs", "5", "--seed", "3",
+            "--stop", "3", "--fmu-dir", fmu_dir, "--quiet"]
+    proc = quadfmu(*spec, "--out", str(tmp_path / "local"))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "runs: 10 (completed 10) on the batch engine" in proc.stdout
+    local = tmp_path / "local"
+    summary = json.loads((local / "sweep.json").read_text())
+    assert summary["engine"] == "batch" and summary["statuses"] == {"completed": 10}
+    assert {p.name for p in local.glob("*.png")} >= {"histograms.png"}
+    full = (local / "runs.csv").read_text()
+    rows = full.splitlines()
+    (local / "runs.csv").write_text("\n".join(rows[:5]) + "\n")  # four runs done, as an interrupted sweep leaves it
+    proc = quadfmu(*spec, "--out", str(local), "--resume")
+    assert proc.returncode == 0 and "4 were done before" in proc.stdout, proc.stdout + proc.stderr[-2000:]
+    assert (local / "runs.csv").read_text() == full
+    proc = quadfmu(*spec, "--out", str(tmp_path / "dask"), "--dask-local", "--workers", "2")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (tmp_path / "dask" / "runs.csv").read_text() == full
+    assert json.loads((tmp_path / "dask" / "sweep.json").read_text())["chunks"] == 2
