@@ -58,11 +58,12 @@ def compiled_kernels() -> types.SimpleNamespace:
     numba.config.CACHE_DIR = str(cache_folder())
     done: dict[str, Any] = {}
     out: dict[str, Any] = {}
-    chains = (("rotation", (rotation.rotation,)), ("mixer", (mixer.controls, mixer.speeds_sq)),
-              ("plant", plant.KERNELS), ("controller", controller.KERNELS), ("trajectory", trajectory.KERNELS))
+    chains = (("rotation", (rotation.trig, rotation.matrix, rotation.rotation)),
+              ("mixer", (mixer.controls, mixer.speeds_sq)), ("plant", plant.KERNELS),
+              ("controller", controller.KERNELS), ("trajectory", trajectory.KERNELS))
     for module, kernels in chains:
         local = dict(done)  # the callees of a module: those of the modules before it, then its own
         for func in kernels:
             local[func.__name__] = out[f"{module}_{func.__name__}"] = _compile(func, local)
-        done.update({k: v for k, v in local.items() if k in ("rotation", "controls", "speeds_sq")})
+        done.update({k: v for k, v in local.items() if k in ("trig", "matrix", "rotation", "controls", "speeds_sq")})
     return types.SimpleNamespace(**out)

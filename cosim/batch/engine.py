@@ -94,6 +94,8 @@ def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: f
         if len(missions) * (steps + 1) * 12 * 8 <= TABLE_BYTES:
             m = [a[missions] for a in (f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al)]
             table = reference_tables(*m, float(start), float(step), int(steps))
+            if not np.isfinite(table).all():  # the loop computes it and finds where
+                table = np.empty((0, 1, 12))
         else:
             table = np.empty((0, 1, 12))
         fly(f.pc, f.cc, f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al, table, tix, f.xp0, f.xc0, f.nsp, f.nsc,

@@ -34,6 +34,8 @@ __all__ = ["COLUMNS", "Fleet", "summaries", "supports"]
 _CLASSES = {"plant": PlantParams, "controller": ControllerParams, "trajectory": MissionParams}
 _STATES = {"plant": PLANT_STATE, "controller": CONTROLLER_STATE}
 _MAX_STEP = 1e-3  # the FMUs' default max_step [s]
+_INTERVALS = 5  # of an s-curve spline, at most
+_DEFAULTS = {c: cls() for c, cls in _CLASSES.items()}
 
 COLUMNS = (tuple(f"trajectory.{n}" for n in REFERENCE.names) + tuple(f"plant.{n}" for n in PLANT_STATE.names)
            + tuple(f"plant.{n}" for n in PLANT_OUTPUTS.names) + tuple(f"plant.der_{n}" for n in PLANT_STATE.names)
@@ -66,6 +68,29 @@ def _spline_rows(spline, width: int) -> tuple[list[float], list[list[float]], in
     return breaks, coeffs, spline.last
 
 
+def _component(comp: str, values: Mapping[str, object], made: dict[tuple, dict]) -> dict[str, object]:
+    """A component's part of a vehicle's rows, from its parameter values (made once per distinct values)."""
+    cls = _CLASSES[comp]
+    fields = describe(cls)
+    changes = {k: (str(v).lower() if isinstance(v, bool) else str(v)) for k, v in values.items() if k in fields}
+    key = (comp, tuple(sorted(changes.items())))
+    part = made.get(key)
+    if part is None:
+        params = with_changes(_DEFAULTS[comp], changes)
+        if comp == "plant":
+            part = {"pc": plant.constants(params)}
+        elif comp == "controller":
+            part = {"cc": controller.constants(params)}
+        else:
+            mission = Mission(params)
+            part = {"geo": mission.geometry}
+            for prefix, spline in (("c", mission.climb_spline), ("a", mission.angle_spline)):
+                b, c, last = _spline_rows(spline, _INTERVALS)
+                part.update({f"{prefix}b": b, f"{prefix}cf": c, f"{prefix}l": last})
+        made[key] = part
+    return part
+
+
 @dataclass
 class Fleet:
     """The arrays of :func:`cosim.batch.kernel.fly`, one row per vehicle (see its parameters)."""
@@ -94,27 +119,19 @@ class Fleet:
             A value the parameter classes refuse (the class's message), naming the vehicle's index.
         """
         rows: dict[str, list] = {k: [] for k in cls.__dataclass_fields__}
-        width = 5  # intervals of an s-curve spline
+        made: dict[tuple, dict] = {}  # (component, its changes) -> what its rows hold: vehicles share them
         for n, vehicle in enumerate(vehicles):
             split: dict[str, dict[str, object]] = {c: {} for c in _CLASSES}
             for name, value in vehicle.items():
                 comp, _, par = name.partition(".")
                 split[comp][par] = value
             try:
-                params = {c: with_changes(_CLASSES[c](), {k: (str(v).lower() if isinstance(v, bool) else str(v))
-                                                          for k, v in split[c].items() if k in describe(_CLASSES[c])})
-                          for c in _CLASSES}
-                mission = Mission(params["trajectory"])
+                parts = [_component(c, split[c], made) for c in _CLASSES]
             except (KeyError, ValueError) as exc:
                 raise ValueError(f"vehicle {n}: {exc.args[0] if exc.args else exc}") from None
-            rows["pc"].append(plant.constants(params["plant"]))
-            rows["cc"].append(controller.constants(params["controller"]))
-            rows["geo"].append(mission.geometry)
-            for key, spline in (("c", mission.climb_spline), ("a", mission.angle_spline)):
-                b, c, last = _spline_rows(spline, width)
-                rows[f"{key}b"].append(b)
-                rows[f"{key}cf"].append(c)
-                rows[f"{key}l"].append(last)
+            for part in parts:
+                for key, value in part.items():
+                    rows[key].append(value)
             for comp, key in (("plant", "xp0"), ("controller", "xc0")):
                 rows[key].append([float(split[comp].get(f"{s}_start", 0.0)) for s in _STATES[comp].names])
             rows["nsp"].append(_substeps(h, float(split["plant"].get("max_step", _MAX_STEP))))

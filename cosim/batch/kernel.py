@@ -30,9 +30,11 @@ from .compiled import JIT, compiled_kernels
 __all__ = ["METRICS", "ROW", "STATUS", "fly", "reference_tables"]
 
 _K = compiled_kernels()
-plant_hold, plant_rates, plant_diagnostics = _K.plant_hold, _K.plant_rates, _K.plant_diagnostics
-controller_hold, controller_rates, controller_outputs = _K.controller_hold, _K.controller_law_rates, \
-    _K.controller_law_outputs
+trig, matrix = _K.rotation_trig, _K.rotation_matrix
+plant_hold, plant_rates, plant_rates_at, plant_diagnostics_at = (_K.plant_hold, _K.plant_rates, _K.plant_rates_at,
+                                                                 _K.plant_diagnostics_at)
+controller_hold_at, controller_rates, controller_outputs = (_K.controller_hold_at, _K.controller_law_rates,
+                                                            _K.controller_law_outputs)
 mission_reference = _K.trajectory_mission_reference
 
 STATUS = ("completed", "non-finite output", "tilt", "box", "plant outputs not finite after its step",
@@ -69,12 +71,13 @@ def _combine(x, k, h6):
 
 
 @numba.njit(inline="always", **JIT)
-def _plant_step(c, hd, x, h, n, k, s):
-    """``n`` RK4 steps of the plant over ``h`` (``fmus.core.integrators.rk4``), in place."""
+def _plant_step(c, hd, x, h, n, k, s, R):
+    """``n`` RK4 steps of the plant over ``h`` (``fmus.core.integrators.rk4``), in place; ``R`` is the
+    rotation matrix at ``x``."""
     dt = h / n if n > 1 else h
     h2, h6 = 0.5 * dt, dt / 6.0
-    for _ in range(n):
-        _load(plant_rates(c, hd, x), k[0])
+    for sub in range(n):
+        _load(plant_rates_at(c, hd, x, R) if sub == 0 else plant_rates(c, hd, x), k[0])
         _stage(x, k[0], h2, s)
         _load(plant_rates(c, hd, s), k[1])
         _stage(x, k[1], h2, s)
@@ -153,19 +156,24 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
     err = np.zeros(4)
     min_cos, sq_min, sq_max, clipped = math.inf, math.inf, -math.inf, 0
     _reference(0, t0, h, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_, ref)
-    code, _, hd = controller_hold(cc_, xp, ref)
+    s = trig(xp[3], xp[4], xp[5])  # the attitude's sines and cosines, shared by everything evaluated at xp
+    R = matrix(s)
+    code, _, hd = controller_hold_at(cc_, xp, ref, s)
     y, dxc = _NAN19, _NAN14
     if code == 0:
         y, dxc = _outputs(cc_, hd, xc)
     w1, w2, w3, w4 = y[0], y[1], y[2], y[3]  # the plant's inputs: the rotor speeds it steps with
     hdp = plant_hold(cp_, w1, w2, w3, w4)
-    dg = plant_diagnostics(cp_, xp, w1, w2, w3, w4)
+    dg = plant_diagnostics_at(cp_, xp, w1, w2, w3, w4, R)
     end, k, value = 0, 0, 0.0
     while True:
         t = t0 + k * h
         # the sample at t: every watched output finite, then the mission's observer
-        der = plant_rates(cp_, hdp, xp)
-        if not (_finite(ref) and _finite(xp) and _finite(dg) and _finite(der) and _finite(y) and _finite(dxc)):
+        der = plant_rates_at(cp_, hdp, xp, R)
+        # the plant's state and diagnostics were checked after its step (here at t0 only), a table's
+        # reference when it was made
+        if not (_finite(der) and _finite(y) and _finite(dxc) and (k > 0 or (_finite(xp) and _finite(dg)))
+                and (table.shape[0] > 0 or _finite(ref))):
             _row(rows[i], ref, xp, dg, der, y, dxc)
             end = 1
             break
@@ -173,7 +181,7 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
             e = abs(y[14 + a])
             if e > err[a] or e != e:
                 err[a] = e
-        cos_tilt = math.cos(xp[3]) * math.cos(xp[4])
+        cos_tilt = s[1] * s[3]  # cos(phi) cos(theta)
         if cos_tilt < min_cos:
             min_cos = cos_tilt
         lo = hi = y[8]
@@ -207,13 +215,15 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
         _reference(k + 1, t + h, h, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_, ref)
         w1, w2, w3, w4 = y[0], y[1], y[2], y[3]
         hdp = plant_hold(cp_, w1, w2, w3, w4)
-        _plant_step(cp_, hdp, xp, h, nsp[i], kp, sp)
-        dg = plant_diagnostics(cp_, xp, w1, w2, w3, w4)
+        _plant_step(cp_, hdp, xp, h, nsp[i], kp, sp, R)
+        s = trig(xp[3], xp[4], xp[5])
+        R = matrix(s)
+        dg = plant_diagnostics_at(cp_, xp, w1, w2, w3, w4, R)
         if not (_finite(xp) and _finite(dg)):
             _row(rows[i], ref, xp, dg, der, y, dxc)  # the plant's outputs that were not finite, for the message
             end = 4
             break
-        code, value, hd = controller_hold(cc_, xp, ref)
+        code, value, hd = controller_hold_at(cc_, xp, ref, s)
         if code == 0:
             code, value = _controller_step(cc_, hd, xc, h, nsc[i], kc, sc)
         if code:

@@ -24,6 +24,7 @@ __all__ = ["PARAMETER_BOUNDS", "ParameterBounds"]
 
 _MODELS = {"QuadPlant": "plant", "QuadController": "controller", "QuadTrajectory": "trajectory"}
 _TOOL = "quadrotor-fmi"
+_DEFAULTS = {model: cls() for model, cls in COMPONENT_PARAMETERS.items()}  # frozen: one instance serves every check
 
 
 def project_component(md: Any) -> str | None:
@@ -50,7 +51,7 @@ class ParameterBounds:
             for pname, value in comp.parameters.items():
                 if pname in fields:
                     try:
-                        with_changes(cls(), {pname: value})
+                        with_changes(_DEFAULTS[model], {pname: value})
                     except (KeyError, ValueError) as exc:
                         problems.append(Problem("error", name, pname, exc.args[0] if exc.args else str(exc)))
         return problems

@@ -17,7 +17,6 @@ from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from fmus.core.closed_loop import ClosedLoop
 from fmus.core.integrators import rk4_kernel
@@ -47,6 +46,8 @@ def _ivp(loop: ClosedLoop, z0: list[float], n: int, h: float, method: str, rtol:
          counters: dict) -> Iterator[tuple[int, list[float], tuple]]:
     stop = n * h
     cuts = sorted({0.0, stop, *(t for t in loop.trajectory.knots if 0.0 < t < stop)})
+
+    from scipy.integrate import solve_ivp  # here: the command line lists the methods without importing scipy
 
     def fun(t: float, z: np.ndarray) -> list[float]:
         return loop.derivatives(t, z.tolist())

@@ -16,10 +16,12 @@ from __future__ import annotations
 
 import math
 import shutil
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 from ..errors import MissingExtra, SweepError
+from ..system.model import Component, System
 from .workers import Job
 
 __all__ = ["CHUNK", "plan_vehicles", "run_batch"]
@@ -38,8 +40,6 @@ def plan_vehicles(ssp: Path, jobs: Sequence[Job], algorithm: str) -> tuple[list[
     """
     from ..batch.engine import refusals
     from ..fmi.loader import inspect_fmu
-    from ..quadrotor.checks import PARAMETER_BOUNDS
-    from ..system.checks import parameter_problems
     from ..system.ssp import read_ssp
 
     system, extracted = read_ssp(Path(ssp))
@@ -50,17 +50,41 @@ def plan_vehicles(ssp: Path, jobs: Sequence[Job], algorithm: str) -> tuple[list[
         if why:
             raise SweepError("; ".join(why))
         flown, refused = [], {}
+        checked: dict[tuple, tuple[list, list]] = {}
         for job in jobs:
             own = system.with_parameters(job.settings)
-            problems = [p for p in parameter_problems(own, mds) + PARAMETER_BOUNDS(own, mds) if p.level == "error"]
-            if problems:
-                refused[job.index] = {"status": "refused", "message": "; ".join(str(p) for p in problems)}
+            problems: tuple[list, list] = ([], [])
+            values = {}
+            for name, comp in own.components.items():
+                for par, value in comp.parameters.items():
+                    for found, more in zip(problems, _setting_problems(system, mds, name, par, value, checked),
+                                           strict=True):
+                        found += more
+                    values[f"{name}.{par}"] = value
+            errors = [p for p in problems[0] + problems[1] if p.level == "error"]
+            if errors:
+                refused[job.index] = {"status": "refused", "message": "; ".join(str(p) for p in errors)}
             else:
-                flown.append((job, {f"{n}.{p}": v for n, c in own.components.items() for p, v in c.parameters.items()}))
+                flown.append((job, values))
         return flown, refused
     finally:
         if extracted is not None:
             shutil.rmtree(extracted, ignore_errors=True)
+
+
+def _setting_problems(system: System, mds: Mapping[str, Any], comp: str, par: str, value: object,
+                      checked: dict[tuple, tuple[list, list]]) -> tuple[list, list]:
+    """The problems of one parameter value, as a run's checks find them (model description, then the
+    parameter class's bounds), each value checked once: they depend on it alone."""
+    from ..quadrotor.checks import PARAMETER_BOUNDS
+    from ..system.checks import parameter_problems
+
+    key = (comp, par, type(value).__name__, repr(value))
+    found = checked.get(key)
+    if found is None:
+        alone = System(system.name, {comp: Component(comp, system.components[comp].source, {par: value})}, [])
+        found = checked[key] = (parameter_problems(alone, mds), PARAMETER_BOUNDS(alone, mds))
+    return found
 
 
 def _chunks(items: list, size: int) -> list[list]:

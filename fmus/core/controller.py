@@ -21,10 +21,10 @@ from typing import Any
 from .layout import CONTROLLER_STATE, PLANT_STATE, REFERENCE
 from .mixer import speeds_sq
 from .params import ControllerParams
-from .rotation import rotation
+from .rotation import matrix, trig
 
-__all__ = ["KERNELS", "N_INPUTS", "Law", "bind", "constants", "derivatives", "evaluate", "hold", "initial_state",
-           "law_outputs", "law_rates", "outputs", "singular", "with_inputs"]
+__all__ = ["KERNELS", "N_INPUTS", "Law", "bind", "constants", "derivatives", "evaluate", "hold", "hold_at",
+           "initial_state", "law_outputs", "law_rates", "outputs", "singular", "with_inputs"]
 
 N_INPUTS = len(PLANT_STATE) + len(REFERENCE)
 Law = Callable[..., Any]  # law(t, xc) -> dxc; law(t, xc, True) -> (dxc, y)
@@ -79,14 +79,20 @@ def hold(c: Constants, x: Sequence[float], r: Sequence[float]) -> tuple[int, flo
     pitch, roll and yaw channels. Returns ``(code, value, held)``: ``code`` > 0 when the attitude is
     singular (:data:`SINGULAR_NAMES`, ``value`` the vanishing divisor), else 0.
     """
+    return hold_at(c, x, r, trig(x[3], x[4], x[5]))
+
+
+def hold_at(c: Constants, x: Sequence[float], r: Sequence[float],
+            s: Sequence[float]) -> tuple[int, float, tuple[float, ...]]:
+    """:func:`hold` with the sines and cosines of the measured attitude given (:func:`~fmus.core.rotation.trig`)."""
     g, c1, z_pos = c[1], c[2], c[4]
     c3, x_pos, c5, y_pos = c[7], c[9], c[12], c[14]
     th_ratio, ph_ratio, c7, yaw_ratio, yaw_pos_gain = c[26], c[32], c[33], c[35], c[36]
-    x1, x2, x3, phi, th, psi, x7, x8, x9, x10, x11, x12 = x
+    x1, x2, x3, _, _, psi, x7, x8, x9, x10, x11, x12 = x
     xr, xr_d, xr_dd, yr, yr_d, yr_dd, zr, zr_d, zr_dd, psr, psr_d, psr_dd = r
 
     # regressors (eq 8) and the flapping disturbance estimates
-    R11, R12, R13, R21, R22, R23, R31, R32, R33 = rotation(phi, th, psi)
+    R11, R12, R13, R21, R22, R23, R31, R32, R33 = matrix(s)
     ub = R11 * x7 + R21 * x8 + R31 * x9
     vb = R12 * x7 + R22 * x8 + R32 * x9
     alpha = atan2(vb, ub)
@@ -104,9 +110,7 @@ def hold(c: Constants, x: Sequence[float], r: Sequence[float]) -> tuple[int, flo
     y_drive, y_prop = y_pos * e5, c5 * e5
 
     # pitch channel (eqs 29-33) and roll channel (eqs 34-38): the attitude terms
-    sph, cph = sin(phi), cos(phi)
-    sth = sin(th)
-    sps, cps = sin(psi), cos(psi)
+    sph, cph, sth, _, sps, cps = s
     a_th = cps * R33
     th_rate12, th_rate10 = (sps * sth * cph - cps * sph) * x12, (cps * sth * sph - sps * cph) * x10
     th_coupling = th_ratio * x12 * x10
@@ -202,7 +206,7 @@ def law_outputs(c: Constants, hd: Sequence[float], xc: Sequence[float], U1: floa
     )
 
 
-KERNELS = (singular, hold, law_rates, law_outputs)
+KERNELS = (singular, hold_at, hold, law_rates, law_outputs)
 """The controller's kernels, callees before callers (what a compiler of the core takes)."""
 
 

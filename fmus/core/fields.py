@@ -8,6 +8,7 @@ the FMU builders, which turn it into FMI units, descriptions and ``min``/``max``
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Iterable, Mapping
 from typing import Any
@@ -47,9 +48,18 @@ def param(
 
 
 def describe(obj_or_cls: Any) -> dict[str, dict[str, Any]]:
-    """Return ``{name: metadata}`` for every declared field, with ``type`` and ``default`` added."""
+    """Return ``{name: metadata}`` for every declared field, with ``type`` and ``default`` added.
+
+    The metadata of a class is made once; each call returns a copy of it.
+    """
+    cls = obj_or_cls if isinstance(obj_or_cls, type) else type(obj_or_cls)
+    return {name: dict(meta) for name, meta in _described(cls).items()}
+
+
+@functools.cache
+def _described(cls: type) -> dict[str, dict[str, Any]]:
     out: dict[str, dict[str, Any]] = {}
-    for f in dataclasses.fields(obj_or_cls):
+    for f in dataclasses.fields(cls):
         meta = dict(f.metadata)
         meta["type"] = type(f.default)
         meta["default"] = f.default
@@ -105,21 +115,27 @@ def validate(obj: Any) -> None:
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
         meta = f.metadata
-        unit = meta.get("unit", "")
-        where = f"{cls}.{f.name} = {value!r} {unit}".rstrip()
         kind = type(f.default)
         if kind is bool:
             if not isinstance(value, bool):
-                raise ValueError(f"{where} is invalid: expected a boolean")
+                raise ValueError(f"{_where(cls, f.name, value, meta)} is invalid: expected a boolean")
             continue
         if kind is str:
             choices = meta.get("choices")
             if not isinstance(value, str) or (choices and value not in choices):
-                raise ValueError(f"{where} is invalid: expected one of {', '.join(choices or ())}")
+                raise ValueError(f"{_where(cls, f.name, value, meta)} is invalid: expected one of "
+                                 f"{', '.join(choices or ())}")
             continue
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ValueError(f"{where} is invalid: expected a real number")
-        check_range(where, value, unit, gt=meta.get("gt"), ge=meta.get("ge"), le=meta.get("le"))
+            raise ValueError(f"{_where(cls, f.name, value, meta)} is invalid: expected a real number")
+        gt, ge, le = meta.get("gt"), meta.get("ge"), meta.get("le")
+        if not (math.isfinite(value) and (gt is None or value > gt) and (ge is None or value >= ge)
+                and (le is None or value <= le)):  # the message is made only for a value that fails
+            check_range(_where(cls, f.name, value, meta), value, meta.get("unit", ""), gt=gt, ge=ge, le=le)
+
+
+def _where(cls: str, name: str, value: Any, meta: Any) -> str:
+    return f"{cls}.{name} = {value!r} {meta.get('unit', '')}".rstrip()
 
 
 def coerce(cls: Any, name: str, text: str) -> Any:

@@ -17,8 +17,8 @@ from .mixer import controls
 from .params import PlantParams
 from .rotation import rotation
 
-__all__ = ["KERNELS", "bind", "clip", "constants", "derivatives", "diagnostics", "flapping_gain", "gain", "hold",
-           "hover_speed", "outputs", "rates", "with_inputs"]
+__all__ = ["KERNELS", "bind", "clip", "constants", "derivatives", "diagnostics", "diagnostics_at", "flapping_gain",
+           "gain", "hold", "hover_speed", "outputs", "rates", "rates_at", "with_inputs"]
 
 _SQRT2 = sqrt(2.0)
 _MODES = ("rms", "mean", "per_rotor")  # flap_omega, as the code that constants() passes on
@@ -84,11 +84,16 @@ def hold(c: Constants, w1: float, w2: float, w3: float, w4: float) -> tuple[floa
 
 def rates(c: Constants, hd: Sequence[float], x: Sequence[float]) -> tuple[float, ...]:
     """``dx/dt`` of the 12 states ``x`` with the speeds' part ``hd`` of :func:`hold` held."""
+    return rates_at(c, hd, x, rotation(x[3], x[4], x[5]))
+
+
+def rates_at(c: Constants, hd: Sequence[float], x: Sequence[float], R: Sequence[float]) -> tuple[float, ...]:
+    """:func:`rates` with the rotation matrix of the state's attitude given (:func:`~fmus.core.rotation.rotation`)."""
     flap_on, A1c, A1s, m, g = c[0], c[1], c[2], c[3], c[4]
     roll_gain, pitch_gain, yaw_gain = c[10], c[12], c[14]
     U1, k, roll_input, pitch_input, yaw_input = hd
-    _, _, _, phi, theta, psi, xd, yd, zd, phid, thd, psid = x
-    R11, R12, R13, R21, R22, R23, R31, R32, R33 = rotation(phi, theta, psi)
+    _, _, _, _, _, _, xd, yd, zd, phid, thd, psid = x
+    R11, R12, R13, R21, R22, R23, R31, R32, R33 = R
     fx = fy = 0.0
     if flap_on:
         ub = R11 * xd + R21 * yd + R31 * zd  # body velocity, v^B = R^T v^W (w dropped)
@@ -109,11 +114,17 @@ def rates(c: Constants, hd: Sequence[float], x: Sequence[float]) -> tuple[float,
 def diagnostics(c: Constants, x: Sequence[float], w1: float, w2: float, w3: float,
                 w4: float) -> tuple[float, float, float, float, float, float]:
     """The outputs of :func:`outputs` from the constants and the rotor speeds [rpm]."""
+    return diagnostics_at(c, x, w1, w2, w3, w4, rotation(x[3], x[4], x[5]))
+
+
+def diagnostics_at(c: Constants, x: Sequence[float], w1: float, w2: float, w3: float, w4: float,
+                   R: Sequence[float]) -> tuple[float, float, float, float, float, float]:
+    """:func:`diagnostics` with the rotation matrix of the state's attitude given."""
     on, A1c, A1s, Cf = c[0], c[1], c[2], c[5]
-    phi, theta, psi, xd, yd, zd = x[3], x[4], x[5], x[6], x[7], x[8]
+    xd, yd, zd = x[6], x[7], x[8]
     w1, w2, w3, w4, clipped = clip(w1, w2, w3, w4)
     thrust = Cf * (w1 * w1 + w2 * w2 + w3 * w3 + w4 * w4)
-    R11, R12, _, R21, R22, _, R31, R32, _ = rotation(phi, theta, psi)
+    R11, R12, _, R21, R22, _, R31, R32, _ = R
     ub = R11 * xd + R21 * yd + R31 * zd
     vb = R12 * xd + R22 * yd + R32 * zd
     speed = sqrt(ub * ub + vb * vb)
@@ -124,7 +135,7 @@ def diagnostics(c: Constants, x: Sequence[float], w1: float, w2: float, w3: floa
     return (-mu * A1c * on, -mu * A1s * on, mu, atan2(vb, ub), thrust, float(clipped))
 
 
-KERNELS = (gain, clip, hold, rates, diagnostics)
+KERNELS = (gain, clip, hold, rates_at, rates, diagnostics_at, diagnostics)
 """The plant's kernels, callees before callers (what a compiler of the core takes)."""
 
 

@@ -4,7 +4,22 @@ from __future__ import annotations
 
 from math import cos, sin
 
-__all__ = ["rotation"]
+__all__ = ["matrix", "rotation", "trig"]
+
+
+def trig(phi: float, theta: float, psi: float) -> tuple[float, float, float, float, float, float]:
+    """``(sin phi, cos phi, sin theta, cos theta, sin psi, cos psi)`` of roll, pitch and yaw [rad]."""
+    return sin(phi), cos(phi), sin(theta), cos(theta), sin(psi), cos(psi)
+
+
+def matrix(s: tuple[float, ...]) -> tuple[float, ...]:
+    """``R`` row by row from the sines and cosines of :func:`trig` (see :func:`rotation`)."""
+    sph, cph, sth, cth, sps, cps = s
+    return (
+        cps * cth, cps * sth * sph - sps * cph, cps * sth * cph + sps * sph,
+        sps * cth, sps * sth * sph + cps * cph, sps * sth * cph - cps * sph,
+        -sth, cth * sph, cth * cph,
+    )
 
 
 def rotation(phi: float, theta: float, psi: float) -> tuple[float, ...]:
@@ -21,11 +36,4 @@ def rotation(phi: float, theta: float, psi: float) -> tuple[float, ...]:
         ``(R11, R12, R13, R21, R22, R23, R31, R32, R33)``; column 3 is the thrust direction
         in world coordinates, so ``u_x = R13`` and ``u_y = R23``.
     """
-    sph, cph = sin(phi), cos(phi)
-    sth, cth = sin(theta), cos(theta)
-    sps, cps = sin(psi), cos(psi)
-    return (
-        cps * cth, cps * sth * sph - sps * cph, cps * sth * cph + sps * sph,
-        sps * cth, sps * sth * sph + cps * cph, sps * sth * cph - cps * sph,
-        -sth, cth * sph, cth * cph,
-    )
+    return matrix(trig(phi, theta, psi))
