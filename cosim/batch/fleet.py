@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fmus.core import controller, plant
-from fmus.core.fields import describe, with_changes
+from fmus.core.fields import field_names, with_changes
 from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_OUTPUTS, PLANT_STATE, REFERENCE
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission
@@ -50,7 +50,7 @@ def supports(name: str) -> bool:
     comp, _, par = name.partition(".")
     if comp not in _CLASSES:
         return False
-    if par in describe(_CLASSES[comp]):
+    if par in field_names(_CLASSES[comp]):
         return True
     if comp in _STATES and (par == "max_step" or par.removesuffix("_start") in _STATES[comp].names):
         return par == "max_step" or par.endswith("_start")
@@ -71,7 +71,7 @@ def _spline_rows(spline, width: int) -> tuple[list[float], list[list[float]], in
 def _component(comp: str, values: Mapping[str, object], made: dict[tuple, dict]) -> dict[str, object]:
     """A component's part of a vehicle's rows, from its parameter values (made once per distinct values)."""
     cls = _CLASSES[comp]
-    fields = describe(cls)
+    fields = field_names(cls)
     changes = {k: (str(v).lower() if isinstance(v, bool) else str(v)) for k, v in values.items() if k in fields}
     key = (comp, tuple(sorted(changes.items())))
     part = made.get(key)

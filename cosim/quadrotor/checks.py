@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from fmus.core.fields import describe, with_changes
+from fmus.core.fields import field_names, with_changes
 from fmus.core.params import COMPONENT_PARAMETERS
 
 from ..errors import Problem
@@ -47,7 +47,7 @@ class ParameterBounds:
             if model is None:
                 continue
             cls = COMPONENT_PARAMETERS[model]
-            fields = describe(cls)
+            fields = field_names(cls)
             for pname, value in comp.parameters.items():
                 if pname in fields:
                     try:

@@ -52,11 +52,14 @@ def plan_vehicles(ssp: Path, jobs: Sequence[Job], algorithm: str) -> tuple[list[
         flown, refused = [], {}
         checked: dict[tuple, tuple[list, list]] = {}
         for job in jobs:
-            own = system.with_parameters(job.settings)
+            own = {n: dict(c.parameters) for n, c in system.components.items()}  # as System.with_parameters
+            for name, value in job.settings.items():
+                comp, _, par = name.partition(".")
+                own[comp][par] = value
             problems: tuple[list, list] = ([], [])
             values = {}
-            for name, comp in own.components.items():
-                for par, value in comp.parameters.items():
+            for name, parameters in own.items():
+                for par, value in parameters.items():
                     for found, more in zip(problems, _setting_problems(system, mds, name, par, value, checked),
                                            strict=True):
                         found += more

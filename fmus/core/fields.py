@@ -13,7 +13,7 @@ import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
-__all__ = ["check_range", "coerce", "describe", "param", "parse_bool", "validate", "with_changes"]
+__all__ = ["check_range", "coerce", "describe", "field_names", "param", "parse_bool", "validate", "with_changes"]
 
 
 def param(
@@ -54,6 +54,11 @@ def describe(obj_or_cls: Any) -> dict[str, dict[str, Any]]:
     """
     cls = obj_or_cls if isinstance(obj_or_cls, type) else type(obj_or_cls)
     return {name: dict(meta) for name, meta in _described(cls).items()}
+
+
+def field_names(cls: type) -> frozenset[str]:
+    """The names of the declared fields of a parameter dataclass."""
+    return frozenset(_described(cls))
 
 
 @functools.cache
@@ -148,7 +153,7 @@ def coerce(cls: Any, name: str, text: str) -> Any:
     ValueError
         If ``text`` cannot be read as the field's type.
     """
-    fields = describe(cls)
+    fields = _described(cls)
     if name not in fields:
         known = ", ".join(sorted(fields))
         raise KeyError(f"{cls.__name__} has no parameter {name!r}; known parameters: {known}")
