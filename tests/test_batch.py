@@ -124,6 +124,8 @@ def test_the_command_line_refuses_what_the_batch_engine_cannot_fly(built_fmus, t
         ("--rate", "controller=0.002"): "without --rate: use --engine fmu",
         ("--algorithm", "jacobi"): "Gauss-Seidel only, not jacobi: use --engine fmu",
         ("--set", "trajectory.waypoints=0 0 0 0 0"): "cannot set trajectory.waypoints: use --engine fmu",
+        ("--keep-results",): "without --keep-results: use --engine fmu",
+        ("--stop", "0.1005"): "not a whole number of steps",
     }
     for extra, message in cases.items():
         proc = quadfmu(*base, *extra)

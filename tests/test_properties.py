@@ -80,16 +80,16 @@ def _piece_limits(spline):
 @given(missions())
 def test_mission_spline_is_c2_and_rests_at_both_ends(p):
     m = Mission(p)
-    for spline in (m._climb, m._angle):
+    for spline in (m.climb_spline, m.angle_spline):
         size = 1.0 + max(abs(c) for piece in spline.coeffs for c in piece)
         for left, right in _piece_limits(spline):
             assert np.allclose(left, right, rtol=1e-9, atol=1e-9 * size)
     # across the segment boundaries (climb to circle, circle to hover) the signals are continuous too:
     # over 2 eps they change by at most jerk * 2 eps, a tiny fraction of the largest acceleration
     eps = 1e-7 * min(p.climb_ramp, p.circle_ramp)
-    theta_dot = max(abs(m._angle(t)[1]) for t in m._angle.breaks)
-    theta_dd = max(abs(m._angle(t)[2]) for t in m._angle.breaks)
-    acc = max(abs(m._climb(t)[2]) for t in m._climb.breaks) + p.circle_radius * (theta_dot**2 + theta_dd)
+    theta_dot = max(abs(m.angle_spline(t)[1]) for t in m.angle_spline.breaks)
+    theta_dd = max(abs(m.angle_spline(t)[2]) for t in m.angle_spline.breaks)
+    acc = max(abs(m.climb_spline(t)[2]) for t in m.climb_spline.breaks) + p.circle_radius * (theta_dot**2 + theta_dd)
     scale = 1.0 + max(p.climb_height, p.circle_radius) + acc
     for t in (p.climb_time, p.climb_time + p.circle_time):
         a, b = np.array(m.reference(t - eps)), np.array(m.reference(t + eps))

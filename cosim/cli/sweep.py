@@ -64,7 +64,8 @@ def run(args: argparse.Namespace) -> int:
         settings, sampled = _plan(args)
         if args.engine == "batch":
             given = [flag for flag, value in (("a system file", args.system), ("--fmu", args.fmu),
-                                              ("--rate", args.rate)) if value]
+                                              ("--rate", args.rate), ("--keep-results", args.keep_results))
+                     if value]
             if given:
                 raise UsageError(f"--engine batch flies the default system alone, without {' or '.join(given)}: "
                                  "use --engine fmu")
@@ -93,8 +94,9 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from None
     s = result.summary
     print(f"runs: {s['runs']} ({', '.join(f'{k} {v}' for k, v in sorted(s['statuses'].items()))}) "
-          f"on {s['execution'] if s['engine'] == 'fmu' else 'the batch engine'} with {s['workers']} "
-          f"{'workers' if s['engine'] == 'fmu' else 'threads'} in {s['wall_time_s']:.1f} s"
+          + (f"on {s['execution']} with {s['workers']} workers" if s["engine"] == "fmu" else
+             f"on the batch engine with {s['workers']} threads" if s["execution"] == "local" else
+             f"on the batch engine on {s['execution']}") + f" in {s['wall_time_s']:.1f} s"
           + (f"; {s['resumed_from']} were done before" if s["resumed_from"] else ""))
     print(f"table: {result.runs}")
     for p in result.plots:

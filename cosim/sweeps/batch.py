@@ -20,35 +20,60 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from ..errors import MissingExtra, SweepError
+from ..engine.grid import time_grid
+from ..errors import MissingExtra, OptionsError, SweepError
 from ..system.model import Component, System
 from .workers import Job
 
-__all__ = ["CHUNK", "plan_vehicles", "run_batch"]
+__all__ = ["CHUNK", "check_batch", "plan_vehicles", "run_batch"]
 
 CHUNK = 256
 """Vehicles per chunk on the local machine."""
 
 
-def plan_vehicles(ssp: Path, jobs: Sequence[Job], algorithm: str) -> tuple[list[tuple[Job, dict]], dict[int, dict]]:
-    """The vehicles of ``jobs`` (each with every value it flies with) and the summaries of the refused runs.
+def check_batch(ssp: Path, names: Sequence[str], algorithm: str, stop: float, step: float,
+                start: float = 0.0) -> int:
+    """Check, before anything is written, that the batch engine can fly this sweep; its number of steps.
 
     Raises
     ------
     SweepError
-        A system the batch engine cannot fly (the message says why and points to ``--engine fmu``).
+        numba missing, a stop time that is not a whole number of steps, or a system or parameter the batch
+        engine cannot fly (the message says why and points to ``--engine fmu``).
     """
     from ..batch.engine import refusals
+    from ..fmi.loader import inspect_fmu
+    from ..system.ssp import read_ssp
+
+    try:
+        import numba  # noqa: F401  (the batch extra)
+    except ImportError:
+        raise MissingExtra("sweeps on the batch engine", "batch") from None
+    try:
+        steps, _ = time_grid(start, stop, step, step)
+    except OptionsError as exc:
+        raise SweepError(str(exc)) from None
+    system, extracted = read_ssp(Path(ssp))
+    try:
+        mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
+        why = refusals(system, mds, names, algorithm)
+    finally:
+        if extracted is not None:
+            shutil.rmtree(extracted, ignore_errors=True)
+    if why:
+        raise SweepError("; ".join(why))
+    return steps
+
+
+def plan_vehicles(ssp: Path, jobs: Sequence[Job]) -> tuple[list[tuple[Job, dict]], dict[int, dict]]:
+    """The vehicles of ``jobs`` (each with every value it flies with) and the summaries of the refused runs
+    (:func:`check_batch` has passed the system)."""
     from ..fmi.loader import inspect_fmu
     from ..system.ssp import read_ssp
 
     system, extracted = read_ssp(Path(ssp))
     try:
         mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
-        names = sorted({n for job in jobs for n in job.settings})
-        why = refusals(system, mds, names, algorithm)
-        if why:
-            raise SweepError("; ".join(why))
         flown, refused = [], {}
         checked: dict[tuple, tuple[list, list]] = {}
         for job in jobs:
@@ -94,27 +119,27 @@ def _chunks(items: list, size: int) -> list[list]:
     return [items[i:i + size] for i in range(0, len(items), size)]
 
 
-def run_batch(ssp: Path, jobs: Sequence[Job], stop: float, step: float, algorithm: str,
+def run_batch(ssp: Path, jobs: Sequence[Job], stop: float, step: float,
               on_row: Callable[[Job, dict], None], *, workers: int | None = None, scheduler: str | None = None,
               dask_local: bool = False, start: float = 0.0) -> int:
     """Fly ``jobs`` on the batch engine, calling ``on_row(job, summary)`` for each; the number of chunks.
 
+    The sweep has passed :func:`check_batch`.
+
     Raises
     ------
     SweepError
-        A system the batch engine cannot fly, or Dask missing.
+        Dask missing.
     """
-    try:
-        import numba
-    except ImportError:
-        raise MissingExtra("sweeps on the batch engine", "batch") from None
-    flown, refused = plan_vehicles(ssp, jobs, algorithm)
+    steps, _ = time_grid(start, stop, step, step)
+    flown, refused = plan_vehicles(ssp, jobs)
     for job in jobs:
         if job.index in refused:
             on_row(job, refused[job.index])
-    steps = round((stop - start) / step)
     if scheduler or dask_local:
         return _on_dask(flown, start, step, steps, on_row, scheduler, workers)
+    import numba
+
     from ..batch.engine import fly_vehicles
 
     if workers:

@@ -130,8 +130,12 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
     state = out_dir / "sweep.json"
     if resume:
         _resume_check(state, spec)
+    if engine == "batch":  # what it cannot fly is refused before anything is written
+        from .batch import check_batch
+
+        check_batch(ssp, names, algorithm, stop, step)
     workers = workers or os.cpu_count() or 1
-    execution = "dask-local" if dask_local else ("dask" if scheduler else "pool")
+    execution = "dask-local" if dask_local else ("dask" if scheduler else ("pool" if engine == "fmu" else "local"))
     try:
         table = RunsTable(out_dir / "runs.csv", ["index", *names, *COLUMNS], resume=resume)
     except ValueError as exc:
@@ -159,7 +163,7 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
             if engine == "batch":
                 from .batch import run_batch
 
-                chunks = run_batch(ssp, jobs, stop, step, algorithm, on_row, workers=workers, scheduler=scheduler,
+                chunks = run_batch(ssp, jobs, stop, step, on_row, workers=workers, scheduler=scheduler,
                                    dask_local=dask_local)
             elif execution == "pool":
                 from .pool import run_local
