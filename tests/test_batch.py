@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from cosim import write_ssp
+from cosim.errors import SweepError
 from cosim.quadrotor import default_system
 from cosim.sweeps.runs import COLUMNS, sweep
 from fmus.core import controller, plant
@@ -132,6 +133,13 @@ def test_the_command_line_refuses_what_the_batch_engine_cannot_fly(built_fmus, t
         assert proc.returncode == 2 and message in proc.stderr, (extra, proc.stderr[-2000:])
     proc = quadfmu(*base[:-3], str(tmp_path / "system.ssp"), "--out", str(tmp_path / "o2"))
     assert proc.returncode == 2
+
+
+def test_a_system_of_fmi3_fmus_is_refused_before_anything_is_written(built_fmus3, tmp_path):
+    ssp = write_ssp(default_system(built_fmus3), tmp_path / "system.ssp")
+    with pytest.raises(SweepError, match=r"this system has FMI 3\.0 ones: drop --fmi 3: use --engine fmu"):
+        sweep(ssp, [{}], tmp_path / "out", stop=0.01, step=1e-3, engine="batch")
+    assert not (tmp_path / "out" / "runs.csv").exists()
 
 
 def test_a_batch_sweep_from_the_command_line_resumes_and_runs_on_dask(built_fmus, tmp_path):

@@ -30,8 +30,8 @@ def refusals(system: System, mds: Mapping[str, Any], names: Sequence[str],
     """Why the batch engine cannot fly ``system`` with the parameters ``names`` varied (empty: it can).
 
     The batch engine flies the default system alone: this project's plant, controller and trajectory
-    FMUs connected as :func:`~cosim.quadrotor.system.default_system` connects them, every component
-    at the base step, under Gauss-Seidel. Every parameter the system or the sweep sets must be one
+    FMUs (FMI 2.0) connected as :func:`~cosim.quadrotor.system.default_system` connects them, every
+    component at the base step, under Gauss-Seidel. Every parameter the system or the sweep sets must be one
     of :func:`~cosim.batch.fleet.supports`.
     """
     why = []
@@ -47,6 +47,10 @@ def refusals(system: System, mds: Mapping[str, Any], names: Sequence[str],
         if given != default or any(c.transform not in (None, (1.0, 0.0)) for c in system.connections):
             why.append("the batch engine flies the default system's connections only; this system connects "
                        "its components otherwise")
+    versions = sorted({str(getattr(md, "fmiVersion", "")) for md in mds.values()} - {"2.0"})
+    if versions:
+        why.append(f"the batch engine writes what the FMU route writes with FMI 2.0 FMUs (its messages name "
+                   f"fmi2DoStep); this system has FMI {', '.join(versions)} ones: drop --fmi 3")
     if system.rates:
         why.append(f"the batch engine steps every component at the base step; this system has rates "
                    f"({', '.join(f'{n}={r:g} s' for n, r in sorted(system.rates.items()))})")
