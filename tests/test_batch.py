@@ -56,6 +56,10 @@ def kernels():
 
 def test_the_compiled_kernels_return_the_cores_bits(kernels):
     """Each compiled kernel against the Python function it was compiled from, on random valid inputs."""
+    from cosim.batch.kernel import N_CONTROLLER, N_PLANT
+
+    assert (len(plant.constants(PlantParams())), len(controller.constants(ControllerParams()))) == (N_PLANT,
+                                                                                                   N_CONTROLLER)
     rng = random.Random(3)
     for mode in ("rms", "mean", "per_rotor"):
         pp = PlantParams(m=rng.uniform(0.5, 1.5), A1c=rng.uniform(0, 3), flap_omega=mode, flap_on=mode != "mean")

@@ -24,12 +24,14 @@ import math
 
 import numba
 import numpy as np
+from numba.np.unsafe.ndarray import to_fixed_tuple
 
 from .compiled import JIT, compiled_kernels
 
 __all__ = ["METRICS", "ROW", "STATUS", "fly", "reference_tables"]
 
 _K = compiled_kernels()
+N_PLANT, N_CONTROLLER = 16, 42  # the lengths of plant.constants and controller.constants (Fleet checks them)
 trig, matrix = _K.rotation_trig, _K.rotation_matrix
 plant_hold, plant_rates, plant_rates_at, plant_diagnostics_at = (_K.plant_hold, _K.plant_rates, _K.plant_rates_at,
                                                                  _K.plant_diagnostics_at)
@@ -147,7 +149,8 @@ def reference_tables(geo, cb, ccf, cl, ab, acf, al, t0, h, nsteps):
 @numba.njit(**JIT)
 def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
              tilt_limit, box, status, kend, detail, metrics, rows):
-    cp_, cc_, g, ix = pc[i], cc[i], geo[i], tix[i]
+    # the constants as tuples, which the kernels unpack for free (an array row would be loaded whole at each call)
+    cp_, cc_, g, ix = to_fixed_tuple(pc[i], N_PLANT), to_fixed_tuple(cc[i], N_CONTROLLER), geo[i], tix[i]
     cb_, ccf_, cl_, ab_, acf_, al_ = cb[i], ccf[i], cl[i], ab[i], acf[i], al[i]
     xp, xc = xp0[i].copy(), xc0[i].copy()
     kp, sp = np.empty((4, xp.size)), np.empty(xp.size)

@@ -70,7 +70,8 @@ def singular(value: float) -> bool:
 
 # ------------------------------------------------------------------------------------------------ kernels
 # Plain functions of floats and of the constants' tuple: the FMU and the reference runs call them from
-# Python, the batch engine compiles these very functions (cosim/batch).
+# Python, the batch engine compiles these very functions (cosim/batch). Each unpacks the tuples it reads
+# in one statement, which in Python costs less than indexing them value by value.
 
 def hold(c: Constants, x: Sequence[float], r: Sequence[float]) -> tuple[int, float, tuple[float, ...]]:
     """What depends on the inputs alone: the measured state ``x`` (12) and the reference ``r`` (12).
@@ -85,9 +86,8 @@ def hold(c: Constants, x: Sequence[float], r: Sequence[float]) -> tuple[int, flo
 def hold_at(c: Constants, x: Sequence[float], r: Sequence[float],
             s: Sequence[float]) -> tuple[int, float, tuple[float, ...]]:
     """:func:`hold` with the sines and cosines of the measured attitude given (:func:`~fmus.core.rotation.trig`)."""
-    g, c1, z_pos = c[1], c[2], c[4]
-    c3, x_pos, c5, y_pos = c[7], c[9], c[12], c[14]
-    th_ratio, ph_ratio, c7, yaw_ratio, yaw_pos_gain = c[26], c[32], c[33], c[35], c[36]
+    (_, g, c1, _, z_pos, _, _, c3, _, x_pos, _, _, c5, _, y_pos, _, _, _, _, _, _, _, _, _, _, _, th_ratio, _, _,
+     _, _, _, ph_ratio, c7, _, yaw_ratio, yaw_pos_gain, _, _, _, _, _) = c
     x1, x2, x3, _, _, psi, x7, x8, x9, x10, x11, x12 = x
     xr, xr_d, xr_dd, yr, yr_d, yr_dd, zr, zr_d, zr_dd, psr, psr_d, psr_dd = r
 
@@ -137,10 +137,8 @@ def law_rates(c: Constants, hd: Sequence[float], xc: Sequence[float]) -> tuple[i
     """``(code, value, U1, dxc)``: the derivative of the 14 states ``xc`` with the inputs' part ``hd``
     of :func:`hold` held, and the thrust U1 [N]; ``code`` > 0 (and ``dxc`` NaN) where the law is
     singular (:data:`SINGULAR_NAMES`)."""
-    m, lam1, z_gain, z_int = c[0], c[3], c[5], c[6]
-    lam2, x_gain, x_int, lam3, y_gain, y_int = c[8], c[10], c[11], c[13], c[15], c[16]
-    Gamma1, Gamma2, wn2, zw2 = c[17], c[18], c[19], c[20]
-    c_ux, K_ux, c_uy, K_uy = c[21], c[22], c[27], c[28]
+    (m, _, _, lam1, _, z_gain, z_int, _, lam2, _, x_gain, x_int, _, lam3, _, y_gain, y_int, Gamma1, Gamma2, wn2,
+     zw2, c_ux, K_ux, _, _, _, _, c_uy, K_uy, _, _, _, _, _, _, _, _, _, _, _, _, _) = c
     (e1, e3, e5, e7, zr_d, zr_dd, z_prop, z_drive, x9, xr_d, xr_dd, x_prop, x_drive, x7,
      yr_d, yr_dd, y_prop, y_drive, x8, phx1, phx2, phy1, phy2, phz1, phz2, R13, R23, R33,
      a_th, th_rate12, th_rate10, _, a_ph, ph_rate12, ph_rate11, _, _, _, _, _, _, _, _) = hd
@@ -180,12 +178,10 @@ def law_rates(c: Constants, hd: Sequence[float], xc: Sequence[float]) -> tuple[i
 def law_outputs(c: Constants, hd: Sequence[float], xc: Sequence[float], U1: float) -> tuple[float, ...]:
     """The outputs (:data:`~fmus.core.layout.CONTROLLER_OUTPUTS`) for the thrust ``U1`` [N] of
     :func:`law_rates`: U2..U4, then the mixer, whose negative squared speeds are clipped to zero."""
-    K_ux, c_bth, K_bth, th_scale = c[22], c[23], c[24], c[25]
-    K_uy, c_bph, K_bph, ph_scale = c[28], c[29], c[30], c[31]
-    lam4, yaw_gain, yaw_int, Izz, Cf, Cq = c[34], c[37], c[38], c[39], c[40], c[41]
-    e1, e3, e5, e7, R13, R23 = hd[0], hd[1], hd[2], hd[3], hd[25], hd[26]
-    a_th, th_coupling, a_ph, ph_coupling = hd[28], hd[31], hd[32], hd[35]
-    x10, x11, x12, psr_d, psr_dd, yaw_prop, yaw_drive = hd[36], hd[37], hd[38], hd[39], hd[40], hd[41], hd[42]
+    (_, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, K_ux, c_bth, K_bth, th_scale, _, _, K_uy,
+     c_bph, K_bph, ph_scale, _, _, lam4, _, _, yaw_gain, yaw_int, Izz, Cf, Cq) = c
+    (e1, e3, e5, e7, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, R13, R23, _, a_th, _, _,
+     th_coupling, a_ph, _, _, ph_coupling, x10, x11, x12, psr_d, psr_dd, yaw_prop, yaw_drive) = hd
     _, _, _, I7, bh, bph, qux, _, quy, _, qth, qth_d, qph, qph_d = xc
     e_ux = qux - R13
     e_uy = quy - R23
@@ -225,7 +221,7 @@ def bind(p: ControllerParams) -> Callable[[Sequence[float]], Law]:
     n = len(PLANT_STATE)
 
     def with_inputs(u: Sequence[float]) -> Law:
-        code, value, hd = hold(c, u[:n], u[n:])
+        code, value, hd = hold_at(c, u[:n], u[n:], trig(u[3], u[4], u[5]))
         if code:
             _raise(code, value)
 

@@ -15,7 +15,7 @@ from math import atan2, inf, sqrt
 
 from .mixer import controls
 from .params import PlantParams
-from .rotation import rotation
+from .rotation import matrix, rotation, trig
 
 __all__ = ["KERNELS", "bind", "clip", "constants", "derivatives", "diagnostics", "diagnostics_at", "flapping_gain",
            "gain", "hold", "hover_speed", "outputs", "rates", "rates_at", "with_inputs"]
@@ -46,11 +46,12 @@ def constants(p: PlantParams) -> Constants:
 
 # ------------------------------------------------------------------------------------------------ kernels
 # Plain functions of floats and of the constants' tuple: the FMU and the reference runs call them from
-# Python, the batch engine compiles these very functions (cosim/batch).
+# Python, the batch engine compiles these very functions (cosim/batch). Each unpacks the tuples it reads
+# in one statement, which in Python costs less than indexing them value by value.
 
 def gain(c: Constants, w1: float, w2: float, w3: float, w4: float, thrust: float) -> float:
     """``k = Tf / Vtip`` [N s/m] from the clipped rotor speeds [rpm] (see :func:`flapping_gain`)."""
-    scale, kwr, mode = c[7], c[8], c[9]
+    (_, _, _, _, _, _, _, scale, kwr, mode, _, _, _, _, _, _) = c
     if mode == 0.0:  # rms: Tf / (k_w r wbar) with wbar = sqrt(Tf / (4 Cf)) equals 4 Cf wbar / (k_w r)
         return 4.0 * scale * sqrt(0.25 * (w1 * w1 + w2 * w2 + w3 * w3 + w4 * w4))
     if mode == 2.0:  # per_rotor
@@ -75,7 +76,7 @@ def clip(w1: float, w2: float, w3: float, w4: float) -> tuple[float, float, floa
 
 def hold(c: Constants, w1: float, w2: float, w3: float, w4: float) -> tuple[float, float, float, float, float]:
     """What depends on the rotor speeds [rpm] alone: ``(U1, k, roll, pitch, yaw inputs)`` (eq 7, the flapping gain)."""
-    flap_on, Cf, Cq, roll_arm, pitch_arm, Izz = c[0], c[5], c[6], c[11], c[13], c[15]
+    (flap_on, _, _, _, _, Cf, Cq, _, _, _, _, roll_arm, _, pitch_arm, _, Izz) = c
     w1, w2, w3, w4, _ = clip(w1, w2, w3, w4)
     U1, U2, U3, U4 = controls(w1 * w1, w2 * w2, w3 * w3, w4 * w4, Cf, Cq)
     k = gain(c, w1, w2, w3, w4, U1) if flap_on else 0.0
@@ -89,8 +90,7 @@ def rates(c: Constants, hd: Sequence[float], x: Sequence[float]) -> tuple[float,
 
 def rates_at(c: Constants, hd: Sequence[float], x: Sequence[float], R: Sequence[float]) -> tuple[float, ...]:
     """:func:`rates` with the rotation matrix of the state's attitude given (:func:`~fmus.core.rotation.rotation`)."""
-    flap_on, A1c, A1s, m, g = c[0], c[1], c[2], c[3], c[4]
-    roll_gain, pitch_gain, yaw_gain = c[10], c[12], c[14]
+    (flap_on, A1c, A1s, m, g, _, _, _, _, _, roll_gain, _, pitch_gain, _, yaw_gain, _) = c
     U1, k, roll_input, pitch_input, yaw_input = hd
     _, _, _, _, _, _, xd, yd, zd, phid, thd, psid = x
     R11, R12, R13, R21, R22, R23, R31, R32, R33 = R
@@ -120,7 +120,7 @@ def diagnostics(c: Constants, x: Sequence[float], w1: float, w2: float, w3: floa
 def diagnostics_at(c: Constants, x: Sequence[float], w1: float, w2: float, w3: float, w4: float,
                    R: Sequence[float]) -> tuple[float, float, float, float, float, float]:
     """:func:`diagnostics` with the rotation matrix of the state's attitude given."""
-    on, A1c, A1s, Cf = c[0], c[1], c[2], c[5]
+    (on, A1c, A1s, _, _, Cf, _, _, _, _, _, _, _, _, _, _) = c
     xd, yd, zd = x[6], x[7], x[8]
     w1, w2, w3, w4, clipped = clip(w1, w2, w3, w4)
     thrust = Cf * (w1 * w1 + w2 * w2 + w3 * w3 + w4 * w4)
@@ -163,7 +163,7 @@ def bind(p: PlantParams) -> Callable[[Sequence[float]], Callable[[float, Sequenc
         hd = hold(c, w1, w2, w3, w4)
 
         def f(t: float, x: Sequence[float]) -> tuple[float, ...]:
-            return rates(c, hd, x)
+            return rates_at(c, hd, x, matrix(trig(x[3], x[4], x[5])))  # rates(), one call less per stage
 
         return f
 
