@@ -27,7 +27,7 @@ from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_OUTPUTS
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission
 
-from .kernel import METRICS, ROW
+from .kernel import METRICS, N_CONTROLLER, N_PLANT, ROW
 
 __all__ = ["COLUMNS", "Fleet", "summaries", "supports"]
 
@@ -137,7 +137,11 @@ class Fleet:
             rows["nsp"].append(_substeps(h, float(split["plant"].get("max_step", _MAX_STEP))))
             rows["nsc"].append(_substeps(h, float(split["controller"].get("max_step", _MAX_STEP))))
         ints = {"cl", "al", "nsp", "nsc"}
-        return cls(**{k: np.asarray(v, dtype=np.int64 if k in ints else np.float64) for k, v in rows.items()})
+        fleet = cls(**{k: np.asarray(v, dtype=np.int64 if k in ints else np.float64) for k, v in rows.items()})
+        if vehicles and (fleet.pc.shape[1], fleet.cc.shape[1]) != (N_PLANT, N_CONTROLLER):
+            raise RuntimeError(f"the core's constants have {fleet.pc.shape[1]} and {fleet.cc.shape[1]} values; "
+                               f"cosim.batch.kernel reads {N_PLANT} and {N_CONTROLLER}: update N_PLANT, N_CONTROLLER")
+        return fleet
 
 
     def missions(self) -> tuple[np.ndarray, np.ndarray]:
