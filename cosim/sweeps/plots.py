@@ -20,6 +20,13 @@ def _number(v) -> float:
         return float("nan")
 
 
+def _margins(fig: Figure, left: float, right: float, top: float, bottom: float, **space: float) -> None:
+    """Margins in inches (fixed, for labels of known length): ``tight_layout`` would draw the figure
+    once more to measure them, which costs as much as drawing it."""
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=left / w, right=1.0 - right / w, top=1.0 - top / h, bottom=bottom / h, **space)
+
+
 def plot_sweep(rows: list[dict], names: list[str], sampled: set[str], out_dir: Path) -> list[Path]:
     """Write the plots into ``out_dir``; returns the files written."""
     written: list[Path] = []
@@ -45,7 +52,7 @@ def plot_sweep(rows: list[dict], names: list[str], sampled: set[str], out_dir: P
         axes[-1].set_xlabel(name)
         if failed:
             axes[0].legend(fontsize=8)
-        fig.tight_layout()
+        _margins(fig, left=0.95, right=0.2, top=0.35, bottom=0.5, hspace=0.15)
         path = out_dir / f"metrics_vs_{name.replace('.', '_')}.png"
         fig.savefig(path, dpi=110)
         written.append(path)
@@ -59,7 +66,7 @@ def plot_sweep(rows: list[dict], names: list[str], sampled: set[str], out_dir: P
             ax.grid(alpha=0.3)
         axes[0].set_ylabel("runs")
         fig.suptitle(f"{len(ok)} completed runs" + (f", {len(failed)} failed" if failed else ""))
-        fig.tight_layout()
+        _margins(fig, left=0.6, right=0.15, top=0.45, bottom=0.55, wspace=0.3)
         path = out_dir / "histograms.png"
         fig.savefig(path, dpi=110)
         written.append(path)
