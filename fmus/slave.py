@@ -42,7 +42,7 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variab
 from pythonfmu.enums import Fmi2Status
 
 from .core.fields import check_range
-from .core.integrators import rk4
+from .core.integrators import not_finite_after_step, rk4, step_failed, substeps
 from .variables import VarSpec
 
 __all__ = ["ComponentSlave", "non_finite"]
@@ -338,11 +338,11 @@ class ComponentSlave(Fmi2Slave):
         try:
             self._advance(current_time, step_size)
         except Exception as exc:
-            self._error(f"step from t = {current_time!r} s failed: {type(exc).__name__}: {exc}")
+            self._error(step_failed(current_time, exc))
             return False
         bad = self._non_finite()
         if bad:
-            self._error(f"non-finite values after the step from t = {current_time!r} s: {', '.join(bad)}")
+            self._error(not_finite_after_step(current_time, bad))
             return False
         self._time = current_time + step_size
         return True
@@ -420,9 +420,8 @@ class ComponentSlave(Fmi2Slave):
 
     @staticmethod
     def substeps(h: float, max_step: float) -> tuple[int, float]:
-        """Number and size of the internal RK4 steps that cover a communication step ``h``."""
-        n = max(1, math.ceil(h / max_step - 1e-9))
-        return n, h / n
+        """The internal RK4 steps that cover a communication step ``h`` (:func:`~fmus.core.integrators.substeps`)."""
+        return substeps(h, max_step)
 
 
 def _survive_raise(slave: Any) -> None:

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .core.fields import describe
+from .core.integrators import MAX_STEP
 from .core.layout import Layout
 
 __all__ = ["VarSpec", "derivative_specs", "max_step_spec", "parameter_specs", "signal_specs", "start_specs"]
@@ -96,7 +97,7 @@ def start_specs(layout: Layout, starts: Sequence[float] | None = None) -> list[V
             for i, s in enumerate(layout)]
 
 
-def max_step_spec(default: float = 1e-3) -> VarSpec:
+def max_step_spec(default: float = MAX_STEP) -> VarSpec:
     """The largest internal RK4 step; communication steps are split into equal sub-steps."""
     return VarSpec("max_step", "Real", "parameter",
                    "largest internal integration step; a communication step is split into equal RK4 steps (> 0)",

@@ -35,19 +35,23 @@ _SOURCES = (rotation, mixer, plant, controller, trajectory)
 
 def cache_folder() -> Path:
     """Where compiled code is kept: ``$QUADFMU_CACHE`` or ``~/.cache/quadrotor-fmi``, then a folder per
-    digest of the core's sources, this package's kernels and the numba version."""
+    digest of the core's sources, of this module and :mod:`cosim.batch.kernel`, and of the numba version."""
     digest = hashlib.sha256(numba.__version__.encode())
     here = Path(__file__).resolve().parent
-    for path in [Path(m.__file__) for m in _SOURCES] + sorted(here.glob("*.py")):
+    for path in [Path(m.__file__) for m in _SOURCES] + [here / "compiled.py", here / "kernel.py"]:
         digest.update(path.read_bytes())
     root = Path(os.environ.get("QUADFMU_CACHE") or Path.home() / ".cache" / "quadrotor-fmi")
     return root / f"numba-{digest.hexdigest()[:16]}"
 
 
-def _compile(func: Callable, done: dict[str, Any]) -> Any:
-    """``func`` compiled, its callees among ``done`` (by name) replaced by their compiled versions."""
+def _compile(func: Callable, done: dict[Callable, Any]) -> Any:
+    """``func`` compiled, each global it calls that is a kernel compiled already (a key of ``done``, by
+    identity) replaced by its compiled version."""
     scope = dict(func.__globals__)
-    scope.update({name: f for name, f in done.items() if name in func.__code__.co_names})
+    for name in func.__code__.co_names:
+        callee = scope.get(name)
+        if callable(callee) and callee in done:
+            scope[name] = done[callee]
     clone = types.FunctionType(func.__code__, scope, func.__name__, func.__defaults__, func.__closure__)
     clone.__module__, clone.__qualname__, clone.__doc__ = func.__module__, func.__qualname__, func.__doc__
     return numba.njit(inline="always", **JIT)(clone)
@@ -56,14 +60,12 @@ def _compile(func: Callable, done: dict[str, Any]) -> Any:
 def compiled_kernels() -> types.SimpleNamespace:
     """Every kernel of the core, compiled, by ``<module>_<name>`` (``plant_rates``, ``controller_hold``...)."""
     numba.config.CACHE_DIR = str(cache_folder())
-    done: dict[str, Any] = {}
+    done: dict[Callable, Any] = {}  # the core's function -> its compiled version; callees come first
     out: dict[str, Any] = {}
     chains = (("rotation", (rotation.trig, rotation.matrix, rotation.rotation)),
               ("mixer", (mixer.controls, mixer.speeds_sq)), ("plant", plant.KERNELS),
               ("controller", controller.KERNELS), ("trajectory", trajectory.KERNELS))
     for module, kernels in chains:
-        local = dict(done)  # the callees of a module: those of the modules before it, then its own
         for func in kernels:
-            local[func.__name__] = out[f"{module}_{func.__name__}"] = _compile(func, local)
-        done.update({k: v for k, v in local.items() if k in ("trig", "matrix", "rotation", "controls", "speeds_sq")})
+            done[func] = out[f"{module}_{func.__name__}"] = _compile(func, done)
     return types.SimpleNamespace(**out)

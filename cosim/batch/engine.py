@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from ..quadrotor.checks import project_component
+from ..quadrotor.mission import tilt_bound
 from ..quadrotor.system import COMPONENTS, default_system
 from ..system.model import System
 from .fleet import Fleet, supports
@@ -91,8 +91,7 @@ def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: f
     status, kend = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
     detail, metrics, rows = np.zeros((n, 2)), np.zeros((n, len(METRICS))), np.zeros((n, ROW))
     if n:
-        bound = math.inf if max_tilt_deg <= 0.0 else -math.inf if max_tilt_deg >= 180.0 else (
-            math.cos(math.radians(max_tilt_deg)) + 1e-9)
+        bound = tilt_bound(max_tilt_deg)
         f = fleet
         missions, tix = f.missions()
         if len(missions) * (steps + 1) * 12 * 8 <= TABLE_BYTES:

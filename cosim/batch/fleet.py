@@ -23,17 +23,20 @@ import numpy as np
 
 from fmus.core import controller, plant
 from fmus.core.fields import field_names, with_changes
+from fmus.core.integrators import MAX_STEP, not_finite_after_step, step_failed, substeps
 from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_OUTPUTS, PLANT_STATE, REFERENCE
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission
 
+from ..fmi.fmi2 import terminated_message
+from ..observe.guard import non_finite_message
+from ..quadrotor.mission import box_message, tilt_message, tilt_of_cos
 from .kernel import METRICS, N_CONTROLLER, N_PLANT, ROW
 
 __all__ = ["COLUMNS", "Fleet", "summaries", "supports"]
 
 _CLASSES = {"plant": PlantParams, "controller": ControllerParams, "trajectory": MissionParams}
 _STATES = {"plant": PLANT_STATE, "controller": CONTROLLER_STATE}
-_MAX_STEP = 1e-3  # the FMUs' default max_step [s]
 _INTERVALS = 5  # of an s-curve spline, at most
 _DEFAULTS = {c: cls() for c, cls in _CLASSES.items()}
 
@@ -52,14 +55,8 @@ def supports(name: str) -> bool:
         return False
     if par in field_names(_CLASSES[comp]):
         return True
-    if comp in _STATES and (par == "max_step" or par.removesuffix("_start") in _STATES[comp].names):
-        return par == "max_step" or par.endswith("_start")
-    return False
-
-
-def _substeps(h: float, max_step: float) -> int:
-    """As the FMUs split a communication step into RK4 steps (``ComponentSlave.substeps``)."""
-    return max(1, math.ceil(h / max_step - 1e-9))
+    return comp in _STATES and (par == "max_step" or (par.endswith("_start")
+                                                       and par.removesuffix("_start") in _STATES[comp].names))
 
 
 def _spline_rows(spline, width: int) -> tuple[list[float], list[list[float]], int]:
@@ -134,8 +131,8 @@ class Fleet:
                     rows[key].append(value)
             for comp, key in (("plant", "xp0"), ("controller", "xc0")):
                 rows[key].append([float(split[comp].get(f"{s}_start", 0.0)) for s in _STATES[comp].names])
-            rows["nsp"].append(_substeps(h, float(split["plant"].get("max_step", _MAX_STEP))))
-            rows["nsc"].append(_substeps(h, float(split["controller"].get("max_step", _MAX_STEP))))
+            for comp, key in (("plant", "nsp"), ("controller", "nsc")):
+                rows[key].append(substeps(h, float(split[comp].get("max_step", MAX_STEP)))[0])
         ints = {"cl", "al", "nsp", "nsc"}
         fleet = cls(**{k: np.asarray(v, dtype=np.int64 if k in ints else np.float64) for k, v in rows.items()})
         if vehicles and (fleet.pc.shape[1], fleet.cc.shape[1]) != (N_PLANT, N_CONTROLLER):
@@ -157,25 +154,16 @@ def _num(v: float) -> float | None:
     return v if math.isfinite(v) else None
 
 
-def _degrees(c: float) -> float:
-    return math.degrees(math.acos(max(-1.0, min(1.0, c))))
-
-
 def _failed_step(code: int, t: float, row: np.ndarray, detail: np.ndarray) -> str:
     """The FMU route's message for a step that a component ended (its ``do_step`` returned false)."""
-    if code == 4:
-        names, values = PLANT_STATE.names + PLANT_OUTPUTS.names, row[12:30]
-    elif code == 6:
-        names, values = CONTROLLER_STATE.names, row[61:75]
-    if code == 5:
-        why = (f"step from t = {t!r} s failed: ZeroDivisionError: controller: "
-               f"{controller.SINGULAR_NAMES[int(detail[1])]} = {float(detail[0])!r}; the control law is singular here")
-    else:
-        bad = [n for n, v in zip(names, values, strict=True) if not math.isfinite(v)]
-        why = f"non-finite values after the step from t = {t!r} s: {', '.join(bad)}"
     comp = "plant" if code == 4 else "controller"
-    return (f"{comp}: asked to end the simulation (fmi2DoStep returned discard with fmi2Terminated) at "
-            f"t = {t:.9g} s: {comp}: {why}")
+    if code == 5:
+        why = step_failed(t, ZeroDivisionError(controller.singular_message(int(detail[1]), float(detail[0]))))
+    else:
+        names, values = ((PLANT_STATE.names + PLANT_OUTPUTS.names, row[12:30]) if code == 4 else
+                         (CONTROLLER_STATE.names, row[61:75]))
+        why = not_finite_after_step(t, [n for n, v in zip(names, values, strict=True) if not math.isfinite(v)])
+    return terminated_message(comp, t, f"{comp}: {why}")
 
 
 def summaries(status: np.ndarray, kend: np.ndarray, detail: np.ndarray, metrics: np.ndarray, rows: np.ndarray,
@@ -189,18 +177,16 @@ def summaries(status: np.ndarray, kend: np.ndarray, detail: np.ndarray, metrics:
         summary = {"status": "completed", "message": "", "t_end": t}
         if code == 1:
             bad = [c for c, v in zip(COLUMNS, rows[i], strict=True) if not math.isfinite(v)]
-            summary.update(status="diverged", message=f"non-finite value at t = {t:.9g} s: {', '.join(bad[:6])}")
+            summary.update(status="diverged", message=non_finite_message(t, bad))
         elif code == 2:
-            summary.update(status="diverged", message=f"tilt {_degrees(float(detail[i, 0])):.3g} deg beyond "
-                                                      f"{max_tilt_deg:g} deg at t = {t:.9g} s")
+            summary.update(status="diverged", message=tilt_message(tilt_of_cos(float(detail[i, 0])), max_tilt_deg, t))
         elif code == 3:
-            summary.update(status="diverged", message=f"position {float(detail[i, 0]):.4g} m from the origin along "
-                                                      f"an axis, outside the box of +-{box:g} m, at t = {t:.9g} s")
+            summary.update(status="diverged", message=box_message(float(detail[i, 0]), box, t))
         elif code in (4, 5, 6):
             summary.update(status="terminated", message=_failed_step(code, t, rows[i], detail[i]))
         summary["mission"] = {
             "max_abs_error": {axis: _num(v) for axis, v in zip(("x", "y", "z", "psi"), m[:4], strict=True)},
-            "max_tilt_deg": _degrees(m[4]) if m[4] <= 1.0 else 0.0,
+            "max_tilt_deg": tilt_of_cos(m[4]) if m[4] <= 1.0 else 0.0,
             "rotor_speed_sq_min_rpm2": _num(m[5]), "rotor_speed_sq_max_rpm2": _num(m[6]),
             "clipped_samples": int(m[7]),
         }

@@ -7,7 +7,12 @@ from collections.abc import Sequence
 
 from ..errors import Outcome, RunEnded
 
-__all__ = ["FiniteGuard"]
+__all__ = ["FiniteGuard", "non_finite_message"]
+
+
+def non_finite_message(t: float, bad: list[str]) -> str:
+    """Why a run diverged at ``t`` [s]: the outputs ``bad`` (``comp.var``, in sample order) are not finite."""
+    return f"non-finite value at t = {t:.9g} s: {', '.join(bad[:6])}"
 
 
 class FiniteGuard:
@@ -28,7 +33,7 @@ class FiniteGuard:
             return
         bad = [c for c, v in zip(self.columns, row, strict=True) if not math.isfinite(v)]
         if bad:  # else the sum overflowed on finite values
-            raise RunEnded(Outcome("diverged", f"non-finite value at t = {t:.9g} s: {', '.join(bad[:6])}",
+            raise RunEnded(Outcome("diverged", non_finite_message(t, bad),
                                    bad[0].split(".")[0]))
 
     def summary(self) -> dict:

@@ -17,9 +17,35 @@ from dataclasses import dataclass
 
 from ..observe.recorder import picker
 
-__all__ = ["MISSION", "MissionGuards", "MissionMetrics", "MissionObserver"]
+__all__ = ["MISSION", "MissionGuards", "MissionMetrics", "MissionObserver", "box_message", "tilt_bound", "tilt_message",
+           "tilt_of_cos"]
 
 _SIGNALS = ("plant.x", "plant.y", "plant.z", "controller.e_x", "controller.e_y", "controller.e_z")
+
+
+def tilt_of_cos(c: float) -> float:
+    """The tilt [deg] whose cosine is ``c`` (clamped to [-1, 1])."""
+    return math.degrees(math.acos(max(-1.0, min(1.0, c))))
+
+
+def tilt_bound(limit_deg: float) -> float:
+    """A cosine below which the tilt may be beyond ``limit_deg`` [deg], erring on the safe side: a
+    cosine at or above it is within the limit, so the angle need not be computed."""
+    if limit_deg <= 0.0:
+        return math.inf
+    if limit_deg >= 180.0:
+        return -math.inf
+    return math.cos(math.radians(limit_deg)) + 1e-9
+
+
+def tilt_message(tilt: float, limit_deg: float, t: float) -> str:
+    """Why a run diverged on its tilt [deg] at ``t`` [s]."""
+    return f"tilt {tilt:.3g} deg beyond {limit_deg:g} deg at t = {t:.9g} s"
+
+
+def box_message(extent: float, box: float, t: float) -> str:
+    """Why a run diverged on its position ``extent`` [m] outside the box of +-``box`` [m] at ``t`` [s]."""
+    return f"position {extent:.4g} m from the origin along an axis, outside the box of +-{box:g} m, at t = {t:.9g} s"
 
 
 class MissionMetrics:
@@ -72,7 +98,7 @@ class MissionMetrics:
 
     @staticmethod
     def _degrees(c: float) -> float:
-        return math.degrees(math.acos(max(-1.0, min(1.0, c))))
+        return tilt_of_cos(c)
 
     @classmethod
     def tilt_deg(cls, phi: float, theta: float) -> float:
@@ -109,9 +135,7 @@ class MissionMetrics:
         only computed near or past the limit.
         """
         if self._bound is None or self._bound[0] != limit_deg:
-            bound = math.inf if limit_deg <= 0.0 else -math.inf if limit_deg >= 180.0 else (
-                math.cos(math.radians(limit_deg)) + 1e-9)
-            self._bound = (limit_deg, bound)
+            self._bound = (limit_deg, tilt_bound(limit_deg))
         if self.cos_tilt >= self._bound[1]:
             return None
         tilt = self._degrees(self.cos_tilt)
@@ -161,11 +185,10 @@ class MissionObserver:
         m.update(t, row)
         tilt = m.tilt_beyond(self.max_tilt_deg)
         if tilt is not None:
-            return f"tilt {tilt:.3g} deg beyond {self.max_tilt_deg:g} deg at t = {t:.9g} s"
+            return tilt_message(tilt, self.max_tilt_deg, t)
         extent = m.box_extent(row)
         if extent is not None and extent > self.box:
-            return (f"position {extent:.4g} m from the origin along an axis, outside the box of "
-                    f"+-{self.box:g} m, at t = {t:.9g} s")
+            return box_message(extent, self.box, t)
         return None
 
     def summary(self) -> dict:

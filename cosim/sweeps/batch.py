@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 import shutil
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -25,15 +26,25 @@ from ..errors import MissingExtra, OptionsError, SweepError
 from ..system.model import Component, System
 from .workers import Job
 
-__all__ = ["CHUNK", "check_batch", "plan_vehicles", "run_batch"]
+__all__ = ["CHUNK", "BatchSweep", "check_batch", "plan_vehicles", "run_batch"]
 
 CHUNK = 256
 """Vehicles per chunk on the local machine."""
 
 
-def check_batch(ssp: Path, names: Sequence[str], algorithm: str, stop: float, step: float,
-                start: float = 0.0) -> int:
-    """Check, before anything is written, that the batch engine can fly this sweep; its number of steps.
+@dataclass(frozen=True)
+class BatchSweep:
+    """A sweep the batch engine can fly: its system, the components' model descriptions and its grid [s]."""
+
+    system: System
+    mds: Mapping[str, Any]
+    start: float
+    step: float
+    steps: int
+
+
+def check_batch(ssp: Path, names: Sequence[str], algorithm: str, stop: float, step: float) -> BatchSweep:
+    """Check, before anything is written, that the batch engine can fly this sweep.
 
     Raises
     ------
@@ -49,55 +60,46 @@ def check_batch(ssp: Path, names: Sequence[str], algorithm: str, stop: float, st
         import numba  # noqa: F401  (the batch extra)
     except ImportError:
         raise MissingExtra("sweeps on the batch engine", "batch") from None
+    system, extracted = read_ssp(Path(ssp))
+    try:  # the model descriptions are all the checks and the plan read of the FMUs
+        mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
+    finally:
+        if extracted is not None:
+            shutil.rmtree(extracted, ignore_errors=True)
     try:
-        steps, _ = time_grid(start, stop, step, step)
+        steps, _ = time_grid(system.start, stop, step, step)
     except OptionsError as exc:
         raise SweepError(str(exc)) from None
-    system, extracted = read_ssp(Path(ssp))
-    try:
-        mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
-        why = refusals(system, mds, names, algorithm)
-    finally:
-        if extracted is not None:
-            shutil.rmtree(extracted, ignore_errors=True)
+    why = refusals(system, mds, names, algorithm)
     if why:
         raise SweepError("; ".join(why))
-    return steps
+    return BatchSweep(system, mds, system.start, step, steps)
 
 
-def plan_vehicles(ssp: Path, jobs: Sequence[Job]) -> tuple[list[tuple[Job, dict]], dict[int, dict]]:
-    """The vehicles of ``jobs`` (each with every value it flies with) and the summaries of the refused runs
-    (:func:`check_batch` has passed the system)."""
-    from ..fmi.loader import inspect_fmu
-    from ..system.ssp import read_ssp
-
-    system, extracted = read_ssp(Path(ssp))
-    try:
-        mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
-        flown, refused = [], {}
-        checked: dict[tuple, tuple[list, list]] = {}
-        for job in jobs:
-            own = {n: dict(c.parameters) for n, c in system.components.items()}  # as System.with_parameters
-            for name, value in job.settings.items():
-                comp, _, par = name.partition(".")
-                own[comp][par] = value
-            problems: tuple[list, list] = ([], [])
-            values = {}
-            for name, parameters in own.items():
-                for par, value in parameters.items():
-                    for found, more in zip(problems, _setting_problems(system, mds, name, par, value, checked),
-                                           strict=True):
-                        found += more
-                    values[f"{name}.{par}"] = value
-            errors = [p for p in problems[0] + problems[1] if p.level == "error"]
-            if errors:
-                refused[job.index] = {"status": "refused", "message": "; ".join(str(p) for p in errors)}
-            else:
-                flown.append((job, values))
-        return flown, refused
-    finally:
-        if extracted is not None:
-            shutil.rmtree(extracted, ignore_errors=True)
+def plan_vehicles(batch: BatchSweep, jobs: Sequence[Job]) -> tuple[list[tuple[Job, dict]], dict[int, dict]]:
+    """The vehicles of ``jobs`` (each with every value it flies with) and the summaries of the refused runs."""
+    system, mds = batch.system, batch.mds
+    flown, refused = [], {}
+    checked: dict[tuple, tuple[list, list]] = {}
+    for job in jobs:
+        own = {n: dict(c.parameters) for n, c in system.components.items()}  # as System.with_parameters
+        for name, value in job.settings.items():
+            comp, _, par = name.partition(".")
+            own[comp][par] = value
+        problems: tuple[list, list] = ([], [])
+        values = {}
+        for name, parameters in own.items():
+            for par, value in parameters.items():
+                for found, more in zip(problems, _setting_problems(system, mds, name, par, value, checked),
+                                       strict=True):
+                    found += more
+                values[f"{name}.{par}"] = value
+        errors = [p for p in problems[0] + problems[1] if p.level == "error"]
+        if errors:
+            refused[job.index] = {"status": "refused", "message": "; ".join(str(p) for p in errors)}
+        else:
+            flown.append((job, values))
+    return flown, refused
 
 
 def _setting_problems(system: System, mds: Mapping[str, Any], comp: str, par: str, value: object,
@@ -119,20 +121,17 @@ def _chunks(items: list, size: int) -> list[list]:
     return [items[i:i + size] for i in range(0, len(items), size)]
 
 
-def run_batch(ssp: Path, jobs: Sequence[Job], stop: float, step: float,
-              on_row: Callable[[Job, dict], None], *, workers: int | None = None, scheduler: str | None = None,
-              dask_local: bool = False, start: float = 0.0) -> int:
+def run_batch(batch: BatchSweep, jobs: Sequence[Job], on_row: Callable[[Job, dict], None], *,
+              workers: int | None = None, scheduler: str | None = None, dask_local: bool = False) -> int:
     """Fly ``jobs`` on the batch engine, calling ``on_row(job, summary)`` for each; the number of chunks.
-
-    The sweep has passed :func:`check_batch`.
 
     Raises
     ------
     SweepError
         Dask missing.
     """
-    steps, _ = time_grid(start, stop, step, step)
-    flown, refused = plan_vehicles(ssp, jobs)
+    start, step, steps = batch.start, batch.step, batch.steps
+    flown, refused = plan_vehicles(batch, jobs)
     for job in jobs:
         if job.index in refused:
             on_row(job, refused[job.index])

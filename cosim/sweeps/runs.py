@@ -130,10 +130,11 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
     state = out_dir / "sweep.json"
     if resume:
         _resume_check(state, spec)
+    batch = None
     if engine == "batch":  # what it cannot fly is refused before anything is written
         from .batch import check_batch
 
-        check_batch(ssp, names, algorithm, stop, step)
+        batch = check_batch(ssp, names, algorithm, stop, step)
     workers = workers or os.cpu_count() or 1
     execution = "dask-local" if dask_local else ("dask" if scheduler else ("pool" if engine == "fmu" else "local"))
     try:
@@ -160,11 +161,10 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
             loads += bool(worker.get("loaded_system"))
 
         try:
-            if engine == "batch":
+            if batch is not None:
                 from .batch import run_batch
 
-                chunks = run_batch(ssp, jobs, stop, step, on_row, workers=workers, scheduler=scheduler,
-                                   dask_local=dask_local)
+                chunks = run_batch(batch, jobs, on_row, workers=workers, scheduler=scheduler, dask_local=dask_local)
             elif execution == "pool":
                 from .pool import run_local
 

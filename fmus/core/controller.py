@@ -24,7 +24,7 @@ from .params import ControllerParams
 from .rotation import matrix, trig
 
 __all__ = ["KERNELS", "N_INPUTS", "Law", "bind", "constants", "derivatives", "evaluate", "hold", "hold_at",
-           "initial_state", "law_outputs", "law_rates", "outputs", "singular", "with_inputs"]
+           "initial_state", "law_outputs", "law_rates", "outputs", "singular", "singular_message", "with_inputs"]
 
 N_INPUTS = len(PLANT_STATE) + len(REFERENCE)
 Law = Callable[..., Any]  # law(t, xc) -> dxc; law(t, xc, True) -> (dxc, y)
@@ -207,8 +207,13 @@ KERNELS = (singular, hold_at, hold, law_rates, law_outputs)
 
 
 # ------------------------------------------------------------------------------------------------ API
+def singular_message(code: int, value: float) -> str:
+    """What the law says where it is singular: the vanishing quantity (``code``, :data:`SINGULAR_NAMES`), its value."""
+    return f"controller: {SINGULAR_NAMES[code]} = {value!r}; the control law is singular here"
+
+
 def _raise(code: int, value: float) -> None:
-    raise ZeroDivisionError(f"controller: {SINGULAR_NAMES[code]} = {value!r}; the control law is singular here")
+    raise ZeroDivisionError(singular_message(code, value))
 
 
 def bind(p: ControllerParams) -> Callable[[Sequence[float]], Law]:

@@ -10,10 +10,14 @@ length, the way :mod:`dataclasses` generates its methods.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from functools import cache
 
-__all__ = ["rk4", "rk4_kernel", "rk4_step"]
+__all__ = ["MAX_STEP", "not_finite_after_step", "rk4", "rk4_kernel", "rk4_step", "step_failed", "substeps"]
+
+MAX_STEP = 1e-3
+"""The FMUs' largest internal RK4 step by default [s] (their ``max_step`` parameter)."""
 
 Derivative = Callable[[float, Sequence[float]], Sequence[float]]
 Kernel = Callable[..., list[float]]  # kernel(f, t, x, h, k1=None)
@@ -49,6 +53,22 @@ def rk4_step(f: Derivative, t: float, x: Sequence[float], h: float,
     k4 = f(t + h, [a + h * b for a, b in zip(x, k3, strict=True)])
     h6 = h / 6.0
     return [a + h6 * (b + 2.0 * (c + d) + e) for a, b, c, d, e in zip(x, k1, k2, k3, k4, strict=True)]
+
+
+def step_failed(t: float, exc: BaseException) -> str:
+    """What a component reports when its step from ``t`` [s] raised ``exc``."""
+    return f"step from t = {t!r} s failed: {type(exc).__name__}: {exc}"
+
+
+def not_finite_after_step(t: float, bad: Sequence[str]) -> str:
+    """What a component reports when its step from ``t`` [s] left the values named ``bad`` not finite."""
+    return f"non-finite values after the step from t = {t!r} s: {', '.join(bad)}"
+
+
+def substeps(h: float, max_step: float) -> tuple[int, float]:
+    """Number and size of the equal RK4 steps, none longer than ``max_step``, that cover ``h`` [s]."""
+    n = max(1, math.ceil(h / max_step - 1e-9))
+    return n, h / n
 
 
 @cache
