@@ -20,7 +20,7 @@ from cosim import write_ssp
 from cosim.errors import SweepError
 from cosim.quadrotor import default_system
 from cosim.sweeps.runs import COLUMNS, sweep
-from fmus.core import controller, plant
+from fmus.core import controller, plant, rotation
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission
 
@@ -82,6 +82,11 @@ def test_the_compiled_kernels_return_the_cores_bits(kernels):
                 np.array(a.coeffs), a.last) == ref
             code, value, held = controller.hold(tuple(cc), list(x), ref)
             assert kernels.controller_hold(cc, x, np.array(ref)) == (code, value, held)
+            # the loop hands the controller the plant's alpha: the same bits as its own
+            s = rotation.trig(x[3], x[4], x[5])
+            alpha = plant.diagnostics(tuple(pc), list(x), *w)[3]
+            assert kernels.controller_hold_from(cc, x, np.array(ref), s, rotation.matrix(s), alpha) == (code, value,
+                                                                                                       held)
             rates = controller.law_rates(tuple(cc), held, list(xc))
             compiled = kernels.controller_law_rates(cc, held, xc)
             assert compiled[:3] == rates[:3] or math.isnan(rates[2])
@@ -137,6 +142,12 @@ def test_the_command_line_refuses_what_the_batch_engine_cannot_fly(built_fmus, t
         assert proc.returncode == 2 and message in proc.stderr, (extra, proc.stderr[-2000:])
     proc = quadfmu(*base[:-3], str(tmp_path / "system.ssp"), "--out", str(tmp_path / "o2"))
     assert proc.returncode == 2
+    # without numba: the extra to install, not a traceback
+    blocked = "import sys; sys.modules['numba'] = None; from cosim.cli import main; sys.exit(main(sys.argv[1:]))"
+    proc = subprocess.run([sys.executable, "-c", blocked, *base], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2 and "need the batch extra: pip install 'quadrotor-fmi[batch]'" in proc.stderr, (
+        proc.stderr[-2000:])
+    assert "Traceback" not in proc.stderr
 
 
 def test_a_system_of_fmi3_fmus_is_refused_before_anything_is_written(built_fmus3, tmp_path):

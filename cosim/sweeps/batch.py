@@ -52,14 +52,14 @@ def check_batch(ssp: Path, names: Sequence[str], algorithm: str, stop: float, st
         numba missing, a stop time that is not a whole number of steps, or a system or parameter the batch
         engine cannot fly (the message says why and points to ``--engine fmu``).
     """
+    try:
+        import numba  # noqa: F401  (the batch extra; cosim.batch imports it)
+    except ImportError:
+        raise MissingExtra("sweeps on the batch engine", "batch") from None
     from ..batch.engine import refusals
     from ..fmi.loader import inspect_fmu
     from ..system.ssp import read_ssp
 
-    try:
-        import numba  # noqa: F401  (the batch extra)
-    except ImportError:
-        raise MissingExtra("sweeps on the batch engine", "batch") from None
     system, extracted = read_ssp(Path(ssp))
     try:  # the model descriptions are all the checks and the plan read of the FMUs
         mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
