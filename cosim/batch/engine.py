@@ -13,7 +13,11 @@ from ..quadrotor.system import COMPONENTS, default_system
 from ..system.model import System
 from .fleet import Fleet, supports
 
-__all__ = ["TABLE_BYTES", "fly_vehicles", "refusals", "unsupported"]
+__all__ = ["GRAB", "TABLE_BYTES", "fly_vehicles", "refusals", "unsupported"]
+
+GRAB = 4
+"""Vehicles a thread takes at a time from the chunk in flight: a thread that finishes its vehicles, or
+that the machine runs faster, takes more (a fixed split would wait for the slowest thread)."""
 
 TABLE_BYTES = 256 * 2**20
 """The largest table of reference signals shared by the vehicles [bytes]: the reference of each distinct
@@ -83,6 +87,8 @@ def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: f
     ValueError
         A vehicle whose values the parameter classes refuse.
     """
+    import numba
+
     from .fleet import summaries
     from .kernel import METRICS, ROW, fly, reference_tables
 
@@ -101,7 +107,8 @@ def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: f
                 table = np.empty((0, 1, 12))
         else:
             table = np.empty((0, 1, 12))
-        fly(f.pc, f.cc, f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al, table, tix, f.xp0, f.xc0, f.nsp, f.nsc,
-            float(start), float(step), int(steps), bound, float(max_tilt_deg), float(box), status, kend, detail,
-            metrics, rows)
+        with numba.parallel_chunksize(GRAB):
+            fly(f.pc, f.cc, f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al, table, tix, f.xp0, f.xc0, f.nsp, f.nsc,
+                float(start), float(step), int(steps), bound, float(max_tilt_deg), float(box), status, kend, detail,
+                metrics, rows)
     return summaries(status, kend, detail, metrics, rows, start, step, max_tilt_deg, box)

@@ -24,6 +24,7 @@ import math
 
 import numba
 import numpy as np
+from numba.cpython.unsafe.tuple import tuple_setitem
 from numba.np.unsafe.ndarray import to_fixed_tuple
 
 from .compiled import JIT, compiled_kernels
@@ -35,8 +36,8 @@ N_PLANT, N_CONTROLLER = 16, 42  # the lengths of plant.constants and controller.
 trig, matrix = _K.rotation_trig, _K.rotation_matrix
 plant_hold, plant_rates, plant_rates_at, plant_diagnostics_at = (_K.plant_hold, _K.plant_rates, _K.plant_rates_at,
                                                                  _K.plant_diagnostics_at)
-controller_hold_at, controller_rates, controller_outputs = (_K.controller_hold_at, _K.controller_law_rates,
-                                                            _K.controller_law_outputs)
+controller_hold_at, controller_hold_from = _K.controller_hold_at, _K.controller_hold_from
+controller_rates, controller_outputs = _K.controller_law_rates, _K.controller_law_outputs
 mission_reference = _K.trajectory_mission_reference
 
 STATUS = ("completed", "non-finite output", "tilt", "box", "plant outputs not finite after its step",
@@ -52,6 +53,7 @@ ROW = 75  # reference 12, plant state 12, diagnostics 6, plant derivatives 12, c
 _RAD_TO_DEG = 180.0 / math.pi  # what math.degrees multiplies by
 _NAN19 = (math.nan,) * 19
 _NAN14 = (math.nan,) * 14
+_NAN12 = (math.nan,) * 12
 
 
 @numba.njit(inline="always", **JIT)
@@ -61,49 +63,58 @@ def _load(values, out):
 
 
 @numba.njit(inline="always", **JIT)
-def _stage(x, k, c, out):
-    for j in range(x.size):
-        out[j] = x[j] + c * k[j]
+def _stage(x, k, c):
+    """``x + c k`` element by element, as a tuple (``fmus.core.integrators.rk4_step``'s stage)."""
+    out = x
+    for j in range(len(x)):
+        out = tuple_setitem(out, j, x[j] + c * k[j])
+    return out
 
 
 @numba.njit(inline="always", **JIT)
-def _combine(x, k, h6):
-    for j in range(x.size):
-        x[j] = x[j] + h6 * (k[0, j] + 2.0 * (k[1, j] + k[2, j]) + k[3, j])
+def _combine(x, a, b, c, d, h6):
+    """The RK4 step's end from its four stages, element by element, as a tuple."""
+    out = x
+    for j in range(len(x)):
+        out = tuple_setitem(out, j, x[j] + h6 * (a[j] + 2.0 * (b[j] + c[j]) + d[j]))
+    return out
 
 
 @numba.njit(inline="always", **JIT)
-def _plant_step(c, hd, x, h, n, k, s, R):
-    """``n`` RK4 steps of the plant over ``h`` (``fmus.core.integrators.rk4``), in place; ``R`` is the
-    rotation matrix at ``x``."""
+def _plant_step(c, hd, x, h, n, R):
+    """``n`` RK4 steps of the plant over ``h`` (``fmus.core.integrators.rk4``) from ``x``, at whose
+    attitude ``R`` is the rotation matrix: the state at the end."""
     dt = h / n if n > 1 else h
     h2, h6 = 0.5 * dt, dt / 6.0
     for sub in range(n):
-        _load(plant_rates_at(c, hd, x, R) if sub == 0 else plant_rates(c, hd, x), k[0])
-        _stage(x, k[0], h2, s)
-        _load(plant_rates(c, hd, s), k[1])
-        _stage(x, k[1], h2, s)
-        _load(plant_rates(c, hd, s), k[2])
-        _stage(x, k[2], dt, s)
-        _load(plant_rates(c, hd, s), k[3])
-        _combine(x, k, h6)
+        a = plant_rates_at(c, hd, x, R) if sub == 0 else plant_rates(c, hd, x)
+        b = plant_rates(c, hd, _stage(x, a, h2))
+        d3 = plant_rates(c, hd, _stage(x, b, h2))
+        d4 = plant_rates(c, hd, _stage(x, d3, dt))
+        x = _combine(x, a, b, d3, d4, h6)
+    return x
 
 
 @numba.njit(inline="always", **JIT)
-def _controller_step(c, hd, x, h, n, k, s):
-    """As :func:`_plant_step` for the controller; a singular law stops it: ``(code, value)``."""
+def _controller_step(c, hd, x, h, n):
+    """As :func:`_plant_step` for the controller: ``(code, value, x)``, a singular law stopping it."""
     dt = h / n if n > 1 else h
     h2, h6 = 0.5 * dt, dt / 6.0
     for _ in range(n):
-        for stage in range(4):
-            code, value, _, r = controller_rates(c, hd, x if stage == 0 else s)
-            if code:
-                return code, value
-            _load(r, k[stage])
-            if stage < 3:
-                _stage(x, k[stage], dt if stage == 2 else h2, s)
-        _combine(x, k, h6)
-    return 0, 0.0
+        code, value, _, a = controller_rates(c, hd, x)
+        if code:
+            return code, value, x
+        code, value, _, b = controller_rates(c, hd, _stage(x, a, h2))
+        if code:
+            return code, value, x
+        code, value, _, d3 = controller_rates(c, hd, _stage(x, b, h2))
+        if code:
+            return code, value, x
+        code, value, _, d4 = controller_rates(c, hd, _stage(x, d3, dt))
+        if code:
+            return code, value, x
+        x = _combine(x, a, b, d3, d4, h6)
+    return 0, 0.0, x
 
 
 @numba.njit(inline="always", **JIT)
@@ -124,12 +135,14 @@ def _outputs(c, hd, xc):
 
 
 @numba.njit(inline="always", **JIT)
-def _reference(k, t, h, table, ix, g, cb, ccf, cl, ab, acf, al, out):
-    """The trajectory's outputs after ``k`` steps into ``out``: from the table row, or computed at ``t``."""
+def _reference(k, t, table, ix, g, cb, ccf, cl, ab, acf, al):
+    """The trajectory's outputs after ``k`` steps: from the table row, or computed at ``t``."""
     if table.shape[0]:
-        out[:] = table[ix, k]
-    else:
-        _load(mission_reference(t, g, cb, ccf, cl, ab, acf, al), out)
+        out = _NAN12
+        for j in range(12):
+            out = tuple_setitem(out, j, table[ix, k, j])
+        return out
+    return mission_reference(t, g, cb, ccf, cl, ab, acf, al)
 
 
 @numba.njit(parallel=True, **JIT)
@@ -152,13 +165,10 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
     # the constants as tuples, which the kernels unpack for free (an array row would be loaded whole at each call)
     cp_, cc_, g, ix = to_fixed_tuple(pc[i], N_PLANT), to_fixed_tuple(cc[i], N_CONTROLLER), geo[i], tix[i]
     cb_, ccf_, cl_, ab_, acf_, al_ = cb[i], ccf[i], cl[i], ab[i], acf[i], al[i]
-    xp, xc = xp0[i].copy(), xc0[i].copy()
-    kp, sp = np.empty((4, xp.size)), np.empty(xp.size)
-    kc, sc = np.empty((4, xc.size)), np.empty(xc.size)
-    ref = np.empty(12)
-    err = np.zeros(4)
+    xp, xc = to_fixed_tuple(xp0[i], 12), to_fixed_tuple(xc0[i], 14)
+    err = (0.0, 0.0, 0.0, 0.0)
     min_cos, sq_min, sq_max, clipped = math.inf, math.inf, -math.inf, 0
-    _reference(0, t0, h, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_, ref)
+    ref = _reference(0, t0, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_)
     s = trig(xp[3], xp[4], xp[5])  # the attitude's sines and cosines, shared by everything evaluated at xp
     R = matrix(s)
     code, _, hd = controller_hold_at(cc_, xp, ref, s)
@@ -183,7 +193,7 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
         for a in range(4):
             e = abs(y[14 + a])
             if e > err[a] or e != e:
-                err[a] = e
+                err = tuple_setitem(err, a, e)
         cos_tilt = s[1] * s[3]  # cos(phi) cos(theta)
         if cos_tilt < min_cos:
             min_cos = cos_tilt
@@ -215,10 +225,10 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
         if k == nsteps:
             break
         # the macro step from t: trajectory, plant, controller
-        _reference(k + 1, t + h, h, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_, ref)
+        ref = _reference(k + 1, t + h, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_)
         w1, w2, w3, w4 = y[0], y[1], y[2], y[3]
         hdp = plant_hold(cp_, w1, w2, w3, w4)
-        _plant_step(cp_, hdp, xp, h, nsp[i], kp, sp, R)
+        xp = _plant_step(cp_, hdp, xp, h, nsp[i], R)
         s = trig(xp[3], xp[4], xp[5])
         R = matrix(s)
         dg = plant_diagnostics_at(cp_, xp, w1, w2, w3, w4, R)
@@ -226,9 +236,9 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
             _row(rows[i], ref, xp, dg, der, y, dxc)  # the plant's outputs that were not finite, for the message
             end = 4
             break
-        code, value, hd = controller_hold_at(cc_, xp, ref, s)
+        code, value, hd = controller_hold_from(cc_, xp, ref, s, R, dg[3])  # dg[3]: the plant's alpha at xp
         if code == 0:
-            code, value = _controller_step(cc_, hd, xc, h, nsc[i], kc, sc)
+            code, value, xc = _controller_step(cc_, hd, xc, h, nsc[i])
         if code:
             end = 5
             detail[i, 1] = code
@@ -240,15 +250,15 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
         y, dxc = _outputs(cc_, hd, xc)
         k += 1
     status[i], kend[i], detail[i, 0] = end, k, value
-    metrics[i, 0:4] = err
+    _load(err, metrics[i, 0:4])
     metrics[i, 4], metrics[i, 5], metrics[i, 6], metrics[i, 7] = min_cos, sq_min, sq_max, clipped
 
 
 @numba.njit(**JIT)
 def _row(row, ref, xp, dg, der, y, dxc):
     """The watched outputs of a sample in their order (:data:`ROW` values)."""
-    row[0:12] = ref
-    row[12:24] = xp
+    _load(ref, row[0:12])
+    _load(xp, row[12:24])
     _load(dg, row[24:30])
     _load(der, row[30:42])
     _load(y, row[42:61])

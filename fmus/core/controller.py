@@ -23,7 +23,7 @@ from .mixer import speeds_sq
 from .params import ControllerParams
 from .rotation import matrix, trig
 
-__all__ = ["KERNELS", "N_INPUTS", "Law", "bind", "constants", "derivatives", "evaluate", "hold", "hold_at",
+__all__ = ["KERNELS", "N_INPUTS", "Law", "bind", "constants", "derivatives", "evaluate", "hold", "hold_at", "hold_from",
            "initial_state", "law_outputs", "law_rates", "outputs", "singular", "singular_message", "with_inputs"]
 
 N_INPUTS = len(PLANT_STATE) + len(REFERENCE)
@@ -86,16 +86,30 @@ def hold(c: Constants, x: Sequence[float], r: Sequence[float]) -> tuple[int, flo
 def hold_at(c: Constants, x: Sequence[float], r: Sequence[float],
             s: Sequence[float]) -> tuple[int, float, tuple[float, ...]]:
     """:func:`hold` with the sines and cosines of the measured attitude given (:func:`~fmus.core.rotation.trig`)."""
+    R = matrix(s)
+    R11, R12, _, R21, R22, _, R31, R32, _ = R
+    x7, x8, x9 = x[6], x[7], x[8]
+    ub = R11 * x7 + R21 * x8 + R31 * x9  # body velocity, v^B = R^T v^W
+    vb = R12 * x7 + R22 * x8 + R32 * x9
+    return hold_from(c, x, r, s, R, atan2(vb, ub))
+
+
+def hold_from(c: Constants, x: Sequence[float], r: Sequence[float], s: Sequence[float], R: Sequence[float],
+              alpha: float) -> tuple[int, float, tuple[float, ...]]:
+    """:func:`hold_at` with the rotation matrix ``R`` of the attitude (:func:`~fmus.core.rotation.matrix`) and
+    the direction ``alpha`` [rad] of the horizontal body velocity given.
+
+    ``alpha`` is ``atan2(v_b, u_b)`` of the measured state, the same arithmetic as the plant's
+    diagnostic output of that name (:func:`fmus.core.plant.diagnostics_at`), so a caller that has
+    both at one state computes it once.
+    """
     (_, g, c1, _, z_pos, _, _, c3, _, x_pos, _, _, c5, _, y_pos, _, _, _, _, _, _, _, _, _, _, _, th_ratio, _, _,
      _, _, _, ph_ratio, c7, _, yaw_ratio, yaw_pos_gain, _, _, _, _, _) = c
     x1, x2, x3, _, _, psi, x7, x8, x9, x10, x11, x12 = x
     xr, xr_d, xr_dd, yr, yr_d, yr_dd, zr, zr_d, zr_dd, psr, psr_d, psr_dd = r
 
     # regressors (eq 8) and the flapping disturbance estimates
-    R11, R12, R13, R21, R22, R23, R31, R32, R33 = matrix(s)
-    ub = R11 * x7 + R21 * x8 + R31 * x9
-    vb = R12 * x7 + R22 * x8 + R32 * x9
-    alpha = atan2(vb, ub)
+    R11, R12, R13, R21, R22, R23, R31, R32, R33 = R
     ca, sa = cos(alpha), sin(alpha)
     phx1, phx2 = R11 * ca + R12 * sa, R11 * sa - R12 * ca
     phy1, phy2 = R21 * ca + R22 * sa, R21 * sa - R22 * ca
@@ -202,7 +216,7 @@ def law_outputs(c: Constants, hd: Sequence[float], xc: Sequence[float], U1: floa
     )
 
 
-KERNELS = (singular, hold_at, hold, law_rates, law_outputs)
+KERNELS = (singular, hold_from, hold_at, hold, law_rates, law_outputs)
 """The controller's kernels, callees before callers (what a compiler of the core takes)."""
 
 
