@@ -24,7 +24,8 @@ import math
 
 import numba
 import numpy as np
-from numba.cpython.unsafe.tuple import tuple_setitem
+from numba.core import types
+from numba.extending import intrinsic
 from numba.np.unsafe.ndarray import to_fixed_tuple
 
 from .compiled import JIT, compiled_kernels
@@ -53,7 +54,6 @@ ROW = 75  # reference 12, plant state 12, diagnostics 6, plant derivatives 12, c
 _RAD_TO_DEG = 180.0 / math.pi  # what math.degrees multiplies by
 _NAN19 = (math.nan,) * 19
 _NAN14 = (math.nan,) * 14
-_NAN12 = (math.nan,) * 12
 
 
 @numba.njit(inline="always", **JIT)
@@ -62,22 +62,52 @@ def _load(values, out):
         out[j] = values[j]
 
 
-@numba.njit(inline="always", **JIT)
-def _stage(x, k, c):
-    """``x + c k`` element by element, as a tuple (``fmus.core.integrators.rk4_step``'s stage)."""
-    out = x
-    for j in range(len(x)):
-        out = tuple_setitem(out, j, x[j] + c * k[j])
-    return out
+def _floats(*tuples) -> int:
+    """The common length of tuples of floats (numba types), or a TypingError."""
+    if not all(isinstance(t, types.UniTuple) and t.dtype == types.float64 for t in tuples) or len(
+            {t.count for t in tuples}) != 1:
+        raise numba.core.errors.TypingError(f"expected tuples of floats of one length, got {tuples}")
+    return tuples[0].count
 
 
-@numba.njit(inline="always", **JIT)
-def _combine(x, a, b, c, d, h6):
-    """The RK4 step's end from its four stages, element by element, as a tuple."""
-    out = x
-    for j in range(len(x)):
-        out = tuple_setitem(out, j, x[j] + h6 * (a[j] + 2.0 * (b[j] + c[j]) + d[j]))
-    return out
+@intrinsic
+def _stage(typingctx, x, k, c):
+    """``x + c k`` element by element, as a tuple: ``fmus.core.integrators.rk4_step``'s stage.
+
+    Written as LLVM instructions because numba builds a tuple element by element
+    (``tuple_setitem`` in a loop) through memory, about 80 ns for 12 elements against 1 ns here.
+    Each element is one IEEE multiply and one add, unfused, as in Python."""
+    n = _floats(x, k)
+
+    def codegen(context, builder, signature, args):
+        xv, kv, cv = args
+        out = xv
+        for j in range(n):
+            term = builder.fmul(cv, builder.extract_value(kv, j))
+            out = builder.insert_value(out, builder.fadd(builder.extract_value(xv, j), term), j)
+        return out
+
+    return x(x, k, types.float64), codegen
+
+
+@intrinsic
+def _combine(typingctx, x, a, b, c, d, h6):
+    """The RK4 step's end ``x + h6 (a + 2 (b + c) + d)`` from its four stages, element by element, in
+    ``rk4_step``'s order of operations (see :func:`_stage`)."""
+    n = _floats(x, a, b, c, d)
+
+    def codegen(context, builder, signature, args):
+        xv, av, bv, cv, dv, hv = args
+        two = context.get_constant(types.float64, 2.0)
+        out = xv
+        for j in range(n):
+            bc = builder.fadd(builder.extract_value(bv, j), builder.extract_value(cv, j))
+            total = builder.fadd(builder.fadd(builder.extract_value(av, j), builder.fmul(two, bc)),
+                                 builder.extract_value(dv, j))
+            out = builder.insert_value(out, builder.fadd(builder.extract_value(xv, j), builder.fmul(hv, total)), j)
+        return out
+
+    return x(x, a, b, c, d, types.float64), codegen
 
 
 @numba.njit(inline="always", **JIT)
@@ -118,6 +148,12 @@ def _controller_step(c, hd, x, h, n):
 
 
 @numba.njit(inline="always", **JIT)
+def _worse(largest, e):
+    """The running largest error after ``e``: a NaN, once seen, stays (as ``MissionMetrics`` keeps it)."""
+    return e if (e > largest or e != e) else largest
+
+
+@numba.njit(inline="always", **JIT)
 def _finite(values) -> bool:
     for v in values:
         if not math.isfinite(v):
@@ -137,11 +173,9 @@ def _outputs(c, hd, xc):
 @numba.njit(inline="always", **JIT)
 def _reference(k, t, table, ix, g, cb, ccf, cl, ab, acf, al):
     """The trajectory's outputs after ``k`` steps: from the table row, or computed at ``t``."""
-    if table.shape[0]:
-        out = _NAN12
-        for j in range(12):
-            out = tuple_setitem(out, j, table[ix, k, j])
-        return out
+    if table.shape[0]:  # element by element: a view of the shared table would count references per step
+        return (table[ix, k, 0], table[ix, k, 1], table[ix, k, 2], table[ix, k, 3], table[ix, k, 4], table[ix, k, 5],
+                table[ix, k, 6], table[ix, k, 7], table[ix, k, 8], table[ix, k, 9], table[ix, k, 10], table[ix, k, 11])
     return mission_reference(t, g, cb, ccf, cl, ab, acf, al)
 
 
@@ -190,10 +224,8 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
             _row(rows[i], ref, xp, dg, der, y, dxc)
             end = 1
             break
-        for a in range(4):
-            e = abs(y[14 + a])
-            if e > err[a] or e != e:
-                err = tuple_setitem(err, a, e)
+        err = (_worse(err[0], abs(y[14])), _worse(err[1], abs(y[15])), _worse(err[2], abs(y[16])),
+               _worse(err[3], abs(y[17])))
         cos_tilt = s[1] * s[3]  # cos(phi) cos(theta)
         if cos_tilt < min_cos:
             min_cos = cos_tilt
