@@ -3,6 +3,7 @@
 Usage::
 
     python benchmarks/batch_sweep.py [--stop 20] [--sizes 1,1000,4000,16000] [--repeat 3] [--fmu-runs 8]
+                                     [--no-compile]
 
 Measures, in this order and in one session (the machine is shared: compare within a session):
 
@@ -54,15 +55,19 @@ def main() -> None:
     ap.add_argument("--sizes", default="1,1000,4000,16000")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--fmu-runs", type=int, default=8)
+    ap.add_argument("--no-compile", dest="compile", action="store_false",
+                    help="skip the compilation's measurement (an empty cache compiles for about a minute)")
     args = ap.parse_args()
     sizes = [int(s) for s in args.sizes.split(",")]
     fmus = default_fmus(None, report=lambda m: None)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        cold, _ = sweep(1, 0.01, tmp / "cold", env=dict(os.environ, QUADFMU_CACHE=str(tmp / "cache")))
-        warm, _ = sweep(1, 0.01, tmp / "warm")
-        print(f"compilation: {cold:.1f} s for a one-vehicle sweep with an empty cache, {warm:.1f} s warm: "
-              f"{cold - warm:.1f} s to compile")
+        if args.compile:
+            cold, _ = sweep(1, 0.01, tmp / "cold", env=dict(os.environ, QUADFMU_CACHE=str(tmp / "cache")))
+        warm, _ = sweep(1, 0.01, tmp / "warm")  # also fills the cache if it was empty
+        if args.compile:
+            print(f"compilation: {cold:.1f} s for a one-vehicle sweep with an empty cache, {warm:.1f} s warm: "
+                  f"{cold - warm:.1f} s to compile")
         results, loops = {}, []
         for n in sizes:
             times, memory = [], 0.0
@@ -73,8 +78,9 @@ def main() -> None:
                 if n == 4000:
                     loops.append(loop_time(fmus, args.stop, 1))
             results[n] = (statistics.median(times), memory)
+            each = f" (each: {', '.join(f'{n * args.stop / w:.0f}' for w in times)})" if len(times) > 1 else ""
             print(f"{n:6d} vehicles: {results[n][0]:7.1f} s, {n * args.stop / results[n][0]:6.0f} vehicles in real "
-                  f"time, peak {memory:6.0f} MB", flush=True)
+                  f"time{each}, peak {memory:6.0f} MB", flush=True)
         loop = statistics.median(loops) if loops else loop_time(fmus, args.stop, args.repeat)
         fmu_wall, _ = sweep(args.fmu_runs, args.stop, tmp / "fmu", engine="fmu")
     fmu_loop_rt = args.stop / loop
