@@ -62,7 +62,7 @@ def compiled_kernels() -> types.SimpleNamespace:
     numba.config.CACHE_DIR = str(cache_folder())
     done: dict[Callable, Any] = {}  # the core's function -> its compiled version; callees come first
     out: dict[str, Any] = {}
-    chains = (("rotation", (rotation.trig, rotation.matrix, rotation.rotation)),
+    chains = (("rotation", (rotation.trig, rotation.matrix, rotation.rotation, rotation.body_velocity)),
               ("mixer", (mixer.controls, mixer.speeds_sq)), ("plant", plant.KERNELS),
               ("controller", controller.KERNELS), ("trajectory", trajectory.KERNELS))
     for module, kernels in chains:

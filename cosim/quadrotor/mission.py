@@ -94,16 +94,12 @@ class MissionMetrics:
     @property
     def max_tilt(self) -> float:
         """Largest tilt so far [deg]."""
-        return self._degrees(self._min_cos_tilt) if self._min_cos_tilt <= 1.0 else 0.0
-
-    @staticmethod
-    def _degrees(c: float) -> float:
-        return tilt_of_cos(c)
+        return tilt_of_cos(self._min_cos_tilt) if self._min_cos_tilt <= 1.0 else 0.0
 
     @classmethod
     def tilt_deg(cls, phi: float, theta: float) -> float:
         """Angle between the body z axis and the world vertical [deg]."""
-        return cls._degrees(math.cos(phi) * math.cos(theta))
+        return tilt_of_cos(math.cos(phi) * math.cos(theta))
 
     def update(self, t: float, s: Sequence[float]) -> None:
         """Account for one sample at time ``t`` [s]."""
@@ -138,7 +134,7 @@ class MissionMetrics:
             self._bound = (limit_deg, tilt_bound(limit_deg))
         if self.cos_tilt >= self._bound[1]:
             return None
-        tilt = self._degrees(self.cos_tilt)
+        tilt = tilt_of_cos(self.cos_tilt)
         return tilt if tilt > limit_deg else None
 
     def box_extent(self, s: Sequence[float]) -> float | None:

@@ -21,7 +21,7 @@ from typing import Any
 from .layout import CONTROLLER_STATE, PLANT_STATE, REFERENCE
 from .mixer import speeds_sq
 from .params import ControllerParams
-from .rotation import matrix, trig
+from .rotation import body_velocity, matrix, trig
 
 __all__ = ["KERNELS", "N_INPUTS", "Law", "bind", "constants", "derivatives", "evaluate", "hold", "hold_at", "hold_from",
            "initial_state", "law_outputs", "law_rates", "outputs", "singular", "singular_message", "with_inputs"]
@@ -87,10 +87,7 @@ def hold_at(c: Constants, x: Sequence[float], r: Sequence[float],
             s: Sequence[float]) -> tuple[int, float, tuple[float, ...]]:
     """:func:`hold` with the sines and cosines of the measured attitude given (:func:`~fmus.core.rotation.trig`)."""
     R = matrix(s)
-    R11, R12, _, R21, R22, _, R31, R32, _ = R
-    x7, x8, x9 = x[6], x[7], x[8]
-    ub = R11 * x7 + R21 * x8 + R31 * x9  # body velocity, v^B = R^T v^W
-    vb = R12 * x7 + R22 * x8 + R32 * x9
+    ub, vb = body_velocity(R, x[6], x[7], x[8])
     return hold_from(c, x, r, s, R, atan2(vb, ub))
 
 
@@ -99,9 +96,9 @@ def hold_from(c: Constants, x: Sequence[float], r: Sequence[float], s: Sequence[
     """:func:`hold_at` with the rotation matrix ``R`` of the attitude (:func:`~fmus.core.rotation.matrix`) and
     the direction ``alpha`` [rad] of the horizontal body velocity given.
 
-    ``alpha`` is ``atan2(v_b, u_b)`` of the measured state, the same arithmetic as the plant's
-    diagnostic output of that name (:func:`fmus.core.plant.diagnostics_at`), so a caller that has
-    both at one state computes it once.
+    ``alpha`` is ``atan2(v_b, u_b)`` of the measured state (:func:`~fmus.core.rotation.body_velocity`), as
+    the plant's diagnostic output of that name (:func:`fmus.core.plant.diagnostics_at`), so a caller that
+    has both at one state computes it once.
     """
     (_, g, c1, _, z_pos, _, _, c3, _, x_pos, _, _, c5, _, y_pos, _, _, _, _, _, _, _, _, _, _, _, th_ratio, _, _,
      _, _, _, ph_ratio, c7, _, yaw_ratio, yaw_pos_gain, _, _, _, _, _) = c

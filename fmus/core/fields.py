@@ -117,27 +117,24 @@ def validate(obj: Any) -> None:
         Naming the class, the parameter, the value, its unit and what was expected.
     """
     cls = type(obj)
-    for name, kind, choices, gt, ge, le, meta in _checks(cls):
-        value = getattr(obj, name)
+    for name, meta in _described(cls).items():
+        value, kind = getattr(obj, name), meta["type"]
         if kind is bool:
             if not isinstance(value, bool):
                 raise ValueError(f"{_where(cls.__name__, name, value, meta)} is invalid: expected a boolean")
         elif kind is str:
+            choices = meta.get("choices")
             if not isinstance(value, str) or (choices and value not in choices):
                 raise ValueError(f"{_where(cls.__name__, name, value, meta)} is invalid: expected one of "
                                  f"{', '.join(choices or ())}")
         elif isinstance(value, bool) or not isinstance(value, int | float):
             raise ValueError(f"{_where(cls.__name__, name, value, meta)} is invalid: expected a real number")
-        elif not (math.isfinite(value) and (gt is None or value > gt) and (ge is None or value >= ge)
-                  and (le is None or value <= le)):  # the message is made only for a value that fails
-            check_range(_where(cls.__name__, name, value, meta), value, meta.get("unit", ""), gt=gt, ge=ge, le=le)
-
-
-@functools.cache
-def _checks(cls: type) -> tuple[tuple[Any, ...], ...]:
-    """What :func:`validate` reads of each field of ``cls``: name, kind, choices, bounds and metadata."""
-    return tuple((f.name, type(f.default), f.metadata.get("choices"), f.metadata.get("gt"), f.metadata.get("ge"),
-                  f.metadata.get("le"), f.metadata) for f in dataclasses.fields(cls))
+        else:
+            gt, ge, le = meta.get("gt"), meta.get("ge"), meta.get("le")
+            if not (math.isfinite(value) and (gt is None or value > gt) and (ge is None or value >= ge)
+                    and (le is None or value <= le)):  # the message is made only for a value that fails
+                check_range(_where(cls.__name__, name, value, meta), value, meta.get("unit", ""), gt=gt, ge=ge,
+                            le=le)
 
 
 def _where(cls: str, name: str, value: Any, meta: Any) -> str:

@@ -15,7 +15,7 @@ from math import atan2, inf, sqrt
 
 from .mixer import controls
 from .params import PlantParams
-from .rotation import matrix, rotation, trig
+from .rotation import body_velocity, matrix, rotation, trig
 
 __all__ = ["KERNELS", "bind", "clip", "constants", "derivatives", "diagnostics", "diagnostics_at", "flapping_gain",
            "gain", "hold", "hover_speed", "outputs", "rates", "rates_at", "with_inputs"]
@@ -96,7 +96,8 @@ def rates_at(c: Constants, hd: Sequence[float], x: Sequence[float], R: Sequence[
     R11, R12, R13, R21, R22, R23, R31, R32, R33 = R
     fx = fy = 0.0
     if flap_on:
-        ub = R11 * xd + R21 * yd + R31 * zd  # body velocity, v^B = R^T v^W (w dropped)
+        # rotation.body_velocity written out: this runs at every RK4 stage, where a call costs
+        ub = R11 * xd + R21 * yd + R31 * zd
         vb = R12 * xd + R22 * yd + R32 * zd
         fx = -k * (A1c * ub + A1s * vb)
         fy = -k * (-A1s * ub + A1c * vb)
@@ -124,9 +125,7 @@ def diagnostics_at(c: Constants, x: Sequence[float], w1: float, w2: float, w3: f
     xd, yd, zd = x[6], x[7], x[8]
     w1, w2, w3, w4, clipped = clip(w1, w2, w3, w4)
     thrust = Cf * (w1 * w1 + w2 * w2 + w3 * w3 + w4 * w4)
-    R11, R12, _, R21, R22, _, R31, R32, _ = R
-    ub = R11 * xd + R21 * yd + R31 * zd
-    vb = R12 * xd + R22 * yd + R32 * zd
+    ub, vb = body_velocity(R, xd, yd, zd)
     speed = sqrt(ub * ub + vb * vb)
     if thrust > 0.0:
         mu = gain(c, w1, w2, w3, w4, thrust) * speed / thrust

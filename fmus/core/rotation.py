@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from math import cos, sin
 
-__all__ = ["matrix", "rotation", "trig"]
+__all__ = ["body_velocity", "matrix", "rotation", "trig"]
 
 
 def trig(phi: float, theta: float, psi: float) -> tuple[float, float, float, float, float, float]:
@@ -37,3 +37,10 @@ def rotation(phi: float, theta: float, psi: float) -> tuple[float, ...]:
         in world coordinates, so ``u_x = R13`` and ``u_y = R23``.
     """
     return matrix(trig(phi, theta, psi))
+
+
+def body_velocity(R: tuple[float, ...], vx: float, vy: float, vz: float) -> tuple[float, float]:
+    """``(u_b, v_b)``: the body x and y components of the world velocity ``(vx, vy, vz)`` [m/s],
+    ``v^B = R^T v^W`` with ``R`` row by row (:func:`matrix`)."""
+    R11, R12, _, R21, R22, _, R31, R32, _ = R
+    return R11 * vx + R21 * vy + R31 * vz, R12 * vx + R22 * vy + R32 * vz
