@@ -13,6 +13,7 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 from .native import FMI_HEADERS, compile_shared
+from .platforms import binary_folder
 
 __all__ = ["C_FMUS", "build_c_fmu"]
 
@@ -40,4 +41,4 @@ def build_c_fmu(name: str, out_dir: Path, sources: Path = C_FMUS) -> Path:
 
 def _platform_folder(model_description: Path) -> str:
     version = ElementTree.parse(model_description).getroot().get("fmiVersion", "")
-    return "x86_64-linux" if version.startswith("3.") else "linux64"
+    return binary_folder(version)

@@ -43,6 +43,7 @@ import pythonfmu3
 from . import native
 from .errors import BuildError, BuildWarning
 from .model_description import model_description
+from .platforms import binary_folder
 from .reproducible import content_digest, write_reproducible_zip
 from .structure import measure
 
@@ -52,8 +53,6 @@ __all__ = ["COMPONENTS", "BuildError", "BuildWarning", "Component", "build", "bu
 PACKAGE_DIR = Path(__file__).resolve().parents[1] / "fmus"
 PYTHONFMU_DIR = Path(pythonfmu.__file__).resolve().parent
 PYTHONFMU3_DIR = Path(pythonfmu3.__file__).resolve().parent
-PLATFORM = "linux64"
-PLATFORM3 = "x86_64-linux"  # FMI 3.0's platform tuple
 # The launcher relies on how this pythonfmu version's binary starts Python and releases its guard
 # (builders/csrc/pystart.c); another version must be checked against it before it is allowed here.
 LAUNCHER_PYTHONFMU = ("0.7.0",)
@@ -197,7 +196,7 @@ def _stage(component: Component, package: Path, digest: str, resources: Path, fm
 
 
 def _platform(fmi: int) -> str:
-    return PLATFORM if fmi == 2 else PLATFORM3
+    return binary_folder(fmi)
 
 
 def _binaries(component: Component, fmi: int = 2) -> dict[str, Path]:

@@ -33,6 +33,7 @@ from pathlib import Path
 import fmpy
 
 from .errors import NativeBuildError
+from .platforms import LINUX
 
 __all__ = ["CSRC", "FMI_HEADERS", "LAUNCHED_BINARY", "RUNTIME_BINARY", "NativeBuildError", "compile_host",
            "compile_launcher", "compile_runtime", "compile_shared", "compiler", "python_runtime", "runtime_config"]
@@ -152,7 +153,7 @@ def python_runtime(requirements: tuple[str, ...] = ()) -> dict[str, object]:
     }
 
 
-def runtime_config(runtime: dict[str, object], binary: str, platform: str = "linux64") -> str:
+def runtime_config(runtime: dict[str, object], binary: str, platform: str = LINUX.fmi2) -> str:
     """``resources/python.cfg``: the runtime as ``key = value`` lines (``site`` repeated)."""
     lines = [f"# The Python runtime this FMU was built with, tried by its launcher binaries/{platform}/{binary}",
              "# when the host is not Python and QUADFMU_PYTHON names none; where it is not there, the launcher",

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from builders import native
+from builders.platforms import LINUX
 
 from .fmi.archive import safe_extract
 from .fmi.kinds import kind, shape
@@ -122,7 +123,7 @@ def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: d
     host = host or native.compile_host(fmi=3 if fmi3 else 2)
     with tempfile.TemporaryDirectory(prefix="quadfmu-chost-") as tmp:
         safe_extract(fmu, Path(tmp), str(fmu))
-        binary = Path(tmp, "binaries", "x86_64-linux" if fmi3 else "linux64", md.coSimulation.modelIdentifier + ".so")
+        binary = Path(tmp, "binaries", LINUX.folder(md.fmiVersion), md.coSimulation.modelIdentifier + LINUX.suffix)
         resources = str(Path(tmp, "resources")) + "/" if fmi3 else Path(tmp, "resources").as_uri()
         args = [str(host), "-l", "-r", str(rounds), "-a", str(alive)]
         for name, value in (start or {}).items():

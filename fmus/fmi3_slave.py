@@ -16,7 +16,7 @@ What pythonfmu3 0.3.4's binary needs, besides:
 * messages with the ``debug`` attribute it reads (pythonfmu3's, not pythonfmu's), as they are: FMI
   3.0's logger is no printf format, so ``%`` is not escaped;
 * the references the binary releases when a call raises, taken before (as for pythonfmu 0.7,
-  :func:`fmus.slave._survive_raise`), here of the adapter, the object the binary holds.
+  :func:`fmus.slave.survive_raise`), here of the adapter, the object the binary holds.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from pythonfmu3 import Fmi3Slave
 from pythonfmu3.enums import Fmi3Status
 from pythonfmu3.fmi3slave import Fmi3StepResult
 
-from .slave import ComponentSlave, _survive_raise
+from .slave import ComponentSlave, survive_raise
 
 __all__ = ["TIME_VR", "Fmi3Adapter"]
 
@@ -50,7 +50,7 @@ class Fmi3Adapter(Fmi3Slave):
         # debug flag it reads, and not escaped
         inner.log = lambda msg, status=Fmi3Status.ok, category=None, debug=None: Fmi3Slave.log(
             self, str(msg), status, category)
-        inner._survive = lambda: _survive_raise(self)
+        inner._survive = lambda: survive_raise(self)
         self.inner = inner
         self.description = inner.description
         # the calls with nothing to translate go to the slave's own methods; time reads as its clock

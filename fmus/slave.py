@@ -27,7 +27,7 @@ ends the call with ``fmi2Fatal`` after the message is logged.
 
 That C layer also releases the Python instance, its class and its log queue once when a call
 raises and once more when the instance is freed. Before raising, the slave takes one extra
-reference to each (:func:`_survive_raise`), so a host that still calls ``fmi2Terminate`` and
+reference to each (:func:`survive_raise`), so a host that still calls ``fmi2Terminate`` and
 ``fmi2FreeInstance`` afterwards works on live objects instead of crashing.
 """
 
@@ -45,7 +45,7 @@ from .core.fields import check_range
 from .core.integrators import not_finite_after_step, rk4, step_failed, substeps
 from .variables import VarSpec
 
-__all__ = ["ComponentSlave", "non_finite"]
+__all__ = ["ComponentSlave", "non_finite", "survive_raise"]
 
 _PY = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
 _TIME_TOL = 1e-9  # relative tolerance on the communication point
@@ -145,7 +145,7 @@ class ComponentSlave(Fmi2Slave):
 
     def _survive(self) -> None:
         """Before a call raises: take the references the binary releases (see the module docstring)."""
-        _survive_raise(self)
+        survive_raise(self)
 
     def _error(self, msg: str) -> None:
         self.log(f"{self.instance_name}: {msg}", Fmi2Status.error)
@@ -424,7 +424,7 @@ class ComponentSlave(Fmi2Slave):
         return substeps(h, max_step)
 
 
-def _survive_raise(slave: Any) -> None:
+def survive_raise(slave: Any) -> None:
     """Take the references that pythonfmu 0.7 (and pythonfmu3 0.3) release when a call raises: the
     instance the binary holds, its class and its log queue (see the module docstring)."""
     for obj in (slave, type(slave), slave.log_queue):

@@ -21,6 +21,7 @@ import pytest
 
 from cosim import RunOptions, read_csv
 from cosim.engine.grid import grid_of
+from cosim.engine.loops import LoopSettings
 from cosim.engine.plan import Plan
 from cosim.engine.run import Run
 from cosim.engine.wiring import Wiring
@@ -338,8 +339,8 @@ def closed_gains(ka: float, kb: float) -> tuple[dict, list[Connection]]:
 def test_gauss_seidel_solves_an_algebraic_loop_at_every_communication_point(tmp_path, ka, kb, method):
     """A loop gain of 0.4, and one of -3 where the plain fixed point diverges: both to 1e-10."""
     comps, links = closed_gains(ka, kb)
-    s, header, data = execute(comps, links, tmp_path, 1.0, 0.1, output_interval=0.1, loop_method=method,
-                              loop_tolerance=1e-12)
+    s, header, data = execute(comps, links, tmp_path, 1.0, 0.1, output_interval=0.1,
+                              loops=LoopSettings(method, 1e-12))
     assert s["status"] == "completed", s["message"]
     w, ya, yb = (np.array(column(header, data, n)) for n in ("src.y", "a.y", "b.y"))
     np.testing.assert_allclose(ya, w / (1.0 - ka * kb), rtol=1e-10, atol=1e-12)  # initialisation included
@@ -363,8 +364,8 @@ def test_jacobi_runs_a_loop_with_its_one_step_delay(tmp_path):
 
 def test_a_loop_that_does_not_converge_ends_the_run_as_failed_naming_it(tmp_path):
     comps, links = closed_gains(0.999, 0.999)  # at t = 0 the counter is 0, and so is the loop: solved at once
-    s, _, data = execute(comps, links, tmp_path, 1.0, 0.1, output_interval=0.1, loop_iterations=1,
-                         loop_tolerance=1e-14)
+    s, _, data = execute(comps, links, tmp_path, 1.0, 0.1, output_interval=0.1,
+                         loops=LoopSettings(tolerance=1e-14, iterations=1))
     assert s["status"] == "failed" and s["failed_component"] == "a" and s["t_end"] == 0.0  # the step did not end
     assert s["message"].startswith("algebraic loop a.u -> a.y -> b.u -> b.y -> a.u: not solved at t = 0.1 s: "
                                    "residual ")

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from cosim import Component, Connection, RunOptions, System, SystemCheckError, simulate, write_ssp
+from cosim.engine.loops import LoopSettings
 from cosim.observe.recorder import read_columns
 
 from .c_fmus import build_c_fmu
@@ -143,7 +144,7 @@ def test_an_algebraic_loop_of_c_gains_closed_through_linear_transformations_meet
         fmus, tmp_path, method, g1, g2):
     """a.y = w + a.u, b.y = b.u; b.u = g1 a.y + o1, a.u = g2 b.y + o2: a.y = (w + g2 o1 + o2) / (1 - g1 g2)."""
     o1, o2 = 0.25, -0.5
-    s = simulate(_loop(fmus, g1, o1, g2, o2), tmp_path, RunOptions(loop_method=method, loop_tolerance=1e-12))
+    s = simulate(_loop(fmus, g1, o1, g2, o2), tmp_path, RunOptions(loops=LoopSettings(method, 1e-12)))
     assert s["status"] == "completed", s["message"]
     got = read_columns(tmp_path / "results.csv")
     exact = (got["src.r"] + g2 * o1 + o2) / (1.0 - g1 * g2)
@@ -190,7 +191,7 @@ def test_an_fmi3_loop_through_arrays_meets_its_closed_form_element_by_element(fm
     comps = {"a": Component("a", fmus["types3"]), "b": Component("b", fmus["types3"])}
     links = [Connection("a", "ya", "b", "ua"), Connection("b", "ya", "a", "ua", transform=(0.5, 0.0))]
     s = simulate(System("loop3", comps, links, 0.0, 0.5, 0.1), tmp_path,
-                 RunOptions(loop_method=method, loop_tolerance=1e-12, record=["a.ua", "b.ua"]))
+                 RunOptions(loops=LoopSettings(method, 1e-12), record=["a.ua", "b.ua"]))
     assert s["status"] == "completed", s["message"]
     got = read_columns(tmp_path / "results.csv")
     for k in range(3):

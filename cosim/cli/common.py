@@ -9,6 +9,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
+from ..engine.schemes import ALGORITHMS, DEFAULT_ALGORITHM
 from ..errors import CosimError, UsageError
 from ..system.model import System
 from ..system.settings import group_settings
@@ -57,7 +58,7 @@ def system_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("system", nargs="?", type=Path, help="an .ssp archive or .ssd file (default: the mission)")
     p.add_argument("--stop", type=float, default=None, help="end time [s] (default: the system's)")
     p.add_argument("--step", type=float, default=None, help="communication step [s] (default: the system's)")
-    p.add_argument("--algorithm", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
+    p.add_argument("--algorithm", default=DEFAULT_ALGORITHM, choices=tuple(ALGORITHMS))
     p.add_argument("--set", action="append", default=[], metavar="COMP.PARAM=VALUE",
                    help="set a parameter (or input start value) of a component (repeatable)")
     p.add_argument("--fmu", action="append", default=[], metavar="COMP=PATH.fmu",

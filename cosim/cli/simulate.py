@@ -7,7 +7,7 @@ import os
 import sys
 from pathlib import Path
 
-from ..engine.loops import METHODS
+from ..engine.loops import METHODS, LoopSettings
 from ..errors import CosimError, SystemCheckError, UsageError
 from .animate import animation_arguments, write_animation
 from .common import (
@@ -44,13 +44,15 @@ def add(sub: argparse._SubParsersAction) -> None:
                      help="largest step with --tolerance (default --output-interval)")
     sim.add_argument("--step-timeout", type=float, default=None, metavar="SECONDS",
                      help="end the run (status timeout) when one FMU step takes longer than this")
-    sim.add_argument("--loop-method", default="aitken", choices=METHODS,
+    sim.add_argument("--loop-method", default=LoopSettings.method, choices=METHODS,
                      help="how Gauss-Seidel solves algebraic loops at each communication point: Aitken-relaxed "
-                          "fixed point (default) or Newton with a finite-difference Jacobian")
-    sim.add_argument("--loop-tolerance", type=float, default=1e-10, metavar="TOL",
-                     help="residual of a solved loop, relative to 1 + abs(value) (default 1e-10)")
-    sim.add_argument("--loop-iterations", type=int, default=100, metavar="N",
-                     help="the most iterations of one loop solve; beyond, the run fails naming the loop (default 100)")
+                          f"fixed point or Newton with a finite-difference Jacobian (default {LoopSettings.method})")
+    sim.add_argument("--loop-tolerance", type=float, default=LoopSettings.tolerance, metavar="TOL",
+                     help="residual of a solved loop, relative to 1 + abs(value) "
+                          f"(default {LoopSettings.tolerance:g})")
+    sim.add_argument("--loop-iterations", type=int, default=LoopSettings.iterations, metavar="N",
+                     help="the most iterations of one loop solve; beyond, the run fails naming the loop "
+                          f"(default {LoopSettings.iterations})")
     sim.add_argument("--animate", action="store_true", help="also write the flight as a video, "
                      "OUT/flight.mp4 (see quadfmu animate; with --gif a GIF)")
     animation_arguments(sim)
@@ -69,8 +71,8 @@ def run(args: argparse.Namespace) -> int:
                          checks=(PARAMETER_BOUNDS,),
                          progress=not args.quiet and sys.stderr.isatty(), step_timeout=args.step_timeout,
                          tolerance=args.tolerance, min_step=args.min_step, max_step=args.max_step,
-                         report=to_stderr("simulate"), loop_method=args.loop_method,
-                         loop_tolerance=args.loop_tolerance, loop_iterations=args.loop_iterations)
+                         report=to_stderr("simulate"),
+                         loops=LoopSettings(args.loop_method, args.loop_tolerance, args.loop_iterations))
     with loaded_system(args) as system:
         try:
             summary = simulate(system, args.out, options)

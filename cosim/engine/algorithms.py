@@ -1,29 +1,37 @@
-"""How a run advances over its grid: the algorithms behind one protocol.
+"""How a run advances over its grid: the algorithms by name, and the two ways of stepping them.
 
-An :class:`Algorithm` steps the components from grid point 0 to the grid's last, calling
-``accept(k)`` after each macro step with the grid points passed so far; ``accept`` samples the
-outputs (observers may end the run there) and checks for an interruption. The algorithm knows
-nothing of observers, files or signals.
+A co-simulation algorithm is a :class:`~cosim.engine.schedule.Scheme`: it owns its calling order,
+says whether it solves algebraic loops and what it needs of the FMUs.
+:data:`~cosim.engine.schemes.ALGORITHMS` names the engine's own, one module each
+(:mod:`~cosim.engine.gauss_seidel`, :mod:`~cosim.engine.jacobi`); a run takes one by name or any
+other ``Scheme`` instance (:func:`~cosim.engine.schemes.scheme_of`).
 
-* :class:`FixedStep`: every base step ``t0 + k*h`` in turn (any rates, either algorithm's order);
+An :class:`Algorithm` steps the components from grid point 0 to the grid's last with the scheme's
+macro step, calling ``accept(k)`` after each macro step with the grid points passed so far;
+``accept`` samples the outputs (observers may end the run there) and checks for an interruption.
+It knows nothing of observers, files or signals.
+
+* :class:`FixedStep`: every base step ``t0 + k*h`` in turn (any rates);
 * :class:`StepDoubling`: error-controlled steps with rollback (:mod:`cosim.engine.stepcontrol`); a
-  step that an FMU discards (it could not complete it) is rolled back and tried shorter too.
+  step that an FMU discards (it could not complete it) is rolled back and tried shorter too. It
+  needs every FMU to save and restore its state (:meth:`StepDoubling.refusals`).
 
-:func:`algorithm_for` picks the one a grid asks for.
+:func:`stepping_for` picks the one a grid asks for; :func:`refusals` is what a session checks
+before a run.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Protocol
 
 from ..errors import FmiError, OptionsError
 from .grid import Grid
-from .schedule import Entry, macro_step, single_rate
+from .schedule import Entry, Scheme
 from .stepcontrol import StepControl, StepStats, error_norm
 
-__all__ = ["Algorithm", "FixedStep", "Outputs", "Stateful", "StepDoubling", "algorithm_for"]
-
+__all__ = ["Algorithm", "FixedStep", "Outputs", "Stateful", "StepDoubling", "algorithm_for", "refusals",
+           "stepping_for"]
 
 class Algorithm(Protocol):
     """Advances a run over its grid."""
@@ -36,6 +44,10 @@ class Algorithm(Protocol):
 
     def report(self) -> dict:
         """The algorithm's sections of the run's summary (none, or ``step_control``)."""
+
+    @staticmethod
+    def refusals(comps: Mapping[str, Any]) -> list[str]:
+        """Why the instantiated components ``comps`` cannot be stepped this way (checked before the run)."""
 
 
 class Stateful(Protocol):
@@ -71,6 +83,10 @@ class FixedStep:
     def __init__(self, grid: Grid, step: Callable[[int, float], None]) -> None:
         self.grid, self._step = grid, step
         self._done = 0
+
+    @staticmethod
+    def refusals(comps: Mapping[str, Any]) -> list[str]:
+        return []
 
     def run(self, accept: Callable[[int], None]) -> None:
         g, step = self.grid, self._step
@@ -112,6 +128,15 @@ class StepDoubling:
         self.grid, self.control = grid, grid.control
         self._step, self._comps, self._outputs = step, list(components), outputs
         self.stats = StepStats()
+
+    @staticmethod
+    def refusals(comps: Mapping[str, Any]) -> list[str]:
+        """Every FMU must save and restore its state, to be rolled back."""
+        stateless = [f"{n} ({c.path})" for n, c in comps.items() if not c.md.coSimulation.canGetAndSetFMUstate]
+        if not stateless:
+            return []
+        return ["error-controlled steps roll FMUs back, which needs canGetAndSetFMUstate (canGetAndSetFMUState "
+                f"in FMI 3.0); these FMUs cannot save their state: {', '.join(stateless)}"]
 
     def run(self, accept: Callable[[int], None]) -> None:
         g, c, step = self.grid, self.control, self._step
@@ -169,9 +194,19 @@ class StepDoubling:
         return {"step_control": self.stats.summary(self.control)}
 
 
-def algorithm_for(grid: Grid, entries: list[Entry], jacobi: bool, components: Sequence[Stateful],
+def stepping_for(grid: Grid) -> type[FixedStep] | type[StepDoubling]:
+    """How ``grid`` is stepped: :class:`StepDoubling` when it has step control, else :class:`FixedStep`."""
+    return StepDoubling if grid.control is not None else FixedStep
+
+
+def refusals(scheme: Scheme, grid: Grid, comps: Mapping[str, Any]) -> list[str]:
+    """Why ``comps`` cannot run under ``scheme`` on ``grid``: what the scheme and the stepping need of the FMUs."""
+    return scheme.refusals(comps) + stepping_for(grid).refusals(comps)
+
+
+def algorithm_for(grid: Grid, scheme: Scheme, entries: list[Entry], components: Sequence[Stateful],
                   outputs: Outputs) -> Algorithm:
-    """The algorithm of ``grid``: :class:`StepDoubling` when it has step control, else :class:`FixedStep`."""
+    """The algorithm that steps ``entries`` (in ``scheme``'s calling order) over ``grid``."""
     if grid.control is not None:
-        return StepDoubling(grid, single_rate(entries, jacobi), components, outputs)
-    return FixedStep(grid, macro_step(entries, jacobi, grid.step))
+        return StepDoubling(grid, scheme.single_rate(entries), components, outputs)
+    return FixedStep(grid, scheme.macro_step(entries, grid.step))

@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 from ..errors import OptionsError
 from ..system.model import System
 from .loops import LoopSettings
-from .options import ALGORITHMS, GENERIC_FIELDS, RunOptions
+from .options import GENERIC_FIELDS, RunOptions
+from .schemes import scheme_of
 from .stepcontrol import StepControl
 
 __all__ = ["DEFAULT_INTERVAL", "Grid", "grid_of", "loop_settings", "output_interval", "time_grid"]
@@ -68,7 +69,7 @@ def time_grid(start: float, stop: float, step: float, interval: float) -> tuple[
 
 def loop_settings(options: RunOptions) -> LoopSettings:
     """How the run solves algebraic loops, checked (raises OptionsError)."""
-    return LoopSettings(options.loop_method, options.loop_tolerance, options.loop_iterations).check()
+    return options.loops.check()
 
 
 def output_interval(system: System, options: RunOptions, step: float) -> float:
@@ -92,8 +93,7 @@ def grid_of(system: System, options: RunOptions) -> Grid:
         An unknown algorithm, a step or stop time that does not fit, a bad step timeout, or
         observers whose names clash.
     """
-    if options.algorithm not in ALGORITHMS:
-        raise OptionsError(f"algorithm {options.algorithm!r} is unknown; use {' or '.join(ALGORITHMS)}")
+    scheme_of(options.algorithm)
     stop = options.stop if options.stop is not None else system.stop
     step = options.step if options.step is not None else system.step
     if stop is None or step is None:

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from ..observe.protocol import ObserverSpec
+from .loops import LoopSettings
+from .schedule import Scheme
+from .schemes import ALGORITHMS, DEFAULT_ALGORITHM
 
 __all__ = ["ALGORITHMS", "GENERIC_FIELDS", "RunOptions"]
 
-ALGORITHMS = ("gauss-seidel", "jacobi")
 GENERIC_FIELDS = ("status", "message", "failed_component", "algorithm", "step", "rates", "steps", "t_end",
                   "step_control", "loops", "step_loop_wall_time_s", "rows", "results", "fmus", "parameters",
                   "warnings", "notes", "wall_time_s")  # what summary.json holds for any system; observers add beside
@@ -22,7 +24,7 @@ class RunOptions:
 
     stop: float | None = None
     step: float | None = None
-    algorithm: str = "gauss-seidel"
+    algorithm: str | Scheme = DEFAULT_ALGORITHM  # a name of ALGORITHMS (cosim.engine.schemes), or a Scheme
     output_interval: float | None = None  # default: the system's, else 10 ms or the step if larger (whole steps)
     record: list[str] | None = None  # comp.var names; default every Real output but der_*
     observers: Sequence[ObserverSpec] = ()  # e.g. (cosim.quadrotor.MISSION,): each adds its section to the summary
@@ -34,6 +36,4 @@ class RunOptions:
     max_step: float | None = None  # largest step with a tolerance [s] (default the output interval)
     report: Callable[[str], None] | None = None  # told each warning and note of the checks, before the first step
     checks: Sequence[Callable[[Any, dict], list]] = ()  # more checks of the system before it runs: -> Problems
-    loop_method: str = "aitken"  # how algebraic loops are solved (cosim.engine.loops): "aitken" or "newton"
-    loop_tolerance: float = 1e-10  # their residual, relative to 1 + |x|
-    loop_iterations: int = 100  # the most iterations of one solve
+    loops: LoopSettings = field(default_factory=LoopSettings)  # how algebraic loops are solved (cosim.engine.loops)

@@ -2,7 +2,8 @@
 
 A run initialises its components (:mod:`cosim.engine.wiring`), builds its transfer plan
 (:mod:`cosim.engine.plan`) and its observers (:mod:`cosim.observe`), and hands the stepping to its
-algorithm (:mod:`cosim.engine.algorithms`): Gauss-Seidel or Jacobi, fixed steps on the grid
+algorithm (:mod:`cosim.engine.algorithms`): its scheme's calling order (Gauss-Seidel, Jacobi or another
+:class:`~cosim.engine.schedule.Scheme`), fixed steps on the grid
 ``t = t0 + k*h`` with every component at the base step or each at its own rate, or error-controlled
 steps with rollback. After each macro step the outputs are sampled: ``results.csv``, the
 non-finite guard, the options' observers, the progress bar.
@@ -35,7 +36,8 @@ from .grid import Grid, loop_settings
 from .loops import LoopSolver
 from .options import RunOptions
 from .plan import Plan
-from .schedule import Entry
+from .schedule import Entry, Scheme
+from .schemes import scheme_of
 from .signals import Signals
 from .watchdog import Watchdog
 from .wiring import Wiring, initialise
@@ -74,6 +76,7 @@ class Run:
                  wiring: Wiring) -> None:
         self.system, self.comps, self.options, self.out_dir = system, comps, options, Path(out_dir)
         self.grid, self.wiring = grid, wiring
+        self.scheme: Scheme = scheme_of(options.algorithm)
         self.outcome: Outcome = COMPLETED
         self.state = LoopState()
         self.plan: Plan | None = None
@@ -114,7 +117,7 @@ class Run:
                 settings = loop_settings(self.options)
                 self.initial_loops = initialise(self.system, self.comps, self.wiring, g.start, g.stop, settings)
                 plan = self.plan = Plan(self.system, self.comps, self.options.record, self.wiring.scales)
-                if self.options.algorithm != "jacobi":
+                if self.scheme.solves_loops:
                     order = self.wiring.order
                     self.loops = [LoopSolver(loop, sorted(loop.components, key=order.index), plan.links,
                                              {n: plan.inp[n]["Real"].transfer for n in loop.components},
@@ -128,8 +131,7 @@ class Run:
                 sample(g.start)
                 for comp in self.comps.values():  # a controlled run sets states back: the FMUs must keep them
                     comp.no_set_prior = g.control is None
-                self.algorithm = algorithm_for(g, self._entries(plan), self.options.algorithm == "jacobi",
-                                               list(self.comps.values()), plan)
+                self.algorithm = algorithm_for(g, self.scheme, self._entries(plan), list(self.comps.values()), plan)
 
                 state, start, step = self.state, g.start, g.step
 
@@ -188,7 +190,7 @@ class Run:
 
     def _entries(self, plan: Plan) -> list[Entry]:
         """Each component's part in a macro step, in calling order; the last member of a loop settles it."""
-        names = list(self.comps) if self.options.algorithm == "jacobi" else self.wiring.order
+        names = self.scheme.order(list(self.comps), self.wiring.order)
         settles = {max(solver.loop.components, key=names.index): solver.settle for solver in self.loops}
         entries = []
         for name in names:
@@ -204,7 +206,7 @@ class Run:
         """What the run reports, whichever way it ended (``summary.json`` without the session's fields)."""
         g, o, alg, state = self.grid, self.outcome, self.algorithm, self.state
         out = {"status": o.status, "message": o.message, "failed_component": o.component,
-               "algorithm": self.options.algorithm,
+               "algorithm": self.scheme.name,
                "step": g.step if g.control is None else g.control.n_start * g.step,
                "rates": {} if g.control else {name: g.step * g.rates.get(name, 1) for name in self.comps},
                "steps": alg.steps() if alg is not None else state.k,

@@ -25,9 +25,11 @@ from ..errors import FmiError, OptionsError, SessionError, SystemCheckError
 from ..fmi import FmuComponent, LogRouter, open_fmu
 from ..system.checks import parameter_problems, structure_problems
 from ..system.model import System
+from .algorithms import refusals
 from .grid import grid_of
 from .options import RunOptions
 from .run import Run
+from .schemes import scheme_of
 from .wiring import Wiring
 
 __all__ = ["POLICIES", "Session", "simulate"]
@@ -109,12 +111,9 @@ class Session:
         if self._wiring is None:
             self._wiring = Wiring.of(self.system, self.mds)
         self._wiring.check_rates(grid.rates)
-        if grid.control is not None:
-            stateless = [f"{n} ({c.path})" for n, c in self.comps.items() if not c.md.coSimulation.canGetAndSetFMUstate]
-            if stateless:
-                raise OptionsError("error-controlled steps roll FMUs back, which needs canGetAndSetFMUstate "
-                                   "(canGetAndSetFMUState in FMI 3.0); "
-                                   f"these FMUs cannot save their state: {', '.join(stateless)}")
+        refused = refusals(scheme_of(options.algorithm), grid, self.comps)  # what the algorithm needs of the FMUs
+        if refused:
+            raise OptionsError("; ".join(refused))
         problems = self._structure + parameter_problems(system, self.mds)
         for check in options.checks:  # a model's own rules, e.g. its parameter classes' bounds
             problems += check(system, self.mds)

@@ -36,7 +36,19 @@ from .archive import EXTRACTIONS, Lease
 from .kinds import element_names, shape, size, unrecordable, unsupported
 from .ports import BUFFERS, ConvertingPort, Port, ValuesPort
 
-__all__ = ["FmuComponent", "shared_signatures"]
+__all__ = ["FmuComponent", "shared_signatures", "terminated_message"]
+
+_HOW_ASKED = {"fmi2": "fmi2DoStep returned discard with fmi2Terminated",
+              "fmi3": "terminateSimulation of fmi3DoStep"}
+
+
+def terminated_message(name: str, reached: float, detail: str = "", fmi: str = "fmi2") -> str:
+    """How a run ends when the FMU ``name`` asked to end the simulation at ``reached`` [s], with its newest
+    messages (``detail``): FMI 2.0's fmi2Discard with fmi2Terminated, or FMI 3.0's ``terminateSimulation``
+    (``fmi="fmi3"``)."""
+    return (f"{name}: asked to end the simulation ({_HOW_ASKED[fmi]}) at "
+            f"t = {reached:.9g} s" + (f": {detail}" if detail else ""))
+
 
 # Instances that can never be freed (they failed fatally, or hang in a call), with the callbacks
 # they were given: FMI requires those to outlive the instance, and such an instance lives as long

@@ -26,22 +26,15 @@ from fmpy.fmi2 import (
 )
 
 from ..errors import FmuLoadError, Outcome, RunEnded, status_label
-from .base import FmuComponent, shared_signatures
+from .base import FmuComponent, shared_signatures, terminated_message
 
-__all__ = ["Fmi2Component", "LogRouter", "terminated_message"]
+__all__ = ["Fmi2Component", "LogRouter"]
 
 _CO_SIMULATION = 1  # fmi2Type fmi2CoSimulation
 _LAST_SUCCESSFUL_TIME, _TERMINATED = 2, 3  # fmi2StatusKind
 
 # fmpy's printing logger, kept alive so that it can be put back as the process's message sink
 _PRINT_LOGGER = fmi2CallbackLoggerTYPE(printLogMessage)
-
-
-def terminated_message(name: str, reached: float, detail: str = "") -> str:
-    """How a run ends when the FMU ``name`` returned fmi2Discard with fmi2Terminated, at ``reached`` [s],
-    with its newest messages (``detail``)."""
-    return (f"{name}: asked to end the simulation (fmi2DoStep returned discard with fmi2Terminated) at "
-            f"t = {reached:.9g} s" + (f": {detail}" if detail else ""))
 
 
 def _add_logger_proxy(callbacks: fmi2CallbackFunctions) -> None:

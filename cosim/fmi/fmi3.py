@@ -6,8 +6,10 @@ What FMI 3.0 has of its own:
   for Float64 and Float32, ``Integer`` for the eight integer types, ``Boolean``, ``String``,
   ``Enumeration``). Where an FMU's type is the engine's buffer type (Float64, Int32) a port calls
   the FMU on that buffer directly, as for FMI 2.0; otherwise it converts
-  (:class:`cosim.fmi.ports.ConvertingPort`). Arrays, Binary and Clock variables are refused by the
-  checks (:func:`cosim.fmi.kinds.unsupported`).
+  (:class:`cosim.fmi.ports.ConvertingPort`). Arrays of fixed dimensions move element by element and
+  are recorded one column per element; arrays sized by structural parameters, Clock variables, and
+  connections or settings of Binary variables and String arrays are refused by the checks
+  (:func:`cosim.fmi.kinds.unsupported`).
 * **Messages.** FMI 3.0's logger gets no instance name, and its messages are not printf formats:
   each instance has a callback of its own that appends to its messages.
 * **Stepping.** ``fmi3DoStep`` is called with ``noSetFMUStatePriorToCurrentPoint`` true (false when
@@ -41,7 +43,7 @@ from fmpy.fmi3 import (
 )
 
 from ..errors import FmiError, Outcome, RunEnded, status_label
-from .base import FmuComponent, shared_signatures
+from .base import FmuComponent, shared_signatures, terminated_message
 
 __all__ = ["NATIVE", "Fmi3Component"]
 
@@ -117,9 +119,8 @@ class Fmi3Component(FmuComponent):
         if terminate.value and status <= 2:
             detail = self.last_message()
             reached = last.value if t < last.value <= t + h else t + h
-            message = (f"{self.name}: asked to end the simulation (terminateSimulation of fmi3DoStep) at "
-                       f"t = {reached:.9g} s" + (f": {detail}" if detail else ""))
-            raise RunEnded(Outcome("terminated", message, self.name, reached))
+            raise RunEnded(Outcome("terminated", terminated_message(self.name, reached, detail, "fmi3"), self.name,
+                                   reached))
         if status:
             self.check("fmi3DoStep", status)
         if early.value:

@@ -26,6 +26,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..engine.schemes import DEFAULT_ALGORITHM
 from ..errors import MissingExtra, SweepError
 from ..observe.progress import RunProgress
 from .table import RunsTable, write_atomic
@@ -99,7 +100,7 @@ def _write_json(path: Path, data: dict) -> None:
 
 
 def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: float, step: float,
-          algorithm: str = "gauss-seidel", timeout: float = 3600.0, workers: int | None = None,
+          algorithm: str = DEFAULT_ALGORITHM, timeout: float = 3600.0, workers: int | None = None,
           scheduler: str | None = None, dask_local: bool = False, keep_results: bool = False,
           progress: bool = False, sampled: Iterable[str] = (), resume: bool = False,
           engine: str = "fmu") -> SweepResult:

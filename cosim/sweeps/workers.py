@@ -33,6 +33,8 @@ from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
 from pathlib import Path
 
+from ..engine.schemes import DEFAULT_ALGORITHM
+
 __all__ = ["Job", "WorkerProcess", "serve"]
 
 
@@ -46,7 +48,7 @@ class Job:
     settings: dict[str, str] = field(default_factory=dict)
     stop: float | None = None
     step: float | None = None
-    algorithm: str = "gauss-seidel"
+    algorithm: str = DEFAULT_ALGORITHM
     keep: str | None = None  # folder for the run's results.csv (every 10 ms) and summary.json; else only metrics
 
 

@@ -1,0 +1,48 @@
+"""Jacobi: every component gets its inputs from the outputs at ``t``, every component steps, then every
+output is read (libcosim's fixed-step algorithm).
+
+The order of the calls does not matter to the results; the components are called as the system lists
+them. Each connection carries a delay of one step, which breaks an algebraic loop, so none is solved.
+"""
+
+from __future__ import annotations
+
+from .schedule import Entry, MacroStep, Scheme, SingleStep
+
+__all__ = ["Jacobi"]
+
+
+class Jacobi(Scheme):
+    """Jacobi: inputs from the outputs at the step's start; loops broken by the one-step delay."""
+
+    name = "jacobi"
+    solves_loops = False
+
+    def single_rate(self, entries: list[Entry]) -> SingleStep:
+        pulls, advances, gets = ([e[i] for e in entries] for i in range(3))
+
+        def step(t: float, h: float) -> None:
+            for pull in pulls:
+                pull()
+            for advance in advances:
+                advance(t, h)
+            for get in gets:
+                get()
+
+        return step
+
+    def multi_rate(self, entries: list[Entry], h: float) -> MacroStep:
+        rated = [(e.pull, e.advance, e.get, e.every, e.every * h) for e in entries]
+        gets = [(get, m) for _, _, get, m, _ in rated]
+
+        def step(k: int, t: float) -> None:
+            due = [e for e in rated if k % e[3] == 0]
+            for e in due:
+                e[0]()
+            for e in due:
+                e[1](t, e[4])
+            for get, m in gets:  # every output at the end of its component's step
+                if (k + 1) % m == 0:
+                    get()
+
+        return step
