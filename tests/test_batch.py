@@ -54,46 +54,48 @@ def kernels():
     return compiled_kernels()
 
 
+def _twin(record):
+    """A record of the core as the compiled kernels take it (its named-tuple twin)."""
+    return type(record).compiled(*record.values())
+
+
 def test_the_compiled_kernels_return_the_cores_bits(kernels):
     """Each compiled kernel against the Python function it was compiled from, on random valid inputs."""
-    from cosim.batch.kernel import N_CONTROLLER, N_PLANT
-
-    assert (len(plant.constants(PlantParams())), len(controller.constants(ControllerParams()))) == (N_PLANT,
-                                                                                                   N_CONTROLLER)
     rng = random.Random(3)
     for mode in ("rms", "mean", "per_rotor"):
         pp = PlantParams(m=rng.uniform(0.5, 1.5), A1c=rng.uniform(0, 3), flap_omega=mode, flap_on=mode != "mean")
         cp = ControllerParams(c1=rng.uniform(1, 5), K_ux=rng.uniform(0.2, 2), Ixx=rng.uniform(1e-3, 3e-3))
         mission = Mission(MissionParams(circle_time=rng.uniform(20, 60), counter_clockwise=mode != "rms"))
-        pc, cc = np.array(plant.constants(pp)), np.array(controller.constants(cp))
+        pc, cc = plant.constants(pp), controller.constants(cp)
+        pc_, cc_ = _twin(pc), _twin(cc)
         for _ in range(200):
             x = np.array([rng.gauss(0, 0.5) for _ in range(12)])
             xc = np.array([rng.gauss(0, 0.05) for _ in range(14)])
             w = [rng.uniform(-100, 2000) for _ in range(4)]
-            hd = plant.hold(tuple(pc), *w)
-            assert kernels.plant_hold(pc, *w) == hd
-            assert kernels.plant_rates(pc, hd, x) == plant.rates(tuple(pc), hd, list(x))
-            assert kernels.plant_diagnostics(pc, x, *w) == plant.diagnostics(tuple(pc), list(x), *w)
+            hd = plant.hold(pc, *w)
+            assert kernels.plant_hold(pc_, *w) == hd
+            assert kernels.plant_rates(pc_, hd, x) == plant.rates(pc, hd, list(x))
+            assert kernels.plant_diagnostics(pc_, x, *w) == plant.diagnostics(pc, list(x), *w)
             t = rng.uniform(-1, 75)
             ref = mission.reference(t)
             c, a = mission.climb_spline, mission.angle_spline
             assert kernels.trajectory_mission_reference(
-                t, np.array(mission.geometry), np.array(c.breaks), np.array(c.coeffs), c.last, np.array(a.breaks),
+                t, _twin(mission.geometry), np.array(c.breaks), np.array(c.coeffs), c.last, np.array(a.breaks),
                 np.array(a.coeffs), a.last) == ref
-            code, value, held = controller.hold(tuple(cc), list(x), ref)
-            assert kernels.controller_hold(cc, x, np.array(ref)) == (code, value, held)
+            code, value, held = controller.hold(cc, list(x), ref)
+            compiled_hold = kernels.controller_hold(cc_, x, np.array(ref))
+            assert compiled_hold[:2] == (code, value) and tuple(compiled_hold[2]) == held.values()
             # the loop hands the controller the plant's alpha: the same bits as its own
             s = rotation.trig(x[3], x[4], x[5])
-            alpha = plant.diagnostics(tuple(pc), list(x), *w)[3]
-            assert kernels.controller_hold_from(cc, x, np.array(ref), s, rotation.matrix(s), alpha) == (code, value,
-                                                                                                       held)
-            rates = controller.law_rates(tuple(cc), held, list(xc))
-            compiled = kernels.controller_law_rates(cc, held, xc)
+            alpha = plant.diagnostics(pc, list(x), *w)[3]
+            assert kernels.controller_hold_from(cc_, x, np.array(ref), s, rotation.matrix(s), alpha) == compiled_hold
+            rates = controller.law_rates(cc, held, list(xc))
+            compiled = kernels.controller_law_rates(cc_, compiled_hold[2], xc)
             assert compiled[:3] == rates[:3] or math.isnan(rates[2])
             assert compiled[3] == rates[3] or rates[0] != 0
             if rates[0] == 0:
-                assert kernels.controller_law_outputs(cc, held, xc, rates[2]) == controller.law_outputs(
-                    tuple(cc), held, list(xc), rates[2])
+                assert kernels.controller_law_outputs(cc_, compiled_hold[2], xc, rates[2]) == controller.law_outputs(
+                    cc, held, list(xc), rates[2])
 
 
 def _numeric(row):

@@ -213,8 +213,8 @@ def test_two_builds_from_different_sources_run_their_own_code(built_fmus, tmp_pa
     shutil.copytree(ROOT / "fmus", src, ignore=shutil.ignore_patterns("__pycache__"))
     core = src / "core" / "plant.py"
     text = core.read_text()
-    assert "/ m - g," in text
-    core.write_text(text.replace("/ m - g,", "/ m - 2.0 * g,"))  # doubled gravity
+    assert "/ m - c.g," in text
+    core.write_text(text.replace("/ m - c.g,", "/ m - 2.0 * c.g,"))  # doubled gravity
     other = build("plant", tmp_path / "other", package=src)
     with opened(built_fmus["plant"], "a") as a, opened(other, "b") as b:
         a.init()

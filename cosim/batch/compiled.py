@@ -1,9 +1,11 @@
 """The model core's kernels compiled by numba: the very functions of :mod:`fmus.core`, not a copy.
 
 Each kernel of ``fmus.core.plant.KERNELS``, ``controller.KERNELS`` and ``trajectory.KERNELS`` (and
-the rotation and the mixer they call) is compiled in nopython mode. A kernel calls others through
+the rotation and the mixer they call), and the mission's (:mod:`cosim.quadrotor.mission_kernel`), is
+compiled in nopython mode. A kernel calls others through
 its module's globals; the compiled one is given a copy of those globals in which every callee is its
-compiled version, so the code object, and with it every operation in its order, is the core's.
+compiled version and every record class (:func:`fmus.core.records.record`) its named-tuple twin, so
+the code object, and with it every operation in its order, is the core's.
 
 Compiled code is cached on disk (numba's ``cache=True``) in a folder named after the core's sources
 and the numba version (:func:`cache_folder`): an edit of any core module compiles afresh, as the
@@ -23,14 +25,16 @@ from typing import Any
 
 import numba
 
-from fmus.core import controller, mixer, plant, rotation, trajectory
+from fmus.core import controller, layout, mixer, plant, records, rotation, trajectory
+
+from ..quadrotor import mission_kernel
 
 __all__ = ["JIT", "cache_folder", "compiled_kernels"]
 
 JIT: dict[str, Any] = {"cache": True, "error_model": "numpy", "fastmath": False}
 """numba's options for every compiled function of the batch engine: IEEE arithmetic, NaN for 0/0."""
 
-_SOURCES = (rotation, mixer, plant, controller, trajectory)
+_SOURCES = (layout, records, rotation, mixer, plant, controller, trajectory, mission_kernel)
 
 
 def cache_folder() -> Path:
@@ -46,11 +50,13 @@ def cache_folder() -> Path:
 
 def _compile(func: Callable, done: dict[Callable, Any]) -> Any:
     """``func`` compiled, each global it calls that is a kernel compiled already (a key of ``done``, by
-    identity) replaced by its compiled version."""
+    identity) replaced by its compiled version, and each record class it builds by the record's twin."""
     scope = dict(func.__globals__)
     for name in func.__code__.co_names:
         callee = scope.get(name)
-        if callable(callee) and callee in done:
+        if isinstance(callee, type) and hasattr(callee, "compiled"):
+            scope[name] = callee.compiled
+        elif callable(callee) and callee in done:
             scope[name] = done[callee]
     clone = types.FunctionType(func.__code__, scope, func.__name__, func.__defaults__, func.__closure__)
     clone.__module__, clone.__qualname__, clone.__doc__ = func.__module__, func.__qualname__, func.__doc__
@@ -62,9 +68,11 @@ def compiled_kernels() -> types.SimpleNamespace:
     numba.config.CACHE_DIR = str(cache_folder())
     done: dict[Callable, Any] = {}  # the core's function -> its compiled version; callees come first
     out: dict[str, Any] = {}
-    chains = (("rotation", (rotation.trig, rotation.matrix, rotation.rotation, rotation.body_velocity)),
+    chains = (("rotation", (rotation.trig, rotation.matrix, rotation.rotation, rotation.body_velocity,
+                            rotation.cos_tilt)),
               ("mixer", (mixer.controls, mixer.speeds_sq)), ("plant", plant.KERNELS),
-              ("controller", controller.KERNELS), ("trajectory", trajectory.KERNELS))
+              ("controller", controller.KERNELS), ("trajectory", trajectory.KERNELS),
+              ("mission", mission_kernel.KERNELS))
     for module, kernels in chains:
         for func in kernels:
             done[func] = out[f"{module}_{func.__name__}"] = _compile(func, done)

@@ -7,8 +7,10 @@ from typing import Any
 
 import numpy as np
 
+from ..engine.gauss_seidel import GaussSeidel
 from ..quadrotor.checks import project_component
 from ..quadrotor.mission import tilt_bound
+from ..quadrotor.mission_kernel import BOX, MAX_TILT_DEG
 from ..quadrotor.system import COMPONENTS, default_system
 from ..system.model import System
 from .fleet import Fleet, supports
@@ -30,7 +32,7 @@ def unsupported(names: Sequence[str]) -> list[str]:
 
 
 def refusals(system: System, mds: Mapping[str, Any], names: Sequence[str],
-             algorithm: str = "gauss-seidel") -> list[str]:
+             algorithm: str = GaussSeidel.name) -> list[str]:
     """Why the batch engine cannot fly ``system`` with the parameters ``names`` varied (empty: it can).
 
     The batch engine flies the default system alone: this project's plant, controller and trajectory
@@ -58,8 +60,8 @@ def refusals(system: System, mds: Mapping[str, Any], names: Sequence[str],
     if system.rates:
         why.append(f"the batch engine steps every component at the base step; this system has rates "
                    f"({', '.join(f'{n}={r:g} s' for n, r in sorted(system.rates.items()))})")
-    if algorithm != "gauss-seidel":
-        why.append(f"the batch engine runs Gauss-Seidel only, not {algorithm}")
+    if algorithm != GaussSeidel.name:  # the scheme of cosim.batch.kernel's loop
+        why.append(f"the batch engine runs {GaussSeidel.name} only, not {algorithm}")
     fixed = [f"{n}.{p}" for n, comp in sorted(system.components.items()) for p in comp.parameters]
     bad = unsupported(sorted(set(names) | set(fixed)))
     if bad:
@@ -68,7 +70,7 @@ def refusals(system: System, mds: Mapping[str, Any], names: Sequence[str],
 
 
 def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: float, steps: int,
-                 max_tilt_deg: float = 80.0, box: float = 1000.0) -> list[dict]:
+                 max_tilt_deg: float = MAX_TILT_DEG, box: float = BOX) -> list[dict]:
     """Fly ``vehicles`` from ``start`` over ``steps`` communication steps of ``step`` [s]; their summaries.
 
     Parameters
@@ -90,7 +92,7 @@ def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: f
     import numba
 
     from .fleet import summaries
-    from .kernel import METRICS, ROW, fly, reference_tables
+    from .kernel import METRICS, N_REF, ROW, fly, reference_tables
 
     fleet = Fleet.of(vehicles, step)
     n = len(vehicles)
@@ -104,9 +106,9 @@ def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: f
             m = [a[missions] for a in (f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al)]
             table = reference_tables(*m, float(start), float(step), int(steps))
             if not np.isfinite(table).all():  # the loop computes it and finds where
-                table = np.empty((0, 1, 12))
+                table = np.empty((0, 1, N_REF))
         else:
-            table = np.empty((0, 1, 12))
+            table = np.empty((0, 1, N_REF))
         with numba.parallel_chunksize(GRAB):
             fly(f.pc, f.cc, f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al, table, tix, f.xp0, f.xc0, f.nsp, f.nsc,
                 float(start), float(step), int(steps), bound, float(max_tilt_deg), float(box), status, kend, detail,

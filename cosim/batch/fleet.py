@@ -28,10 +28,11 @@ from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_OUTPUTS
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission
 
-from ..fmi.fmi2 import terminated_message
+from ..fmi.base import terminated_message
 from ..observe.guard import non_finite_message
-from ..quadrotor.mission import box_message, tilt_message, tilt_of_cos
-from .kernel import METRICS, N_CONTROLLER, N_PLANT, ROW
+from ..quadrotor.mission import box_message, tally_summary, tilt_message
+from ..quadrotor.mission_kernel import MissionTally
+from .kernel import BOX, CONTROLLER_FAILED, METRICS, NON_FINITE, PLANT_FAILED, ROW, ROW_PARTS, SINGULAR, TILT
 
 __all__ = ["COLUMNS", "Fleet", "summaries", "supports"]
 
@@ -40,12 +41,23 @@ _STATES = {"plant": PLANT_STATE, "controller": CONTROLLER_STATE}
 _INTERVALS = 5  # of an s-curve spline, at most
 _DEFAULTS = {c: cls() for c, cls in _CLASSES.items()}
 
-COLUMNS = (tuple(f"trajectory.{n}" for n in REFERENCE.names) + tuple(f"plant.{n}" for n in PLANT_STATE.names)
-           + tuple(f"plant.{n}" for n in PLANT_OUTPUTS.names) + tuple(f"plant.der_{n}" for n in PLANT_STATE.names)
-           + tuple(f"controller.{n}" for n in CONTROLLER_OUTPUTS.names)
-           + tuple(f"controller.der_{n}" for n in CONTROLLER_STATE.names))
+_PARTS = {"reference": ("trajectory.", REFERENCE), "plant_state": ("plant.", PLANT_STATE),
+          "plant_outputs": ("plant.", PLANT_OUTPUTS), "plant_derivatives": ("plant.der_", PLANT_STATE),
+          "controller_outputs": ("controller.", CONTROLLER_OUTPUTS),
+          "controller_derivatives": ("controller.der_", CONTROLLER_STATE)}
+COLUMNS = tuple(prefix + n for part in ROW_PARTS for prefix, layout in [_PARTS[part]] for n in layout.names)
 """The watched outputs of the default system in the order of a run's sample (the rows of ``rows``)."""
-assert len(COLUMNS) == ROW
+assert len(COLUMNS) == ROW and tuple(_PARTS) == tuple(ROW_PARTS)
+
+
+def _part(row: np.ndarray, part: str) -> np.ndarray:
+    """The values of the part ``part`` (:data:`~cosim.batch.kernel.ROW_PARTS`) of a sample's row."""
+    start = 0
+    for name, n in ROW_PARTS.items():
+        if name == part:
+            return row[start:start + n]
+        start += n
+    raise KeyError(part)
 
 
 def supports(name: str) -> bool:
@@ -75,12 +87,12 @@ def _component(comp: str, values: Mapping[str, object], made: dict[tuple, dict])
     if part is None:
         params = with_changes(_DEFAULTS[comp], changes)
         if comp == "plant":
-            part = {"pc": plant.constants(params)}
+            part = {"pc": plant.constants(params).values()}
         elif comp == "controller":
-            part = {"cc": controller.constants(params)}
+            part = {"cc": controller.constants(params).values()}
         else:
             mission = Mission(params)
-            part = {"geo": mission.geometry}
+            part = {"geo": mission.geometry.values()}
             for prefix, spline in (("c", mission.climb_spline), ("a", mission.angle_spline)):
                 b, c, last = _spline_rows(spline, _INTERVALS)
                 part.update({f"{prefix}b": b, f"{prefix}cf": c, f"{prefix}l": last})
@@ -134,11 +146,7 @@ class Fleet:
             for comp, key in (("plant", "nsp"), ("controller", "nsc")):
                 rows[key].append(substeps(h, float(split[comp].get("max_step", MAX_STEP)))[0])
         ints = {"cl", "al", "nsp", "nsc"}
-        fleet = cls(**{k: np.asarray(v, dtype=np.int64 if k in ints else np.float64) for k, v in rows.items()})
-        if vehicles and (fleet.pc.shape[1], fleet.cc.shape[1]) != (N_PLANT, N_CONTROLLER):
-            raise RuntimeError(f"the core's constants have {fleet.pc.shape[1]} and {fleet.cc.shape[1]} values; "
-                               f"cosim.batch.kernel reads {N_PLANT} and {N_CONTROLLER}: update N_PLANT, N_CONTROLLER")
-        return fleet
+        return cls(**{k: np.asarray(v, dtype=np.int64 if k in ints else np.float64) for k, v in rows.items()})
 
 
     def missions(self) -> tuple[np.ndarray, np.ndarray]:
@@ -150,18 +158,15 @@ class Fleet:
         return first, index.reshape(n).astype(np.int64)
 
 
-def _num(v: float) -> float | None:
-    return v if math.isfinite(v) else None
-
-
 def _failed_step(code: int, t: float, row: np.ndarray, detail: np.ndarray) -> str:
     """The FMU route's message for a step that a component ended (its ``do_step`` returned false)."""
-    comp = "plant" if code == 4 else "controller"
-    if code == 5:
+    comp = "plant" if code == PLANT_FAILED else "controller"
+    if code == SINGULAR:
         why = step_failed(t, ZeroDivisionError(controller.singular_message(int(detail[1]), float(detail[0]))))
     else:
-        names, values = ((PLANT_STATE.names + PLANT_OUTPUTS.names, row[12:30]) if code == 4 else
-                         (CONTROLLER_STATE.names, row[61:75]))
+        names, values = ((PLANT_STATE.names + PLANT_OUTPUTS.names,
+                          np.concatenate([_part(row, "plant_state"), _part(row, "plant_outputs")]))
+                         if code == PLANT_FAILED else (CONTROLLER_STATE.names, _part(row, "controller_derivatives")))
         why = not_finite_after_step(t, [n for n, v in zip(names, values, strict=True) if not math.isfinite(v)])
     return terminated_message(comp, t, f"{comp}: {why}")
 
@@ -173,23 +178,17 @@ def summaries(status: np.ndarray, kend: np.ndarray, detail: np.ndarray, metrics:
     for i in range(status.shape[0]):
         code, k = int(status[i]), int(kend[i])
         t = t0 + k * h
-        m = [float(v) for v in metrics[i]]
         summary = {"status": "completed", "message": "", "t_end": t}
-        if code == 1:
+        if code == NON_FINITE:
             bad = [c for c, v in zip(COLUMNS, rows[i], strict=True) if not math.isfinite(v)]
             summary.update(status="diverged", message=non_finite_message(t, bad))
-        elif code == 2:
-            summary.update(status="diverged", message=tilt_message(tilt_of_cos(float(detail[i, 0])), max_tilt_deg, t))
-        elif code == 3:
+        elif code == TILT:
+            summary.update(status="diverged", message=tilt_message(float(detail[i, 0]), max_tilt_deg, t))
+        elif code == BOX:
             summary.update(status="diverged", message=box_message(float(detail[i, 0]), box, t))
-        elif code in (4, 5, 6):
+        elif code in (PLANT_FAILED, SINGULAR, CONTROLLER_FAILED):
             summary.update(status="terminated", message=_failed_step(code, t, rows[i], detail[i]))
-        summary["mission"] = {
-            "max_abs_error": {axis: _num(v) for axis, v in zip(("x", "y", "z", "psi"), m[:4], strict=True)},
-            "max_tilt_deg": tilt_of_cos(m[4]) if m[4] <= 1.0 else 0.0,
-            "rotor_speed_sq_min_rpm2": _num(m[5]), "rotor_speed_sq_max_rpm2": _num(m[6]),
-            "clipped_samples": int(m[7]),
-        }
+        summary["mission"] = tally_summary(MissionTally(*(float(v) for v in metrics[i])))
         out.append(summary)
     assert metrics.shape[1] == len(METRICS)
     return out

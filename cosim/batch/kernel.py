@@ -1,8 +1,9 @@
 """The batch engine's flight loop: every vehicle of a chunk through the FMU route's scheme, compiled.
 
 :func:`fly` takes the vehicles in parallel (numba's ``prange``, one thread per core); each vehicle
-runs its whole flight in a loop of plain floats, with nothing allocated per step. The scheme is the
-one ``quadfmu simulate`` runs with the three FMUs under Gauss-Seidel (``t_k = t0 + k*h``):
+runs its whole flight in a loop of plain floats, with nothing allocated per step. The scheme is
+:class:`cosim.engine.gauss_seidel.GaussSeidel`'s, as ``quadfmu simulate`` runs it with the three FMUs
+in the default system's dependency order (``t_k = t0 + k*h``):
 
 1. the trajectory publishes its reference at ``t_k + h``;
 2. the plant integrates over ``[t_k, t_k + h]`` with the rotor speeds of the controller's last
@@ -11,7 +12,8 @@ one ``quadfmu simulate`` runs with the three FMUs under Gauss-Seidel (``t_k = t0
    step with them held, and gives its outputs at the new state;
 4. the sample at ``t_k + h``: every watched output (the reference, the plant's state, diagnostics
    and derivatives, the controller's outputs and derivatives) must be finite, then the mission's
-   metrics are updated and its tilt and box guards applied.
+   kernel (:func:`cosim.quadrotor.mission_kernel.mission_sample`, the one the FMU route's observer
+   calls) updates its metrics and applies its tilt and box guards.
 
 The step functions are the core's own kernels (:mod:`cosim.batch.compiled`). What each vehicle ends
 with is coded in ``status`` (:data:`STATUS`); :mod:`cosim.batch.fleet` turns it into the FMU
@@ -28,32 +30,81 @@ from numba.core import types
 from numba.extending import intrinsic
 from numba.np.unsafe.ndarray import to_fixed_tuple
 
+from fmus.core.controller import ControllerConstants
+from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_OUTPUTS, PLANT_STATE, REFERENCE
+from fmus.core.plant import PlantConstants
+from fmus.core.trajectory import MissionGeometry
+
+from ..quadrotor.mission_kernel import BOX_CODE, TILT_CODE, MissionTally
 from .compiled import JIT, compiled_kernels
 
-__all__ = ["METRICS", "ROW", "STATUS", "fly", "reference_tables"]
+__all__ = ["METRICS", "ROW", "ROW_PARTS", "STATUS", "fly", "reference_tables"]
 
 _K = compiled_kernels()
-N_PLANT, N_CONTROLLER = 16, 42  # the lengths of plant.constants and controller.constants (Fleet checks them)
-trig, matrix = _K.rotation_trig, _K.rotation_matrix
+trig, matrix, cos_tilt = _K.rotation_trig, _K.rotation_matrix, _K.rotation_cos_tilt
 plant_hold, plant_rates, plant_rates_at, plant_diagnostics_at = (_K.plant_hold, _K.plant_rates, _K.plant_rates_at,
                                                                  _K.plant_diagnostics_at)
 controller_hold_at, controller_hold_from = _K.controller_hold_at, _K.controller_hold_from
 controller_rates, controller_outputs = _K.controller_law_rates, _K.controller_law_outputs
 mission_reference = _K.trajectory_mission_reference
+mission_sample, extremes, initial_tally = _K.mission_mission_sample, _K.mission_extremes, _K.mission_initial_tally
 
+COMPLETED, NON_FINITE, TILT, BOX, PLANT_FAILED, SINGULAR, CONTROLLER_FAILED = range(7)
 STATUS = ("completed", "non-finite output", "tilt", "box", "plant outputs not finite after its step",
           "controller singular in its step", "controller state not finite after its step")
 """What ``status[i]`` codes: the run's end (0 completed, 1-3 diverged at a sample, 4-6 a component's step failed).
 
 The row of a vehicle that ended with 4 holds the plant's state and diagnostics after the step in
 their places; with 6, the controller's state in the place of its derivatives."""
-METRICS = ("max_abs_error_x", "max_abs_error_y", "max_abs_error_z", "max_abs_error_psi", "min_cos_tilt",
-           "rotor_speed_sq_min_rpm2", "rotor_speed_sq_max_rpm2", "clipped_samples")
-"""The columns of ``metrics``: the running extremes of the mission's observer."""
-ROW = 75  # reference 12, plant state 12, diagnostics 6, plant derivatives 12, controller outputs 19 and derivatives 14
-_RAD_TO_DEG = 180.0 / math.pi  # what math.degrees multiplies by
-_NAN19 = (math.nan,) * 19
-_NAN14 = (math.nan,) * 14
+assert (TILT, BOX, BOX_CODE) == (STATUS.index("tilt"), STATUS.index("box"), TILT_CODE + 1)  # the guards' ends
+METRICS = MissionTally.compiled._fields
+"""The columns of ``metrics``: the mission's tally (:class:`~cosim.quadrotor.mission_kernel.MissionTally`)."""
+
+ROW_PARTS = {"reference": len(REFERENCE), "plant_state": len(PLANT_STATE), "plant_outputs": len(PLANT_OUTPUTS),
+             "plant_derivatives": len(PLANT_STATE), "controller_outputs": len(CONTROLLER_OUTPUTS),
+             "controller_derivatives": len(CONTROLLER_STATE)}
+"""The parts of a sample's row of watched outputs, in order, and their lengths."""
+_OFFSETS = [0]
+for _n in ROW_PARTS.values():
+    _OFFSETS.append(_OFFSETS[-1] + _n)
+ROW = _OFFSETS[-1]
+"""The length of a sample's row (:data:`ROW_PARTS`)."""
+_REF0, _XP0, _DG0, _DER0, _Y0, _DXC0, _END = _OFFSETS  # where each part begins (globals: numba's constants)
+del _n, _OFFSETS
+
+N_PLANT, N_CONTROLLER, N_GEOMETRY = (len(r.compiled._fields) for r in (PlantConstants, ControllerConstants,
+                                                                         MissionGeometry))
+N_PSTATE, N_CSTATE, N_REF = len(PLANT_STATE), len(CONTROLLER_STATE), len(REFERENCE)
+# the signals the loop reads by name: the plant's state and diagnostics, the controller's outputs
+_X, _Y, _Z, _PHI, _THETA, _PSI = PLANT_STATE.indices("x", "y", "z", "phi", "theta", "psi")
+_ALPHA, _CLIPPED = PLANT_OUTPUTS.indices("alpha", "clipped")
+_W1, _W2, _W3, _W4 = CONTROLLER_OUTPUTS.indices("omega1", "omega2", "omega3", "omega4")
+_SQ1, _SQ2, _SQ3, _SQ4 = CONTROLLER_OUTPUTS.indices("omega_sq1", "omega_sq2", "omega_sq3", "omega_sq4")
+_EX, _EY, _EZ, _EPSI, _SAT = CONTROLLER_OUTPUTS.indices("e_x", "e_y", "e_z", "e_psi", "saturated")
+_NAN_Y = (math.nan,) * len(CONTROLLER_OUTPUTS)
+_NAN_DXC = (math.nan,) * N_CSTATE
+
+
+def _as_record(cls: type):
+    """An intrinsic that views a tuple of floats as the compiled twin of the record ``cls`` (the same struct)."""
+    twin = cls.compiled
+    n = len(twin._fields)
+
+    @intrinsic
+    def view(typingctx, tup):
+        if not (isinstance(tup, types.UniTuple) and tup.dtype == types.float64 and tup.count == n):
+            raise numba.core.errors.TypingError(f"{twin.__name__} is {n} floats, got {tup}")
+
+        def codegen(context, builder, signature, args):
+            return args[0]
+
+        return types.NamedUniTuple(types.float64, n, twin)(tup), codegen
+
+    return view
+
+
+_plant_constants, _controller_constants, _geometry = (_as_record(r) for r in (PlantConstants, ControllerConstants,
+                                                                               MissionGeometry))
 
 
 @numba.njit(inline="always", **JIT)
@@ -148,12 +199,6 @@ def _controller_step(c, hd, x, h, n):
 
 
 @numba.njit(inline="always", **JIT)
-def _worse(largest, e):
-    """The running largest error after ``e``: a NaN, once seen, stays (as ``MissionMetrics`` keeps it)."""
-    return e if (e > largest or e != e) else largest
-
-
-@numba.njit(inline="always", **JIT)
 def _finite(values) -> bool:
     for v in values:
         if not math.isfinite(v):
@@ -166,8 +211,18 @@ def _outputs(c, hd, xc):
     """The controller's outputs and derivatives as its FMU gives them: NaN where the law is singular."""
     code, _, U1, dxc = controller_rates(c, hd, xc)
     if code:
-        return _NAN19, dxc
+        return _NAN_Y, dxc
     return controller_outputs(c, hd, xc, U1), dxc
+
+
+@numba.njit(inline="always", **JIT)
+def _extent(xp):
+    """The largest absolute world coordinate [m], as ``max(map(abs, (x, y, z)))``."""
+    extent = abs(xp[_X])
+    for v in (abs(xp[_Y]), abs(xp[_Z])):
+        if v > extent:
+            extent = v
+    return extent
 
 
 @numba.njit(inline="always", **JIT)
@@ -185,34 +240,36 @@ def reference_tables(geo, cb, ccf, cl, ab, acf, al, t0, h, nsteps):
 
     Row ``k + 1`` is the reference at ``(t0 + k*h) + h``, the time its FMU is given at the end of step ``k``.
     """
-    out = np.empty((geo.shape[0], nsteps + 1, 12))
+    out = np.empty((geo.shape[0], nsteps + 1, N_REF))
     for m in numba.prange(geo.shape[0]):
+        g = _geometry(to_fixed_tuple(geo[m], N_GEOMETRY))
         for k in range(nsteps + 1):
             t = t0 if k == 0 else (t0 + (k - 1) * h) + h
-            _load(mission_reference(t, geo[m], cb[m], ccf[m], cl[m], ab[m], acf[m], al[m]), out[m, k])
+            _load(mission_reference(t, g, cb[m], ccf[m], cl[m], ab[m], acf[m], al[m]), out[m, k])
     return out
 
 
 @numba.njit(**JIT)
 def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
              tilt_limit, box, status, kend, detail, metrics, rows):
-    # the constants as tuples, which the kernels unpack for free (an array row would be loaded whole at each call)
-    cp_, cc_, g, ix = to_fixed_tuple(pc[i], N_PLANT), to_fixed_tuple(cc[i], N_CONTROLLER), geo[i], tix[i]
+    # the constants as records, which the kernels read for free (an array row would be loaded whole at each call)
+    cp_ = _plant_constants(to_fixed_tuple(pc[i], N_PLANT))
+    cc_ = _controller_constants(to_fixed_tuple(cc[i], N_CONTROLLER))
+    g, ix = _geometry(to_fixed_tuple(geo[i], N_GEOMETRY)), tix[i]
     cb_, ccf_, cl_, ab_, acf_, al_ = cb[i], ccf[i], cl[i], ab[i], acf[i], al[i]
-    xp, xc = to_fixed_tuple(xp0[i], 12), to_fixed_tuple(xc0[i], 14)
-    err = (0.0, 0.0, 0.0, 0.0)
-    min_cos, sq_min, sq_max, clipped = math.inf, math.inf, -math.inf, 0
+    xp, xc = to_fixed_tuple(xp0[i], N_PSTATE), to_fixed_tuple(xc0[i], N_CSTATE)
+    tally = initial_tally()
     ref = _reference(0, t0, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_)
-    s = trig(xp[3], xp[4], xp[5])  # the attitude's sines and cosines, shared by everything evaluated at xp
+    s = trig(xp[_PHI], xp[_THETA], xp[_PSI])  # the attitude's sines and cosines, shared by all evaluated at xp
     R = matrix(s)
     code, _, hd = controller_hold_at(cc_, xp, ref, s)
-    y, dxc = _NAN19, _NAN14
+    y, dxc = _NAN_Y, _NAN_DXC
     if code == 0:
         y, dxc = _outputs(cc_, hd, xc)
-    w1, w2, w3, w4 = y[0], y[1], y[2], y[3]  # the plant's inputs: the rotor speeds it steps with
+    w1, w2, w3, w4 = y[_W1], y[_W2], y[_W3], y[_W4]  # the plant's inputs: the rotor speeds it steps with
     hdp = plant_hold(cp_, w1, w2, w3, w4)
     dg = plant_diagnostics_at(cp_, xp, w1, w2, w3, w4, R)
-    end, k, value = 0, 0, 0.0
+    end, k, value = COMPLETED, 0, 0.0
     while True:
         t = t0 + k * h
         # the sample at t: every watched output finite, then the mission's observer
@@ -222,79 +279,55 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
         if not (_finite(der) and _finite(y) and _finite(dxc) and (k > 0 or (_finite(xp) and _finite(dg)))
                 and (table.shape[0] > 0 or _finite(ref))):
             _row(rows[i], ref, xp, dg, der, y, dxc)
-            end = 1
+            end = NON_FINITE
             break
-        err = (_worse(err[0], abs(y[14])), _worse(err[1], abs(y[15])), _worse(err[2], abs(y[16])),
-               _worse(err[3], abs(y[17])))
-        cos_tilt = s[1] * s[3]  # cos(phi) cos(theta)
-        if cos_tilt < min_cos:
-            min_cos = cos_tilt
-        lo = hi = y[8]
-        for j in range(9, 12):
-            if y[j] < lo:
-                lo = y[j]
-            if y[j] > hi:
-                hi = y[j]
-        if lo < sq_min:
-            sq_min = lo
-        if hi > sq_max:
-            sq_max = hi
-        worst = y[18] if not dg[5] > y[18] else dg[5]  # max(saturated, clipped)
-        if worst > 0.0:
-            clipped += 1
-        if cos_tilt < cos_bound:
-            tilt = _RAD_TO_DEG * math.acos(max(-1.0, min(1.0, cos_tilt)))
-            if tilt > tilt_limit:
-                end, value = 2, cos_tilt
-                break
-        extent = abs(xp[0])
-        for j in (1, 2):
-            if abs(xp[j]) > extent:
-                extent = abs(xp[j])
-        if extent > box:
-            end, value = 3, extent
+        lo, hi = extremes(y[_SQ1], y[_SQ2], y[_SQ3], y[_SQ4])
+        clip = y[_SAT] if not dg[_CLIPPED] > y[_SAT] else dg[_CLIPPED]  # max(saturated, clipped)
+        guard, value, tally = mission_sample(tally, y[_EX], y[_EY], y[_EZ], y[_EPSI], cos_tilt(s), lo, hi, clip,
+                                             _extent(xp), cos_bound, tilt_limit, box)
+        if guard:
+            end = TILT if guard == TILT_CODE else BOX
             break
         if k == nsteps:
             break
         # the macro step from t: trajectory, plant, controller
         ref = _reference(k + 1, t + h, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_)
-        w1, w2, w3, w4 = y[0], y[1], y[2], y[3]
+        w1, w2, w3, w4 = y[_W1], y[_W2], y[_W3], y[_W4]
         hdp = plant_hold(cp_, w1, w2, w3, w4)
         xp = _plant_step(cp_, hdp, xp, h, nsp[i], R)
-        s = trig(xp[3], xp[4], xp[5])
+        s = trig(xp[_PHI], xp[_THETA], xp[_PSI])
         R = matrix(s)
         dg = plant_diagnostics_at(cp_, xp, w1, w2, w3, w4, R)
         if not (_finite(xp) and _finite(dg)):
             _row(rows[i], ref, xp, dg, der, y, dxc)  # the plant's outputs that were not finite, for the message
-            end = 4
+            end = PLANT_FAILED
             break
-        code, value, hd = controller_hold_from(cc_, xp, ref, s, R, dg[3])  # dg[3]: the plant's alpha at xp
+        code, value, hd = controller_hold_from(cc_, xp, ref, s, R, dg[_ALPHA])  # the plant's alpha at xp
         if code == 0:
             code, value, xc = _controller_step(cc_, hd, xc, h, nsc[i])
         if code:
-            end = 5
+            end = SINGULAR
             detail[i, 1] = code
             break
         if not _finite(xc):
             _row(rows[i], ref, xp, dg, der, y, xc)  # the states that were not finite, for the message
-            end = 6
+            end = CONTROLLER_FAILED
             break
         y, dxc = _outputs(cc_, hd, xc)
         k += 1
     status[i], kend[i], detail[i, 0] = end, k, value
-    _load(err, metrics[i, 0:4])
-    metrics[i, 4], metrics[i, 5], metrics[i, 6], metrics[i, 7] = min_cos, sq_min, sq_max, clipped
+    _load(tally, metrics[i])
 
 
 @numba.njit(**JIT)
 def _row(row, ref, xp, dg, der, y, dxc):
-    """The watched outputs of a sample in their order (:data:`ROW` values)."""
-    _load(ref, row[0:12])
-    _load(xp, row[12:24])
-    _load(dg, row[24:30])
-    _load(der, row[30:42])
-    _load(y, row[42:61])
-    _load(dxc, row[61:75])
+    """The watched outputs of a sample in their order (:data:`ROW_PARTS`)."""
+    _load(ref, row[_REF0:_XP0])
+    _load(xp, row[_XP0:_DG0])
+    _load(dg, row[_DG0:_DER0])
+    _load(der, row[_DER0:_Y0])
+    _load(y, row[_Y0:_DXC0])
+    _load(dxc, row[_DXC0:_END])
 
 
 @numba.njit(parallel=True, **JIT)
@@ -309,8 +342,8 @@ def fly(pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t
     and ``tix`` each vehicle's row of it; an empty table has the reference computed in the loop.
     ``cos_bound`` and ``tilt_limit`` [deg] are the tilt guard's, ``box`` [m] the box guard's.
     Written per vehicle: ``status`` (:data:`STATUS`), ``kend`` (grid points passed), ``detail``
-    (the cosine of the tilt, the extent [m] or the vanishing divisor; the singular code),
-    ``metrics`` (:data:`METRICS`) and ``rows`` (the last sample's watched outputs).
+    (the tilt [deg], the extent [m] or the vanishing divisor; the singular code), ``metrics`` (the
+    mission's tally, :data:`METRICS`) and ``rows`` (the last sample's watched outputs).
     """
     for i in numba.prange(pc.shape[0]):
         _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,

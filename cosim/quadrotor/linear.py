@@ -10,11 +10,13 @@ step) and returns ``control.StateSpace`` objects that keep the signal names.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import control as ct
 import numpy as np
@@ -35,22 +37,49 @@ LOOPS = {"z": "U1", "y": "U2", "x": "U3", "psi": "U4"}
 """Each tracked axis and the control channel that closes it (roll moves y, pitch moves x)."""
 
 
+def _parameters(p: Any, component: str) -> tuple[dict[str, Any], Callable[[dict | None], Any]]:
+    """The fields of the parameter dataclass ``p`` as python-control's ``params`` of a system, named
+    ``component.field`` (``plant.m``, ``controller.c1``: an interconnection merges its systems' params, and
+    the controller's model of the vehicle may differ from the plant), and ``resolve(params)``: the
+    parameters a call of the system's functions is given (``p`` itself unless one of its values differs,
+    then a validated copy with those values, kept for the next call)."""
+    prefix = f"{component}."
+    values = {prefix + f.name: getattr(p, f.name) for f in dataclasses.fields(p)}
+    last: list[Any] = [values, p]
+
+    def resolve(params: dict | None) -> Any:
+        if not params:
+            return p
+        own = {k: v for k, v in params.items() if k.startswith(prefix)}
+        if own == last[0]:
+            return last[1]
+        unknown = sorted(set(own) - set(values))
+        if unknown:
+            raise ValueError(f"{type(p).__name__} has no parameter {unknown[0].removeprefix(prefix)!r}")
+        last[:] = [own, dataclasses.replace(p, **{k.removeprefix(prefix): v for k, v in own.items()})]
+        return last[1]
+
+    return values, resolve
+
+
 def plant_system(p: PlantParams | None = None) -> ct.NonlinearIOSystem:
-    """The plant: inputs ``omega1..4`` [rpm], states and outputs the 12 of ``PLANT_STATE``."""
-    p = p or PlantParams()
-    return ct.nlsys(lambda t, x, u, params: np.array(plant.derivatives(t, x, u, p)),
+    """The plant: inputs ``omega1..4`` [rpm], states and outputs the 12 of ``PLANT_STATE``; every field of
+    :class:`~fmus.core.params.PlantParams` as the system's ``params`` (``plant.m``...)."""
+    params, resolve = _parameters(p or PlantParams(), "plant")
+    return ct.nlsys(lambda t, x, u, params: np.array(plant.derivatives(t, x, u, resolve(params))),
                     lambda t, x, u, params: np.asarray(x, dtype=float),
                     states=list(PLANT_STATE.names), inputs=list(PLANT_INPUTS.names),
-                    outputs=list(PLANT_STATE.names), name="plant")
+                    outputs=list(PLANT_STATE.names), name="plant", params=params)
 
 
 def controller_system(p: ControllerParams | None = None) -> ct.NonlinearIOSystem:
-    """The controller: inputs the measured state and the reference, outputs ``CONTROLLER_OUTPUTS``."""
-    p = p or ControllerParams()
-    return ct.nlsys(lambda t, x, u, params: np.array(controller.derivatives(t, x, u, p)),
-                    lambda t, x, u, params: np.array(controller.outputs(t, x, u, p)),
+    """The controller: inputs the measured state and the reference, outputs ``CONTROLLER_OUTPUTS``; every
+    field of :class:`~fmus.core.params.ControllerParams` as the system's ``params`` (``controller.c1``...)."""
+    params, resolve = _parameters(p or ControllerParams(), "controller")
+    return ct.nlsys(lambda t, x, u, params: np.array(controller.derivatives(t, x, u, resolve(params))),
+                    lambda t, x, u, params: np.array(controller.outputs(t, x, u, resolve(params))),
                     states=list(CONTROLLER_STATE.names), inputs=list(PLANT_STATE.names + REFERENCE.names),
-                    outputs=list(CONTROLLER_OUTPUTS.names), name="controller")
+                    outputs=list(CONTROLLER_OUTPUTS.names), name="controller", params=params)
 
 
 def closed_loop_system(pp: PlantParams | None = None, cp: ControllerParams | None = None) -> ct.InterconnectedSystem:
@@ -120,7 +149,7 @@ def trim_closed_loop(pp: PlantParams | None = None, cp: ControllerParams | None 
         warnings.simplefilter("ignore", UserWarning)
         op = ct.find_operating_point(model, x0, ref, input_indices=list(range(len(REFERENCE))), return_result=True)
     states = np.asarray(op.states)
-    residual = float(np.max(np.abs(model._rhs(0.0, states, ref))))
+    residual = float(np.max(np.abs(model.dynamics(0.0, states, ref))))
     return OperatingPoint(states, ref, residual)
 
 
@@ -150,7 +179,7 @@ def jacobians(f: Callable[[np.ndarray, np.ndarray], np.ndarray], g: Callable[[np
 
 def linearize(model: ct.NonlinearIOSystem, point: OperatingPoint, name: str | None = None) -> ct.StateSpace:
     """The linearisation of ``model`` at ``point``, with the signal names of ``model``."""
-    A, B, C, D = jacobians(lambda x, u: model._rhs(0.0, x, u), lambda x, u: model._out(0.0, x, u),
+    A, B, C, D = jacobians(lambda x, u: model.dynamics(0.0, x, u), lambda x, u: model.output(0.0, x, u),
                            point.states, point.inputs)
     return ct.ss(A, B, C, D, states=model.state_labels, inputs=model.input_labels, outputs=model.output_labels,
                  name=name or f"{model.name}_lin")

@@ -16,9 +16,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ..observe.recorder import picker
+from .mission_kernel import BOX, BOX_CODE, MAX_TILT_DEG, TILT_CODE, MissionTally, initial_tally, mission_sample
 
-__all__ = ["MISSION", "MissionGuards", "MissionMetrics", "MissionObserver", "box_message", "tilt_bound", "tilt_message",
-           "tilt_of_cos"]
+__all__ = ["MISSION", "MissionGuards", "MissionMetrics", "MissionObserver", "box_message", "tally_summary",
+           "tilt_bound", "tilt_message", "tilt_of_cos"]
 
 _SIGNALS = ("plant.x", "plant.y", "plant.z", "controller.e_x", "controller.e_y", "controller.e_z")
 
@@ -52,12 +53,16 @@ class MissionMetrics:
     """Running extremes of a mission: tracking errors, tilt, squared rotor speeds, clipping.
 
     Signals are found by name (``controller.e_x``, ``plant.phi``, ...); a metric whose signals
-    are absent is reported as ``None``.
+    are absent is reported as ``None``. Each sample goes through :func:`mission_sample`, the kernel
+    that the batch engine compiles.
 
     Parameters
     ----------
     names : sequence of str
         Names of the signals passed to :meth:`update`, in order.
+    max_tilt_deg, box : float
+        The guards: tilt [deg] and half-width of the box [m] beyond which :meth:`update` says the
+        run ends.
     ratio_time : float
         Time [s] at which the ratio of estimated to true flapping angles is taken.
     """
@@ -65,10 +70,11 @@ class MissionMetrics:
     _ERRORS = (("x", "controller.e_x"), ("y", "controller.e_y"), ("z", "controller.e_z"),
                ("psi", "controller.e_psi"))
 
-    def __init__(self, names: Sequence[str], ratio_time: float = 50.0) -> None:
+    def __init__(self, names: Sequence[str], max_tilt_deg: float = MAX_TILT_DEG, box: float = BOX,
+                 ratio_time: float = 50.0) -> None:
         ix = {n: i for i, n in enumerate(names)}
         self._axes = [axis for axis, n in self._ERRORS if n in ix]
-        self._err = picker([ix[n] for _, n in self._ERRORS if n in ix])
+        self._err = [ix.get(n) for _, n in self._ERRORS]
         self._att = (ix.get("plant.phi"), ix.get("plant.theta"))
         self._sq = picker([ix[f"controller.omega_sq{i}"] for i in range(1, 5) if f"controller.omega_sq{i}" in ix])
         self._clip = picker([ix[n] for n in ("controller.saturated", "plant.clipped") if n in ix])
@@ -76,86 +82,61 @@ class MissionMetrics:
         self._est = [ix.get(n) for n in ("controller.beta_hat", "controller.beta_perp_hat",
                                          "plant.beta", "plant.beta_perp")]
         self.ratio_time = ratio_time
-        self._max_err = [0.0] * len(self._axes)
-        self.cos_tilt = 1.0  # cos(phi) cos(theta) of the newest sample
-        self._min_cos_tilt = math.inf
-        self._bound: tuple[float, float] | None = None  # (limit [deg], cosine bound) of tilt_beyond
-        self.sq_min = math.inf
-        self.sq_max = -math.inf
-        self.clipped = 0
-        self.samples = 0
+        self.max_tilt_deg, self.box, self._cos_bound = max_tilt_deg, box, tilt_bound(max_tilt_deg)
+        self.tally = initial_tally()
         self._ratio: dict[str, float | None] | None = None
 
     @property
     def max_err(self) -> dict[str, float]:
         """Largest absolute tracking error per axis so far (NaN once one was NaN)."""
-        return dict(zip(self._axes, self._max_err, strict=True))
+        m = self.tally
+        return {axis: v for axis, v in zip(("x", "y", "z", "psi"), (m.max_err_x, m.max_err_y, m.max_err_z,
+                                                                   m.max_err_psi), strict=True) if axis in self._axes}
 
     @property
     def max_tilt(self) -> float:
         """Largest tilt so far [deg]."""
-        return tilt_of_cos(self._min_cos_tilt) if self._min_cos_tilt <= 1.0 else 0.0
+        c = self.tally.min_cos_tilt
+        return tilt_of_cos(c) if c <= 1.0 else 0.0
 
-    @classmethod
-    def tilt_deg(cls, phi: float, theta: float) -> float:
-        """Angle between the body z axis and the world vertical [deg]."""
-        return tilt_of_cos(math.cos(phi) * math.cos(theta))
-
-    def update(self, t: float, s: Sequence[float]) -> None:
-        """Account for one sample at time ``t`` [s]."""
-        self.samples += 1
-        err = self._max_err
-        for k, v in enumerate(self._err(s)):
-            e = abs(v)
-            if e > err[k] or e != e:
-                err[k] = e
-        if self._att[0] is not None and self._att[1] is not None:
-            c = self.cos_tilt = math.cos(s[self._att[0]]) * math.cos(s[self._att[1]])
-            if c < self._min_cos_tilt:
-                self._min_cos_tilt = c
+    def update(self, t: float, s: Sequence[float]) -> tuple[int, float]:
+        """Account for one sample at time ``t`` [s]: ``(code, value)`` of :func:`mission_sample`, whose
+        code is non-zero when a guard ends the run."""
+        e = [0.0 if i is None else s[i] for i in self._err]
+        phi, theta = self._att
+        cos_tilt = 1.0 if phi is None or theta is None else math.cos(s[phi]) * math.cos(s[theta])
         sq = self._sq(s)
-        if sq:
-            lo, hi = min(sq), max(sq)
-            self.sq_min = min(self.sq_min, lo)
-            self.sq_max = max(self.sq_max, hi)
-        if max(self._clip(s), default=0.0) > 0.0:
-            self.clipped += 1
+        lo, hi = (min(sq), max(sq)) if sq else (math.inf, -math.inf)
+        extent = max(map(abs, self._pos(s)), default=-math.inf)
+        code, value, self.tally = mission_sample(self.tally, e[0], e[1], e[2], e[3], cos_tilt, lo, hi,
+                                                 max(self._clip(s), default=0.0), extent, self._cos_bound,
+                                                 self.max_tilt_deg, self.box)
         if self._ratio is None and t >= self.ratio_time - 1e-9 and None not in self._est:
             bh, bph, b, bp = (s[i] for i in self._est)
             self._ratio = {"t": t, "beta": bh / b if b else None, "beta_perp": bph / bp if bp else None}
-
-    def tilt_beyond(self, limit_deg: float) -> float | None:
-        """The newest sample's tilt [deg] if it is beyond ``limit_deg``, else ``None``.
-
-        The cosine is compared first against a bound that errs on the safe side, so the angle is
-        only computed near or past the limit.
-        """
-        if self._bound is None or self._bound[0] != limit_deg:
-            self._bound = (limit_deg, tilt_bound(limit_deg))
-        if self.cos_tilt >= self._bound[1]:
-            return None
-        tilt = tilt_of_cos(self.cos_tilt)
-        return tilt if tilt > limit_deg else None
-
-    def box_extent(self, s: Sequence[float]) -> float | None:
-        """Largest absolute world coordinate of the vehicle [m] (the half-width of the smallest box
-        around the origin that holds it), or ``None`` when unknown."""
-        return max(map(abs, self._pos(s)), default=None)
+        return code, value
 
     def summary(self) -> dict:
         """The metrics as JSON-ready values."""
-        def num(v: float) -> float | None:
-            return v if math.isfinite(v) else None
+        out = tally_summary(self.tally, self._axes, self._att[0] is not None)
+        out.update(metric_samples=int(self.tally.samples), flapping_estimate_ratio=self._ratio)
+        return out
 
-        return {
-            "max_abs_error": {axis: num(v) for axis, v in self.max_err.items()} if self._axes else None,
-            "max_tilt_deg": self.max_tilt if self._att[0] is not None else None,
-            "rotor_speed_sq_min_rpm2": num(self.sq_min),
-            "rotor_speed_sq_max_rpm2": num(self.sq_max),
-            "clipped_samples": self.clipped,
-            "metric_samples": self.samples,
-            "flapping_estimate_ratio": self._ratio,
-        }
+
+def tally_summary(m: MissionTally, axes: Sequence[str] = ("x", "y", "z", "psi"), attitude: bool = True) -> dict:
+    """The mission's metrics of the tally ``m`` as JSON-ready values, for the ``axes`` whose errors are
+    known and with the tilt when the ``attitude`` is known; non-finite extremes are ``None``."""
+    def num(v: float) -> float | None:
+        return v if math.isfinite(v) else None
+
+    errors = dict(zip(("x", "y", "z", "psi"), (m.max_err_x, m.max_err_y, m.max_err_z, m.max_err_psi), strict=True))
+    return {
+        "max_abs_error": {axis: num(errors[axis]) for axis in axes} if axes else None,
+        "max_tilt_deg": (tilt_of_cos(m.min_cos_tilt) if m.min_cos_tilt <= 1.0 else 0.0) if attitude else None,
+        "rotor_speed_sq_min_rpm2": num(m.sq_min),
+        "rotor_speed_sq_max_rpm2": num(m.sq_max),
+        "clipped_samples": int(m.clipped),
+    }
 
 
 class MissionObserver:
@@ -171,20 +152,17 @@ class MissionObserver:
         A position beyond this from the origin, along any axis, ends the run as diverged [m].
     """
 
-    def __init__(self, columns: Sequence[str], max_tilt_deg: float, box: float) -> None:
-        self.metrics = MissionMetrics(columns)
+    def __init__(self, columns: Sequence[str], max_tilt_deg: float = MAX_TILT_DEG, box: float = BOX) -> None:
+        self.metrics = MissionMetrics(columns, max_tilt_deg, box)
         self.max_tilt_deg, self.box = max_tilt_deg, box
 
     def update(self, t: float, row: Sequence[float]) -> str | None:
         """Account for the sample at ``t`` [s]; why the run must end as diverged, or ``None``."""
-        m = self.metrics
-        m.update(t, row)
-        tilt = m.tilt_beyond(self.max_tilt_deg)
-        if tilt is not None:
-            return tilt_message(tilt, self.max_tilt_deg, t)
-        extent = m.box_extent(row)
-        if extent is not None and extent > self.box:
-            return box_message(extent, self.box, t)
+        code, value = self.metrics.update(t, row)
+        if code == TILT_CODE:
+            return tilt_message(value, self.max_tilt_deg, t)
+        if code == BOX_CODE:
+            return box_message(value, self.box, t)
         return None
 
     def summary(self) -> dict:
@@ -204,8 +182,8 @@ class MissionGuards:
         A position beyond this from the origin, along any axis, ends the run as diverged [m].
     """
 
-    max_tilt_deg: float = 80.0
-    box: float = 1000.0
+    max_tilt_deg: float = MAX_TILT_DEG
+    box: float = BOX
     name: str = "mission"
 
     def attach(self, columns: Sequence[str]) -> MissionObserver | None:
@@ -213,4 +191,4 @@ class MissionGuards:
         return MissionObserver(columns, self.max_tilt_deg, self.box) if any(c in _SIGNALS for c in columns) else None
 
 
-MISSION = MissionGuards()  # the default guards: 80 deg of tilt, +-1000 m
+MISSION = MissionGuards()  # the default guards (mission_kernel.MAX_TILT_DEG, BOX)

@@ -26,6 +26,7 @@ from ..errors import COMPLETED, OptionsError, Outcome, RunEnded
 from ..observe.progress import Progress
 from ..observe.recorder import CsvRecorder
 from .mission import MissionObserver
+from .mission_kernel import MAX_TILT_DEG
 
 __all__ = ["IVP_METHODS", "run_reference"]
 
@@ -81,7 +82,7 @@ def run_reference(
     output_interval: float = 0.01,
     rtol: float = 1e-10,
     atol: float = 1e-10,
-    max_tilt_deg: float = 80.0,
+    max_tilt_deg: float = MAX_TILT_DEG,
     progress: bool = False,
     x0: Sequence[float] | None = None,
 ) -> dict:

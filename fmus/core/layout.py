@@ -30,7 +30,7 @@ class Signal:
 
 
 class Layout:
-    """An ordered set of signals: ``layout.names``, ``layout.units``, ``layout.index[name]``."""
+    """An ordered set of signals: ``layout.names``, ``layout.units``, ``layout.index[name]``, ``indices(...)``."""
 
     def __init__(self, *signals: tuple[str, str, str]) -> None:
         self.signals = tuple(Signal(*s) for s in signals)
@@ -39,6 +39,10 @@ class Layout:
         self.index = {name: i for i, name in enumerate(self.names)}
         if len(self.index) != len(self.names):
             raise ValueError(f"duplicate signal names in layout: {self.names}")
+
+    def indices(self, *names: str) -> tuple[int, ...]:
+        """The positions of the signals ``names`` (a kernel reads ``x[i]`` by a name's position, never a number)."""
+        return tuple(self.index[n] for n in names)
 
     def __len__(self) -> int:
         return len(self.signals)

@@ -13,17 +13,28 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from math import atan2, inf, sqrt
 
+from .layout import PLANT_STATE
 from .mixer import controls
 from .params import PlantParams
+from .records import parameter_names, parameter_values, record
 from .rotation import body_velocity, matrix, rotation, trig
 
-__all__ = ["KERNELS", "bind", "clip", "constants", "derivatives", "diagnostics", "diagnostics_at", "flapping_gain",
-           "gain", "hold", "hover_speed", "outputs", "rates", "rates_at", "with_inputs"]
+__all__ = ["KERNELS", "PlantConstants", "bind", "clip", "constants", "derivatives", "diagnostics", "diagnostics_at",
+           "flapping_gain", "gain", "hold", "hover_speed", "outputs", "rates", "rates_at", "with_inputs"]
 
 _SQRT2 = sqrt(2.0)
-_MODES = ("rms", "mean", "per_rotor")  # flap_omega, as the code that constants() passes on
+_XDOT, _YDOT, _ZDOT, _PHIDOT, _THETADOT, _PSIDOT = PLANT_STATE.indices("xdot", "ydot", "zdot", "phidot", "thetadot",
+                                                                        "psidot")
+_DERIVED = ("flap_scale", "kwr", "roll_gain", "roll_arm", "pitch_gain", "pitch_arm", "yaw_gain")
 
-Constants = tuple[float, ...]
+PlantConstants = record("PlantConstants", parameter_names(PlantParams) + _DERIVED, """What the plant's kernels read.
+
+Every field of :class:`~fmus.core.params.PlantParams` as a float (``flap_on`` 1 or 0, ``flap_omega``
+the index of its value in rms, mean, per_rotor; see :func:`~fmus.core.records.parameter_values`), then
+the factors of eqs 2b and 5 that depend on the parameters alone: ``flap_scale = Cf/(k_w r)`` [N s/m/rpm],
+``kwr = k_w r`` [m rad/s/rpm], the inertia ratios ``roll_gain = (Iyy - Izz)/Ixx``, ``pitch_gain =
+(Izz - Ixx)/Iyy``, ``yaw_gain = (Ixx - Iyy)/Izz`` and the arm over inertia factors ``roll_arm =
+l/(sqrt(2) Ixx)``, ``pitch_arm = l/(sqrt(2) Iyy)`` [m/(kg m2)].""", __name__)
 
 
 def hover_speed(p: PlantParams) -> float:
@@ -31,33 +42,27 @@ def hover_speed(p: PlantParams) -> float:
     return sqrt(p.m * p.g / (4.0 * p.Cf))
 
 
-def constants(p: PlantParams) -> Constants:
-    """What the plant's kernels (:func:`hold`, :func:`rates`, :func:`diagnostics`) read of ``p``, as floats.
-
-    ``(flap_on, A1c, A1s, m, g, Cf, Cq, Cf/(k_w r), k_w r, mode, roll_gain, roll_arm, pitch_gain,
-    pitch_arm, yaw_gain, Izz)``: the flag and the mode of the flapping model as 1/0 and the index of
-    ``flap_omega`` in (rms, mean, per_rotor), the inertia ratios and arm over inertia factors of eq 2b.
-    """
+def constants(p: PlantParams) -> PlantConstants:
+    """What the plant's kernels (:func:`hold`, :func:`rates`, :func:`diagnostics`) read of ``p``."""
     Ixx, Iyy, Izz = p.Ixx, p.Iyy, p.Izz
-    return (1.0 if p.flap_on else 0.0, p.A1c, p.A1s, p.m, p.g, p.Cf, p.Cq, p.Cf / (p.k_w * p.r), p.k_w * p.r,
-            float(_MODES.index(p.flap_omega)), (Iyy - Izz) / Ixx, p.l / (_SQRT2 * Ixx), (Izz - Ixx) / Iyy,
-            p.l / (_SQRT2 * Iyy), (Ixx - Iyy) / Izz, Izz)
+    return PlantConstants(**parameter_values(p), flap_scale=p.Cf / (p.k_w * p.r), kwr=p.k_w * p.r,
+                          roll_gain=(Iyy - Izz) / Ixx, roll_arm=p.l / (_SQRT2 * Ixx), pitch_gain=(Izz - Ixx) / Iyy,
+                          pitch_arm=p.l / (_SQRT2 * Iyy), yaw_gain=(Ixx - Iyy) / Izz)
 
 
 # ------------------------------------------------------------------------------------------------ kernels
-# Plain functions of floats and of the constants' tuple: the FMU and the reference runs call them from
-# Python, the batch engine compiles these very functions (cosim/batch). Each unpacks the tuples it reads
-# in one statement, which in Python costs less than indexing them value by value.
+# Plain functions of floats and of the constants' record: the FMU and the reference runs call them from
+# Python, the batch engine compiles these very functions (cosim/batch). Each reads the records by name.
 
-def gain(c: Constants, w1: float, w2: float, w3: float, w4: float, thrust: float) -> float:
+def gain(c: PlantConstants, w1: float, w2: float, w3: float, w4: float, thrust: float) -> float:
     """``k = Tf / Vtip`` [N s/m] from the clipped rotor speeds [rpm] (see :func:`flapping_gain`)."""
-    (_, _, _, _, _, _, _, scale, kwr, mode, _, _, _, _, _, _) = c
+    scale, mode = c.flap_scale, c.flap_omega  # flap_omega: the index of rms, mean, per_rotor
     if mode == 0.0:  # rms: Tf / (k_w r wbar) with wbar = sqrt(Tf / (4 Cf)) equals 4 Cf wbar / (k_w r)
         return 4.0 * scale * sqrt(0.25 * (w1 * w1 + w2 * w2 + w3 * w3 + w4 * w4))
     if mode == 2.0:  # per_rotor
         return scale * (w1 + w2 + w3 + w4)
     wbar = 0.25 * (w1 + w2 + w3 + w4)  # mean
-    return thrust / (kwr * wbar) if wbar > 0.0 else 0.0
+    return thrust / (c.kwr * wbar) if wbar > 0.0 else 0.0
 
 
 def clip(w1: float, w2: float, w3: float, w4: float) -> tuple[float, float, float, float, int]:
@@ -74,28 +79,28 @@ def clip(w1: float, w2: float, w3: float, w4: float) -> tuple[float, float, floa
     return w1, w2, w3, w4, clipped
 
 
-def hold(c: Constants, w1: float, w2: float, w3: float, w4: float) -> tuple[float, float, float, float, float]:
+def hold(c: PlantConstants, w1: float, w2: float, w3: float, w4: float) -> tuple[float, float, float, float, float]:
     """What depends on the rotor speeds [rpm] alone: ``(U1, k, roll, pitch, yaw inputs)`` (eq 7, the flapping gain)."""
-    (flap_on, _, _, _, _, Cf, Cq, _, _, _, _, roll_arm, _, pitch_arm, _, Izz) = c
     w1, w2, w3, w4, _ = clip(w1, w2, w3, w4)
-    U1, U2, U3, U4 = controls(w1 * w1, w2 * w2, w3 * w3, w4 * w4, Cf, Cq)
-    k = gain(c, w1, w2, w3, w4, U1) if flap_on else 0.0
-    return U1, k, roll_arm * U2, pitch_arm * U3, U4 / Izz
+    U1, U2, U3, U4 = controls(w1 * w1, w2 * w2, w3 * w3, w4 * w4, c.Cf, c.Cq)
+    k = gain(c, w1, w2, w3, w4, U1) if c.flap_on else 0.0
+    return U1, k, c.roll_arm * U2, c.pitch_arm * U3, U4 / c.Izz
 
 
-def rates(c: Constants, hd: Sequence[float], x: Sequence[float]) -> tuple[float, ...]:
+def rates(c: PlantConstants, hd: Sequence[float], x: Sequence[float]) -> tuple[float, ...]:
     """``dx/dt`` of the 12 states ``x`` with the speeds' part ``hd`` of :func:`hold` held."""
     return rates_at(c, hd, x, rotation(x[3], x[4], x[5]))
 
 
-def rates_at(c: Constants, hd: Sequence[float], x: Sequence[float], R: Sequence[float]) -> tuple[float, ...]:
+def rates_at(c: PlantConstants, hd: Sequence[float], x: Sequence[float], R: Sequence[float]) -> tuple[float, ...]:
     """:func:`rates` with the rotation matrix of the state's attitude given (:func:`~fmus.core.rotation.rotation`)."""
-    (flap_on, A1c, A1s, m, g, _, _, _, _, _, roll_gain, _, pitch_gain, _, yaw_gain, _) = c
     U1, k, roll_input, pitch_input, yaw_input = hd
-    _, _, _, _, _, _, xd, yd, zd, phid, thd, psid = x
+    xd, yd, zd, phid, thd, psid = x[_XDOT], x[_YDOT], x[_ZDOT], x[_PHIDOT], x[_THETADOT], x[_PSIDOT]
+    m = c.m
     R11, R12, R13, R21, R22, R23, R31, R32, R33 = R
     fx = fy = 0.0
-    if flap_on:
+    if c.flap_on:
+        A1c, A1s = c.A1c, c.A1s
         # rotation.body_velocity written out: this runs at every RK4 stage, where a call costs
         ub = R11 * xd + R21 * yd + R31 * zd
         vb = R12 * xd + R22 * yd + R32 * zd
@@ -105,33 +110,32 @@ def rates_at(c: Constants, hd: Sequence[float], x: Sequence[float], R: Sequence[
         xd, yd, zd, phid, thd, psid,
         (R11 * fx + R12 * fy + R13 * U1) / m,
         (R21 * fx + R22 * fy + R23 * U1) / m,
-        (R31 * fx + R32 * fy + R33 * U1) / m - g,
-        roll_gain * thd * psid + roll_input,
-        pitch_gain * psid * phid + pitch_input,
-        yaw_gain * phid * thd + yaw_input,
+        (R31 * fx + R32 * fy + R33 * U1) / m - c.g,
+        c.roll_gain * thd * psid + roll_input,
+        c.pitch_gain * psid * phid + pitch_input,
+        c.yaw_gain * phid * thd + yaw_input,
     )
 
 
-def diagnostics(c: Constants, x: Sequence[float], w1: float, w2: float, w3: float,
+def diagnostics(c: PlantConstants, x: Sequence[float], w1: float, w2: float, w3: float,
                 w4: float) -> tuple[float, float, float, float, float, float]:
     """The outputs of :func:`outputs` from the constants and the rotor speeds [rpm]."""
     return diagnostics_at(c, x, w1, w2, w3, w4, rotation(x[3], x[4], x[5]))
 
 
-def diagnostics_at(c: Constants, x: Sequence[float], w1: float, w2: float, w3: float, w4: float,
+def diagnostics_at(c: PlantConstants, x: Sequence[float], w1: float, w2: float, w3: float, w4: float,
                    R: Sequence[float]) -> tuple[float, float, float, float, float, float]:
     """:func:`diagnostics` with the rotation matrix of the state's attitude given."""
-    (on, A1c, A1s, _, _, Cf, _, _, _, _, _, _, _, _, _, _) = c
-    xd, yd, zd = x[6], x[7], x[8]
+    xd, yd, zd = x[_XDOT], x[_YDOT], x[_ZDOT]
     w1, w2, w3, w4, clipped = clip(w1, w2, w3, w4)
-    thrust = Cf * (w1 * w1 + w2 * w2 + w3 * w3 + w4 * w4)
+    thrust = c.Cf * (w1 * w1 + w2 * w2 + w3 * w3 + w4 * w4)
     ub, vb = body_velocity(R, xd, yd, zd)
     speed = sqrt(ub * ub + vb * vb)
     if thrust > 0.0:
         mu = gain(c, w1, w2, w3, w4, thrust) * speed / thrust
     else:
         mu = 0.0 if speed == 0.0 else inf
-    return (-mu * A1c * on, -mu * A1s * on, mu, atan2(vb, ub), thrust, float(clipped))
+    return (-mu * c.A1c * c.flap_on, -mu * c.A1s * c.flap_on, mu, atan2(vb, ub), thrust, float(clipped))
 
 
 KERNELS = (gain, clip, hold, rates_at, rates, diagnostics_at, diagnostics)

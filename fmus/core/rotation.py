@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from math import cos, sin
 
-__all__ = ["body_velocity", "matrix", "rotation", "trig"]
+__all__ = ["body_velocity", "cos_tilt", "matrix", "rotation", "trig"]
 
 
 def trig(phi: float, theta: float, psi: float) -> tuple[float, float, float, float, float, float]:
@@ -44,3 +44,10 @@ def body_velocity(R: tuple[float, ...], vx: float, vy: float, vz: float) -> tupl
     ``v^B = R^T v^W`` with ``R`` row by row (:func:`matrix`)."""
     R11, R12, _, R21, R22, _, R31, R32, _ = R
     return R11 * vx + R21 * vy + R31 * vz, R12 * vx + R22 * vy + R32 * vz
+
+
+def cos_tilt(s: tuple[float, ...]) -> float:
+    """``cos(phi) cos(theta)`` from the sines and cosines of :func:`trig`: the cosine of the tilt, the angle
+    between the body z axis and the world vertical."""
+    _, cph, _, cth, _, _ = s
+    return cph * cth

@@ -14,10 +14,19 @@ from collections.abc import Sequence
 from itertools import pairwise
 
 from .params import MissionParams
+from .records import record
 
-__all__ = ["KERNELS", "Mission", "PiecewiseCubic", "WaypointTrajectory", "clamped_spline", "cubic_at",
-           "mission_reference", "s_curve"]
+__all__ = ["KERNELS", "Mission", "MissionGeometry", "PiecewiseCubic", "WaypointTrajectory", "clamped_spline",
+           "cubic_at", "mission_reference", "s_curve"]
 
+
+MissionGeometry = record("MissionGeometry", ("t1", "t2", "x0", "y0", "z0", "z_top", "psi", "radius", "x_centre",
+                                             "y_centre", "angle0", "sense"), """The mission's shape.
+
+``t1``, ``t2``: the end times of the climb and the circle [s]; ``x0, y0, z0``: the start [m];
+``z_top``: the height of the circle [m]; ``psi``: the yaw [rad]; ``radius``, ``x_centre``,
+``y_centre``: the circle [m]; ``angle0``: the angle of the climb's top seen from the centre [rad];
+``sense``: 1 counter-clockwise, -1 clockwise.""", __name__)
 
 # ------------------------------------------------------------------------------------------------ kernels
 # Plain functions of floats and of sequences that the trajectory's classes call and the batch engine
@@ -46,21 +55,22 @@ def cubic_at(breaks: Sequence[float], coeffs: Sequence[Sequence[float]], last: i
     return polynomial(coeffs, k, t - breaks[k])
 
 
-def mission_reference(t: float, geo: Sequence[float], climb_breaks: Sequence[float],
+def mission_reference(t: float, geo: MissionGeometry, climb_breaks: Sequence[float],
                       climb_coeffs: Sequence[Sequence[float]], climb_last: int, angle_breaks: Sequence[float],
                       angle_coeffs: Sequence[Sequence[float]], angle_last: int) -> tuple[float, ...]:
     """The 12 reference signals of the mission at ``t`` [s] (see :meth:`Mission.reference`).
 
     ``geo`` is :attr:`Mission.geometry`; the climb's and the circle angle's splines are given as
-    for :func:`cubic_at`.
+    for :func:`cubic_at`. The signals are returned in the order of :data:`~fmus.core.layout.REFERENCE`.
     """
-    t1, t2, x0, y0, z0, ztop, psi, rc, xc, yc, angle0, s = geo
-    if t < t1:
+    x0, y0, psi, ztop = geo.x0, geo.y0, geo.psi, geo.z_top
+    if t < geo.t1:
         z, zd, zdd = cubic_at(climb_breaks, climb_coeffs, climb_last, t)
-        return (x0, 0.0, 0.0, y0, 0.0, 0.0, z0 + z, zd, zdd, psi, 0.0, 0.0)
-    if t < t2:
-        th, w1, w2 = cubic_at(angle_breaks, angle_coeffs, angle_last, t - t1)
-        ang = angle0 + s * th
+        return (x0, 0.0, 0.0, y0, 0.0, 0.0, geo.z0 + z, zd, zdd, psi, 0.0, 0.0)
+    if t < geo.t2:
+        th, w1, w2 = cubic_at(angle_breaks, angle_coeffs, angle_last, t - geo.t1)
+        s, rc, xc, yc = geo.sense, geo.radius, geo.x_centre, geo.y_centre
+        ang = geo.angle0 + s * th
         w1, w2 = s * w1, s * w2
         c, sn = math.cos(ang), math.sin(ang)
         return (xc + rc * c, -rc * sn * w1, -rc * (c * w1 * w1 + sn * w2),
@@ -269,13 +279,11 @@ class Mission:
         self.climb_spline = s_curve(p.climb_time, p.climb_height, p.climb_ramp)
         self.angle_spline = s_curve(p.circle_time, 2.0 * math.pi, p.circle_ramp)
         xc, yc = p.centre
-        self.geometry = (p.climb_time, p.climb_time + p.circle_time, p.x0, p.y0, p.z0, p.z0 + p.climb_height,
-                         p.psi, p.circle_radius, xc, yc,
-                         p.circle_centre_bearing + math.pi,  # the angle of the top seen from the centre
-                         1.0 if p.counter_clockwise else -1.0)
-        """``(t1, t2, x0, y0, z0, z_top, psi, radius, x_centre, y_centre, angle0, sense)``: the end times of
-        the climb and the circle [s], the positions [m], the yaw and the angle of the top seen from the
-        centre [rad], the circle's sense (1 counter-clockwise, -1 clockwise)."""
+        self.geometry = MissionGeometry(
+            t1=p.climb_time, t2=p.climb_time + p.circle_time, x0=p.x0, y0=p.y0, z0=p.z0,
+            z_top=p.z0 + p.climb_height, psi=p.psi, radius=p.circle_radius, x_centre=xc, y_centre=yc,
+            angle0=p.circle_centre_bearing + math.pi, sense=1.0 if p.counter_clockwise else -1.0)
+        """The mission's shape (:class:`MissionGeometry`)."""
         self.duration = p.duration
         self.knots = sorted(set(self.climb_spline.breaks + [p.climb_time + b for b in self.angle_spline.breaks]
                                 + [self.duration]))
