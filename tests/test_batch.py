@@ -18,8 +18,9 @@ import pytest
 
 from cosim import write_ssp
 from cosim.errors import SweepError
-from cosim.quadrotor import default_system
-from cosim.sweeps.runs import COLUMNS, sweep
+from cosim.quadrotor import MISSION, default_system
+from cosim.quadrotor.checks import PARAMETER_BOUNDS
+from cosim.sweeps.runs import columns, sweep
 from fmus.core import controller, plant, rotation
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission
@@ -99,7 +100,7 @@ def test_the_compiled_kernels_return_the_cores_bits(kernels):
 
 
 def _numeric(row):
-    return {k: row[k] for k in COLUMNS if k not in ("status", "message")}
+    return {k: row[k] for k in columns((MISSION,)) if k not in ("status", "message")}
 
 
 def test_each_vehicle_equals_its_fmu_route_run(built_fmus, tmp_path):
@@ -108,7 +109,8 @@ def test_each_vehicle_equals_its_fmu_route_run(built_fmus, tmp_path):
     results = {}
     for engine in ("fmu", "batch"):
         out = tmp_path / engine
-        res = sweep(ssp, VEHICLES, out, stop=12.0, step=1e-3, workers=2, sampled=(), engine=engine)
+        res = sweep(ssp, VEHICLES, out, stop=12.0, step=1e-3, workers=2, sampled=(), engine=engine,
+                    observers=(MISSION,), checks=(PARAMETER_BOUNDS,))
         assert res.summary["engine"] == engine
         results[engine] = table(res.runs)
     statuses = [r["status"] for r in results["fmu"]]
@@ -134,7 +136,7 @@ def test_the_command_line_refuses_what_the_batch_engine_cannot_fly(built_fmus, t
     cases = {
         ("--fmu", f"plant={built_fmus['plant']}"): "without --fmu: use --engine fmu",
         ("--rate", "controller=0.002"): "without --rate: use --engine fmu",
-        ("--algorithm", "jacobi"): "Gauss-Seidel only, not jacobi: use --engine fmu",
+        ("--algorithm", "jacobi"): "runs gauss-seidel only, not jacobi: use --engine fmu",
         ("--set", "trajectory.waypoints=0 0 0 0 0"): "cannot set trajectory.waypoints: use --engine fmu",
         ("--keep-results",): "without --keep-results: use --engine fmu",
         ("--stop", "0.1005"): "not a whole number of steps",

@@ -13,7 +13,8 @@ from pathlib import Path
 import pytest
 
 from cosim import RunOptions, Session, write_ssp
-from cosim.quadrotor import default_system
+from cosim.quadrotor import MISSION, default_system
+from cosim.quadrotor.checks import PARAMETER_BOUNDS
 from cosim.sweeps.workers import Job, WorkerProcess
 from cosim.system import Component, Connection
 
@@ -58,7 +59,8 @@ def test_a_reused_worker_gives_the_results_of_a_fresh_process(faulty_ssp, tmp_pa
     worker = WorkerProcess()
     try:
         def run(k, settings, keep=None, timeout=120.0):
-            job = Job(k, str(ssp), digest, settings, stop=STOP, step=1e-3, keep=str(keep) if keep else None)
+            job = Job(k, str(ssp), digest, settings, stop=STOP, step=1e-3, keep=str(keep) if keep else None,
+                      observers=(MISSION,), checks=(PARAMETER_BOUNDS,))
             return worker.run(job, timeout)
 
         assert run(0, {"plant.m": "0.75"})["status"] == "completed"

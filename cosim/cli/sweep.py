@@ -56,6 +56,8 @@ def _plan(args: argparse.Namespace) -> tuple[list[dict[str, str]], list[str]]:
 
 def run(args: argparse.Namespace) -> int:
     from ..fmi.loader import inspect_fmu
+    from ..quadrotor.checks import PARAMETER_BOUNDS
+    from ..quadrotor.mission import MISSION
     from ..sweeps.runs import sweep
     from ..system.checks import check_system, setting_problems
     from ..system.ssp import write_ssp
@@ -87,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
                            timeout=args.timeout, workers=args.workers, scheduler=args.scheduler,
                            dask_local=args.dask_local, keep_results=args.keep_results,
                            progress=not args.quiet and sys.stderr.isatty(), sampled=sampled, resume=args.resume,
-                           engine=args.engine)
+                           engine=args.engine, observers=(MISSION,), checks=(PARAMETER_BOUNDS,))
     except UsageError:
         raise
     except (CosimError, OSError) as exc:

@@ -10,12 +10,10 @@ from ..observe.protocol import ObserverSpec
 from .loops import LoopSettings
 from .schedule import Scheme
 from .schemes import ALGORITHMS, DEFAULT_ALGORITHM
+from .summary import GENERIC_FIELDS
 
 __all__ = ["ALGORITHMS", "GENERIC_FIELDS", "RunOptions"]
 
-GENERIC_FIELDS = ("status", "message", "failed_component", "algorithm", "step", "rates", "steps", "t_end",
-                  "step_control", "loops", "step_loop_wall_time_s", "rows", "results", "fmus", "parameters",
-                  "warnings", "notes", "wall_time_s")  # what summary.json holds for any system; observers add beside
 
 
 @dataclass

@@ -39,6 +39,7 @@ from .plan import Plan
 from .schedule import Entry, Scheme
 from .schemes import scheme_of
 from .signals import Signals
+from .summary import RunSummary
 from .watchdog import Watchdog
 from .wiring import Wiring, initialise
 
@@ -93,7 +94,7 @@ class Run:
         """Whether the run was given up while a step hung (its instances must not be called again)."""
         return self.watchdog is not None and self.watchdog.verdict is not None
 
-    def execute(self) -> dict:
+    def execute(self) -> RunSummary:
         """Run to the end (with a step timeout, in a thread of its own) and return the summary."""
         signals = Signals()
         with signals.installed():
@@ -202,25 +203,24 @@ class Run:
                                  settles.get(name)))
         return entries
 
-    def summary(self) -> dict:
-        """What the run reports, whichever way it ended (``summary.json`` without the session's fields)."""
+    def summary(self) -> RunSummary:
+        """What the run reports, whichever way it ended (without the session's warnings, notes and wall time)."""
         g, o, alg, state = self.grid, self.outcome, self.algorithm, self.state
-        out = {"status": o.status, "message": o.message, "failed_component": o.component,
-               "algorithm": self.scheme.name,
-               "step": g.step if g.control is None else g.control.n_start * g.step,
-               "rates": {} if g.control else {name: g.step * g.rates.get(name, 1) for name in self.comps},
-               "steps": alg.steps() if alg is not None else state.k,
-               "t_end": o.time if o.time is not None else g.time(state.k)}
-        out.update(alg.report() if alg is not None else {})
-        if self.loops or self.initial_loops:
-            out["loops"] = {"initialisation": self.initial_loops, "steps": [s.summary() for s in self.loops]}
-        for name, observer in self.observers:
-            out[name] = observer.summary()
+        report = dict(alg.report()) if alg is not None else {}  # step_control, or sections of its own
+        wall = None
         if state.started is not None:
-            end = state.ended if state.ended is not None else time.perf_counter()
-            out["step_loop_wall_time_s"] = end - state.started  # stepping alone, without setup
-        out["rows"] = self.recorder.rows if self.recorder is not None else 0
-        out["results"] = "results.csv"
-        out["fmus"] = {name: str(c.path) for name, c in self.comps.items()}
-        out["parameters"] = {name: dict(c.parameters) for name, c in self.system.components.items()}
-        return out
+            wall = (state.ended if state.ended is not None else time.perf_counter()) - state.started
+        return RunSummary(
+            status=o.status, message=o.message, failed_component=o.component, algorithm=self.scheme.name,
+            step=g.step if g.control is None else g.control.n_start * g.step,
+            rates={} if g.control else {name: g.step * g.rates.get(name, 1) for name in self.comps},
+            steps=alg.steps() if alg is not None else state.k,
+            t_end=o.time if o.time is not None else g.time(state.k),
+            step_control=report.pop("step_control", None),
+            loops=({"initialisation": self.initial_loops, "steps": [s.summary() for s in self.loops]}
+                   if self.loops or self.initial_loops else None),
+            sections=report | {name: observer.summary() for name, observer in self.observers},
+            step_loop_wall_time_s=wall,  # stepping alone, without setup
+            rows=self.recorder.rows if self.recorder is not None else 0,
+            fmus={name: str(c.path) for name, c in self.comps.items()},
+            parameters={name: dict(c.parameters) for name, c in self.system.components.items()})

@@ -15,7 +15,6 @@ allows no call at all) and none hung past the step timeout.
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Mapping
 from pathlib import Path
@@ -141,11 +140,10 @@ class Session:
                 self._live = False
         finally:
             router.release()
-        summary["warnings"] = warnings
-        summary["notes"] = notes
-        summary["wall_time_s"] = time.perf_counter() - started
-        (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-        return summary
+        summary.warnings, summary.notes = warnings, notes
+        summary.wall_time_s = time.perf_counter() - started
+        summary.write(out_dir / "summary.json")
+        return summary.as_dict()
 
     def _renew(self, router: LogRouter) -> None:
         """Every instance as just instantiated: reset the last run's, or instantiate."""

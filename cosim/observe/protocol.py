@@ -16,9 +16,32 @@ observer of that run (or ``None`` when the system does not carry the signals it 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Protocol
+from typing import Any, NamedTuple, Protocol
 
-__all__ = ["Observer", "ObserverSpec"]
+__all__ = ["Metric", "Observer", "ObserverSpec", "metrics_of"]
+
+
+class Metric(NamedTuple):
+    """A value of an observer's section that a sweep tabulates: a column of ``runs.csv`` and, with a
+    label, a plot against each swept parameter."""
+
+    name: str  # the column
+    keys: tuple[str, ...]  # where it is in the observer's section: section[keys[0]][keys[1]]...
+    label: str = ""  # the plots' axis label; empty: not plotted
+    scale: float = 1.0  # the plots' unit over the section's
+
+    def value(self, section: Any) -> Any:
+        """The metric in an observer's ``section`` of a summary, or ``None`` where it is absent."""
+        for key in self.keys:
+            if not isinstance(section, dict):
+                return None
+            section = section.get(key)
+        return section
+
+
+def metrics_of(spec: Any) -> tuple[Metric, ...]:
+    """What an :class:`ObserverSpec` declares a sweep should tabulate (``spec.metrics``; none if it has none)."""
+    return tuple(getattr(spec, "metrics", ()))
 
 
 class Observer(Protocol):
@@ -35,6 +58,7 @@ class ObserverSpec(Protocol):
     """How to make an observer for a run: immutable, shareable between runs and processes."""
 
     name: str  # the key of the observer's section in summary.json
+    # optionally, metrics: Sequence[Metric], the values of the section that a sweep tabulates (metrics_of)
 
     def attach(self, columns: Sequence[str]) -> Observer | None:
         """The observer of a run whose samples carry ``columns`` (``comp.var``), or ``None``."""

@@ -14,7 +14,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
+from ..observe.protocol import Metric
 from ..observe.recorder import picker
 from .mission_kernel import BOX, BOX_CODE, MAX_TILT_DEG, TILT_CODE, MissionTally, initial_tally, mission_sample
 
@@ -185,6 +187,17 @@ class MissionGuards:
     max_tilt_deg: float = MAX_TILT_DEG
     box: float = BOX
     name: str = "mission"
+    metrics: ClassVar[tuple[Metric, ...]] = (
+        Metric("max_abs_error_x", ("max_abs_error", "x"), "max |e_x| [mm]", 1e3),
+        Metric("max_abs_error_y", ("max_abs_error", "y"), "max |e_y| [mm]", 1e3),
+        Metric("max_abs_error_z", ("max_abs_error", "z"), "max |e_z| [mm]", 1e3),
+        Metric("max_abs_error_psi", ("max_abs_error", "psi")),
+        Metric("max_tilt_deg", ("max_tilt_deg",), "max tilt [deg]"),
+        Metric("rotor_speed_sq_min_rpm2", ("rotor_speed_sq_min_rpm2",)),
+        Metric("rotor_speed_sq_max_rpm2", ("rotor_speed_sq_max_rpm2",)),
+        Metric("clipped_samples", ("clipped_samples",)),
+    )
+    """What a sweep tabulates of the mission's section (and plots, those with a label)."""
 
     def attach(self, columns: Sequence[str]) -> MissionObserver | None:
         """The observer when ``columns`` carry the quadrotor's signals, else ``None``."""

@@ -10,7 +10,7 @@
 from .._lazy import exports
 
 _EXPORTS = {"parse_grid": "spec", "parse_sample": "spec", "plan": "spec", "COLUMNS": "runs",
-            "SweepResult": "runs", "result_values": "runs", "sweep": "runs", "Job": "workers",
+            "SweepResult": "runs", "columns": "runs", "result_values": "runs", "sweep": "runs", "Job": "workers",
             "WorkerProcess": "workers"}
 __getattr__, __dir__ = exports(__name__, _EXPORTS)
 __all__ = sorted(_EXPORTS)

@@ -41,17 +41,25 @@ class BatchSweep:
     start: float
     step: float
     steps: int
+    max_tilt_deg: float  # the mission's guards, as its observer has them
+    box: float
 
 
-def check_batch(ssp: Path, names: Sequence[str], algorithm: str, stop: float, step: float) -> BatchSweep:
+def check_batch(ssp: Path, names: Sequence[str], algorithm: str, stop: float, step: float,
+                observers: Sequence[Any] = ()) -> BatchSweep:
     """Check, before anything is written, that the batch engine can fly this sweep.
+
+    The batch loop computes the mission's observer (:class:`~cosim.quadrotor.mission.MissionGuards`) and
+    no other: ``observers`` must be that one, whose guards it then applies.
 
     Raises
     ------
     SweepError
-        numba missing, a stop time that is not a whole number of steps, or a system or parameter the batch
-        engine cannot fly (the message says why and points to ``--engine fmu``).
+        numba missing, a stop time that is not a whole number of steps, other observers, or a system or
+        parameter the batch engine cannot fly (the message says why and points to ``--engine fmu``).
     """
+    from ..quadrotor.mission import MissionGuards
+
     try:
         import numba  # noqa: F401  (the batch extra; cosim.batch imports it)
     except ImportError:
@@ -73,7 +81,10 @@ def check_batch(ssp: Path, names: Sequence[str], algorithm: str, stop: float, st
     why = refusals(system, mds, names, algorithm)
     if why:
         raise SweepError("; ".join(why))
-    return BatchSweep(system, mds, system.start, step, steps)
+    if len(observers) != 1 or not isinstance(observers[0], MissionGuards):
+        raise SweepError("the batch engine computes the mission's observer (MissionGuards) and no other, "
+                         f"not {[getattr(o, 'name', o) for o in observers]}: use --engine fmu")
+    return BatchSweep(system, mds, system.start, step, steps, observers[0].max_tilt_deg, observers[0].box)
 
 
 def plan_vehicles(batch: BatchSweep, jobs: Sequence[Job]) -> tuple[list[tuple[Job, dict]], dict[int, dict]]:
@@ -130,13 +141,13 @@ def run_batch(batch: BatchSweep, jobs: Sequence[Job], on_row: Callable[[Job, dic
     SweepError
         Dask missing.
     """
-    start, step, steps = batch.start, batch.step, batch.steps
+    start, step, steps, guards = batch.start, batch.step, batch.steps, (batch.max_tilt_deg, batch.box)
     flown, refused = plan_vehicles(batch, jobs)
     for job in jobs:
         if job.index in refused:
             on_row(job, refused[job.index])
     if scheduler or dask_local:
-        return _on_dask(flown, start, step, steps, on_row, scheduler, workers)
+        return _on_dask(flown, start, step, steps, guards, on_row, scheduler, workers)
     import numba
 
     from ..batch.engine import fly_vehicles
@@ -145,12 +156,14 @@ def run_batch(batch: BatchSweep, jobs: Sequence[Job], on_row: Callable[[Job, dic
         numba.set_num_threads(min(workers, numba.config.NUMBA_NUM_THREADS))
     chunks = _chunks(flown, CHUNK)
     for chunk in chunks:
-        for (job, _), summary in zip(chunk, fly_vehicles([v for _, v in chunk], start, step, steps), strict=True):
+        for (job, _), summary in zip(chunk, fly_vehicles([v for _, v in chunk], start, step, steps, *guards),
+                                     strict=True):
             on_row(job, summary)
     return len(chunks)
 
 
-def _fly_chunk(vehicles: list[dict], start: float, step: float, steps: int) -> list[dict]:
+def _fly_chunk(vehicles: list[dict], start: float, step: float, steps: int,
+               guards: tuple[float, float]) -> list[dict]:
     """On a Dask worker: its chunk, on as many threads as the worker has."""
     import numba
     from distributed import get_worker
@@ -160,11 +173,11 @@ def _fly_chunk(vehicles: list[dict], start: float, step: float, steps: int) -> l
     worker = get_worker()
     threads = getattr(getattr(worker, "state", worker), "nthreads", 1) or 1
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
-    return fly_vehicles(vehicles, start, step, steps)
+    return fly_vehicles(vehicles, start, step, steps, *guards)
 
 
-def _on_dask(flown: list[tuple[Job, dict]], start: float, step: float, steps: int, on_row, scheduler: str | None,
-             workers: int | None) -> int:
+def _on_dask(flown: list[tuple[Job, dict]], start: float, step: float, steps: int, guards: tuple[float, float],
+             on_row, scheduler: str | None, workers: int | None) -> int:
     try:
         from distributed import as_completed
 
@@ -174,7 +187,8 @@ def _on_dask(flown: list[tuple[Job, dict]], start: float, step: float, steps: in
     with dask_client(scheduler, workers or 2) as client:
         count = max(1, len(client.scheduler_info()["workers"]))
         chunks = _chunks(flown, max(1, math.ceil(len(flown) / count))) if flown else []
-        futures = {client.submit(_fly_chunk, [v for _, v in c], start, step, steps, pure=False): c for c in chunks}
+        futures = {client.submit(_fly_chunk, [v for _, v in c], start, step, steps, guards, pure=False): c
+                   for c in chunks}
         try:
             for fut in as_completed(futures):
                 for (job, _), summary in zip(futures[fut], fut.result(), strict=True):

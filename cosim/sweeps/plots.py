@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 
-__all__ = ["METRICS", "plot_sweep"]
+from ..observe.protocol import Metric
 
-METRICS = (("max_abs_error_x", "max |e_x| [mm]", 1e3), ("max_abs_error_y", "max |e_y| [mm]", 1e3),
-           ("max_abs_error_z", "max |e_z| [mm]", 1e3), ("max_tilt_deg", "max tilt [deg]", 1.0))
+__all__ = ["plot_sweep"]
 
 
 def _number(v) -> float:
@@ -27,18 +27,23 @@ def _margins(fig: Figure, left: float, right: float, top: float, bottom: float, 
     fig.subplots_adjust(left=left / w, right=1.0 - right / w, top=1.0 - top / h, bottom=bottom / h, **space)
 
 
-def plot_sweep(rows: list[dict], names: list[str], sampled: set[str], out_dir: Path) -> list[Path]:
-    """Write the plots into ``out_dir``; returns the files written."""
+def plot_sweep(rows: list[dict], names: list[str], sampled: set[str], out_dir: Path,
+               metrics: Sequence[Metric] = ()) -> list[Path]:
+    """Write the plots into ``out_dir``: each of the ``metrics`` that has a label against each parameter, and the
+    histograms of those metrics over the runs when parameters are sampled; returns the files written."""
     written: list[Path] = []
+    plotted = [(m.name, m.label, m.scale) for m in metrics if m.label]
+    if not plotted:
+        return written
     ok = [r for r in rows if r["status"] == "completed"]
     failed = [r for r in rows if r["status"] != "completed"]
     for name in names:
         x_ok = np.array([_number(r.get(name)) for r in ok])
         if not np.isfinite(x_ok).any() or len(set(x_ok[np.isfinite(x_ok)])) < 2:
             continue
-        fig = Figure(figsize=(7, 2.0 * len(METRICS)))
-        axes = fig.subplots(len(METRICS), 1, sharex=True)
-        for ax, (metric, label, scale) in zip(axes, METRICS, strict=True):
+        fig = Figure(figsize=(7, 2.0 * len(plotted)))
+        axes = fig.subplots(len(plotted), 1, sharex=True)
+        for ax, (metric, label, scale) in zip(axes, plotted, strict=True):
             y = np.array([_number(r[metric]) for r in ok]) * scale
             order = np.argsort(x_ok)
             style = "o" if name in sampled or len(names) > 1 else "o-"
@@ -48,7 +53,7 @@ def plot_sweep(rows: list[dict], names: list[str], sampled: set[str], out_dir: P
                 ax.plot(xf, [ax.get_ylim()[1]] * len(xf), "rx", label="failed")
             ax.set_ylabel(label)
             ax.grid(alpha=0.3)
-        axes[0].set_title(f"Mission metrics against {name}" + (f" ({len(failed)} failed)" if failed else ""))
+        axes[0].set_title(f"Metrics against {name}" + (f" ({len(failed)} failed)" if failed else ""))
         axes[-1].set_xlabel(name)
         if failed:
             axes[0].legend(fontsize=8)
@@ -57,9 +62,9 @@ def plot_sweep(rows: list[dict], names: list[str], sampled: set[str], out_dir: P
         fig.savefig(path, dpi=110)
         written.append(path)
     if sampled and ok:
-        fig = Figure(figsize=(3.2 * len(METRICS), 3))
-        axes = fig.subplots(1, len(METRICS))
-        for ax, (metric, label, scale) in zip(axes, METRICS, strict=True):
+        fig = Figure(figsize=(3.2 * len(plotted), 3))
+        axes = fig.subplots(1, len(plotted))
+        for ax, (metric, label, scale) in zip(axes, plotted, strict=True):
             y = np.array([_number(r[metric]) for r in ok]) * scale
             ax.hist(y[np.isfinite(y)], bins=min(30, max(5, len(y) // 5)))
             ax.set_xlabel(label)

@@ -22,40 +22,37 @@ import os
 import signal
 import threading
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..engine.schemes import DEFAULT_ALGORITHM
 from ..errors import MissingExtra, SweepError
 from ..observe.progress import RunProgress
+from ..observe.protocol import ObserverSpec, metrics_of
 from .table import RunsTable, write_atomic
 from .workers import Job
 
-__all__ = ["COLUMNS", "ENGINES", "SweepResult", "result_values", "sweep"]
+__all__ = ["COLUMNS", "ENGINES", "SweepResult", "columns", "result_values", "sweep"]
 
 ENGINES = ("fmu", "batch")
 """How a sweep's runs are flown: the system's FMUs, or the batch engine (:mod:`cosim.batch`)."""
 
-COLUMNS = ("status", "message", "t_end", "max_abs_error_x", "max_abs_error_y", "max_abs_error_z",
-           "max_abs_error_psi", "max_tilt_deg", "rotor_speed_sq_min_rpm2", "rotor_speed_sq_max_rpm2",
-           "clipped_samples")
-"""Columns of ``runs.csv`` after the index and the parameters."""
+COLUMNS = ("status", "message", "t_end")
+"""The columns of ``runs.csv`` after the index and the parameters for any system; the observers' metrics follow."""
 
 
-def result_values(summary: dict) -> list[object]:
-    """The :data:`COLUMNS` of a run's row from its summary (text as written to ``runs.csv``)."""
-    mission = summary.get("mission") or {}
-    err = mission.get("max_abs_error") or {}
-    values = {"status": summary.get("status"), "message": summary.get("message", ""),
-              "t_end": summary.get("t_end"), "max_tilt_deg": mission.get("max_tilt_deg"),
-              "rotor_speed_sq_min_rpm2": mission.get("rotor_speed_sq_min_rpm2"),
-              "rotor_speed_sq_max_rpm2": mission.get("rotor_speed_sq_max_rpm2"),
-              "clipped_samples": mission.get("clipped_samples")}
-    for axis in ("x", "y", "z", "psi"):
-        values[f"max_abs_error_{axis}"] = err.get(axis)
-    return ["" if values[c] is None else (repr(values[c]) if isinstance(values[c], float) else values[c])
-            for c in COLUMNS]
+def columns(observers: Sequence[ObserverSpec] = ()) -> tuple[str, ...]:
+    """The columns of ``runs.csv`` after the index and the parameters: :data:`COLUMNS`, then the metrics that
+    the ``observers`` declare (:func:`~cosim.observe.protocol.metrics_of`)."""
+    return COLUMNS + tuple(m.name for spec in observers for m in metrics_of(spec))
+
+
+def result_values(summary: dict, observers: Sequence[ObserverSpec] = ()) -> list[object]:
+    """The :func:`columns` of a run's row from its summary (text as written to ``runs.csv``)."""
+    values = [summary.get("status"), summary.get("message", ""), summary.get("t_end")]
+    values += [m.value(summary.get(spec.name)) for spec in observers for m in metrics_of(spec)]
+    return ["" if v is None else (repr(v) if isinstance(v, float) else v) for v in values]
 
 
 @dataclass
@@ -103,8 +100,14 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
           algorithm: str = DEFAULT_ALGORITHM, timeout: float = 3600.0, workers: int | None = None,
           scheduler: str | None = None, dask_local: bool = False, keep_results: bool = False,
           progress: bool = False, sampled: Iterable[str] = (), resume: bool = False,
-          engine: str = "fmu") -> SweepResult:
+          engine: str = "fmu", observers: Sequence[ObserverSpec] = (), checks: Sequence = ()) -> SweepResult:
     """Run the sweep and write ``runs.csv``, ``sweep.json`` and the plots into ``out_dir``.
+
+    ``observers`` watch every run (as :attr:`~cosim.engine.options.RunOptions.observers`); the metrics
+    they declare are the table's columns after the run's status, message and end, and are plotted
+    against the parameters. ``checks`` are more checks of each run's system before it runs
+    (:attr:`~cosim.engine.options.RunOptions.checks`). For the quadrotor, ``quadfmu sweep`` passes the
+    mission's observer and its parameter classes' bounds.
 
     ``engine`` is ``fmu`` (every run a co-simulation of the system's FMUs in a worker process) or
     ``batch`` (the default system's equations compiled, many vehicles at once: :mod:`cosim.sweeps.batch`);
@@ -135,18 +138,19 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
     if engine == "batch":  # what it cannot fly is refused before anything is written
         from .batch import check_batch
 
-        batch = check_batch(ssp, names, algorithm, stop, step)
+        batch = check_batch(ssp, names, algorithm, stop, step, observers)
     workers = workers or os.cpu_count() or 1
     execution = "dask-local" if dask_local else ("dask" if scheduler else ("pool" if engine == "fmu" else "local"))
     try:
-        table = RunsTable(out_dir / "runs.csv", ["index", *names, *COLUMNS], resume=resume)
+        table = RunsTable(out_dir / "runs.csv", ["index", *names, *columns(observers)], resume=resume)
     except ValueError as exc:
         raise SweepError(f"--resume: {exc}") from None
     skipped = len(table.finished)
     _write_json(state, {"spec": spec, "status": "running", "engine": engine, "execution": execution,
                         "workers": workers})
     jobs = [Job(i, str(ssp), digest, s, stop, step, algorithm,
-                keep=str(out_dir / "runs" / f"run-{i:05d}") if keep_results else None)
+                keep=str(out_dir / "runs" / f"run-{i:05d}") if keep_results else None,
+                observers=tuple(observers), checks=tuple(checks))
             for i, s in enumerate(settings) if i not in table.finished]
     status, processes, chunks = "completed", None, None
     pids: set[int] = set()
@@ -155,7 +159,7 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
     with table, RunProgress(len(settings), skipped, enabled=progress) as bar, _sigterm_interrupts():
         def on_row(job: Job, summary: dict) -> None:
             nonlocal loads
-            table.add(job.index, [job.settings.get(n, "") for n in names] + result_values(summary))
+            table.add(job.index, [job.settings.get(n, "") for n in names] + result_values(summary, observers))
             bar.update(failed=summary.get("status") != "completed")
             worker = summary.get("worker") or {}
             pids.add(worker.get("pid"))
@@ -190,7 +194,7 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
     _write_json(state, summary)
     from .plots import plot_sweep
 
-    plots = plot_sweep(rows, names, set(sampled), out_dir)
+    plots = plot_sweep(rows, names, set(sampled), out_dir, [m for spec in observers for m in metrics_of(spec)])
     return SweepResult(table.path, summary, plots)
 
 

@@ -50,6 +50,8 @@ class Job:
     step: float | None = None
     algorithm: str = DEFAULT_ALGORITHM
     keep: str | None = None  # folder for the run's results.csv (every 10 ms) and summary.json; else only metrics
+    observers: tuple = ()  # RunOptions.observers of the run (ObserverSpec: picklable)
+    checks: tuple = ()  # RunOptions.checks of the run
 
 
 class WorkerProcess:
@@ -204,8 +206,6 @@ def _execute(job: Job, sessions: dict, scratch: Path) -> tuple[dict, bool]:
     from ..engine.options import RunOptions
     from ..engine.session import Session
     from ..errors import CosimError, SystemCheckError
-    from ..quadrotor.checks import PARAMETER_BOUNDS
-    from ..quadrotor.mission import MISSION
     from ..system.ssp import read_ssp
 
     session = sessions.get(job.digest)
@@ -216,8 +216,8 @@ def _execute(job: Job, sessions: dict, scratch: Path) -> tuple[dict, bool]:
             system.extracted = extracted
             session = sessions[job.digest] = Session(system)
         stop = job.stop if job.stop is not None else session.system.stop
-        options = RunOptions(stop=job.stop, step=job.step, algorithm=job.algorithm, observers=(MISSION,),
-                             checks=(PARAMETER_BOUNDS,),
+        options = RunOptions(stop=job.stop, step=job.step, algorithm=job.algorithm, observers=job.observers,
+                             checks=job.checks,
                              output_interval=0.01 if job.keep or stop is None else stop)
         summary = session.run(Path(job.keep) if job.keep else scratch, options, job.settings)
     except SystemCheckError as exc:
