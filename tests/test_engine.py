@@ -58,7 +58,7 @@ def execute(comps: dict, connections: list[Connection], out, stop: float, step: 
                     output_interval=system_interval)
     mds = {n: c.md for n, c in comps.items()}
     assert [p for p in check_system(system, mds) if p.level == "error"] == []
-    opts = RunOptions(**options)
+    opts = RunOptions(**options).check()
     summary = Run(system, comps, opts, out, grid_of(system, opts), Wiring.of(system, mds)).execute().as_dict()
     header, data = read_csv(out / "results.csv")
     return summary, header, data

@@ -92,12 +92,12 @@ def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: f
     import numba
 
     from .fleet import summaries
-    from .kernel import METRICS, N_REF, ROW, fly, reference_tables
+    from .kernel import DETAIL, METRICS, N_REF, ROW, fly, reference_tables
 
     fleet = Fleet.of(vehicles, step)
     n = len(vehicles)
     status, kend = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
-    detail, metrics, rows = np.zeros((n, 2)), np.zeros((n, len(METRICS))), np.zeros((n, ROW))
+    detail, metrics, rows = np.zeros((n, len(DETAIL))), np.zeros((n, len(METRICS))), np.zeros((n, ROW))
     if n:
         bound = tilt_bound(max_tilt_deg)
         f = fleet

@@ -32,7 +32,19 @@ from ..fmi.base import terminated_message
 from ..observe.guard import non_finite_message
 from ..quadrotor.mission import box_message, tally_summary, tilt_message
 from ..quadrotor.mission_kernel import MissionTally
-from .kernel import BOX, CONTROLLER_FAILED, METRICS, NON_FINITE, PLANT_FAILED, ROW, ROW_PARTS, SINGULAR, TILT
+from .kernel import (
+    BOX,
+    CONTROLLER_FAILED,
+    METRICS,
+    NON_FINITE,
+    PLANT_FAILED,
+    ROW,
+    ROW_PARTS,
+    SINGULAR,
+    SINGULAR_CODE,
+    TILT,
+    VALUE,
+)
 
 __all__ = ["COLUMNS", "Fleet", "summaries", "supports"]
 
@@ -162,7 +174,8 @@ def _failed_step(code: int, t: float, row: np.ndarray, detail: np.ndarray) -> st
     """The FMU route's message for a step that a component ended (its ``do_step`` returned false)."""
     comp = "plant" if code == PLANT_FAILED else "controller"
     if code == SINGULAR:
-        why = step_failed(t, ZeroDivisionError(controller.singular_message(int(detail[1]), float(detail[0]))))
+        why = step_failed(t, ZeroDivisionError(controller.singular_message(int(detail[SINGULAR_CODE]),
+                                                                           float(detail[VALUE]))))
     else:
         names, values = ((PLANT_STATE.names + PLANT_OUTPUTS.names,
                           np.concatenate([_part(row, "plant_state"), _part(row, "plant_outputs")]))
@@ -183,9 +196,9 @@ def summaries(status: np.ndarray, kend: np.ndarray, detail: np.ndarray, metrics:
             bad = [c for c, v in zip(COLUMNS, rows[i], strict=True) if not math.isfinite(v)]
             summary.update(status="diverged", message=non_finite_message(t, bad))
         elif code == TILT:
-            summary.update(status="diverged", message=tilt_message(float(detail[i, 0]), max_tilt_deg, t))
+            summary.update(status="diverged", message=tilt_message(float(detail[i, VALUE]), max_tilt_deg, t))
         elif code == BOX:
-            summary.update(status="diverged", message=box_message(float(detail[i, 0]), box, t))
+            summary.update(status="diverged", message=box_message(float(detail[i, VALUE]), box, t))
         elif code in (PLANT_FAILED, SINGULAR, CONTROLLER_FAILED):
             summary.update(status="terminated", message=_failed_step(code, t, rows[i], detail[i]))
         summary["mission"] = tally_summary(MissionTally(*(float(v) for v in metrics[i])))

@@ -57,6 +57,9 @@ STATUS = ("completed", "non-finite output", "tilt", "box", "plant outputs not fi
 The row of a vehicle that ended with 4 holds the plant's state and diagnostics after the step in
 their places; with 6, the controller's state in the place of its derivatives."""
 assert (TILT, BOX, BOX_CODE) == (STATUS.index("tilt"), STATUS.index("box"), TILT_CODE + 1)  # the guards' ends
+DETAIL = ("value", "singular_code")
+"""The columns of ``detail``: the tilt [deg], the extent [m] or the vanishing divisor; the singular code."""
+VALUE, SINGULAR_CODE = range(len(DETAIL))
 METRICS = MissionTally.compiled._fields
 """The columns of ``metrics``: the mission's tally (:class:`~cosim.quadrotor.mission_kernel.MissionTally`)."""
 
@@ -307,7 +310,7 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
             code, value, xc = _controller_step(cc_, hd, xc, h, nsc[i])
         if code:
             end = SINGULAR
-            detail[i, 1] = code
+            detail[i, SINGULAR_CODE] = code
             break
         if not _finite(xc):
             _row(rows[i], ref, xp, dg, der, y, xc)  # the states that were not finite, for the message
@@ -315,7 +318,7 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
             break
         y, dxc = _outputs(cc_, hd, xc)
         k += 1
-    status[i], kend[i], detail[i, 0] = end, k, value
+    status[i], kend[i], detail[i, VALUE] = end, k, value
     _load(tally, metrics[i])
 
 

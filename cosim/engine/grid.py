@@ -13,12 +13,10 @@ from dataclasses import dataclass, field
 
 from ..errors import OptionsError
 from ..system.model import System
-from .loops import LoopSettings
-from .options import GENERIC_FIELDS, RunOptions
-from .schemes import scheme_of
+from .options import RunOptions
 from .stepcontrol import StepControl
 
-__all__ = ["DEFAULT_INTERVAL", "Grid", "grid_of", "loop_settings", "output_interval", "time_grid"]
+__all__ = ["DEFAULT_INTERVAL", "Grid", "grid_of", "output_interval", "time_grid"]
 
 DEFAULT_INTERVAL = 0.01
 """Rows every 10 ms [s] when neither the options nor the system say otherwise (or every step, if longer)."""
@@ -67,11 +65,6 @@ def time_grid(start: float, stop: float, step: float, interval: float) -> tuple[
     return n, every
 
 
-def loop_settings(options: RunOptions) -> LoopSettings:
-    """How the run solves algebraic loops, checked (raises OptionsError)."""
-    return options.loops.check()
-
-
 def output_interval(system: System, options: RunOptions, step: float) -> float:
     """The interval of the rows [s]: the options', else the system's, else :data:`DEFAULT_INTERVAL` made a
     whole number of ``step`` (rounded up: never finer than 10 ms, nor than one step)."""
@@ -87,23 +80,18 @@ def output_interval(system: System, options: RunOptions, step: float) -> float:
 def grid_of(system: System, options: RunOptions) -> Grid:
     """The time grid of a run of ``system``, with every option checked.
 
+    The options' own values are checked by :meth:`~cosim.engine.options.RunOptions.check`, which the
+    session calls first.
+
     Raises
     ------
     OptionsError
-        An unknown algorithm, a step or stop time that does not fit, a bad step timeout, or
-        observers whose names clash.
+        A step or stop time that does not fit the system, rates or step control that cannot run.
     """
-    scheme_of(options.algorithm)
     stop = options.stop if options.stop is not None else system.stop
     step = options.step if options.step is not None else system.step
     if stop is None or step is None:
         raise OptionsError("the system gives no stop time or step; pass them")
-    names = [spec.name for spec in options.observers]
-    if len(set(names)) != len(names) or set(GENERIC_FIELDS) & set(names):
-        raise OptionsError(f"observer names {names} must differ from each other and from the summary's own fields")
-    if options.step_timeout is not None and not options.step_timeout > 0.0:
-        raise OptionsError(f"step timeout {options.step_timeout!r} s is invalid: expected > 0 s")
-    loop_settings(options)
     if options.tolerance is not None:
         return _controlled_grid(system, options, stop, step)
     n, every = time_grid(system.start, stop, step, output_interval(system, options, step))

@@ -6,10 +6,11 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..errors import OptionsError
 from ..observe.protocol import ObserverSpec
 from .loops import LoopSettings
 from .schedule import Scheme
-from .schemes import ALGORITHMS, DEFAULT_ALGORITHM
+from .schemes import ALGORITHMS, DEFAULT_ALGORITHM, scheme_of
 from .summary import GENERIC_FIELDS
 
 __all__ = ["ALGORITHMS", "GENERIC_FIELDS", "RunOptions"]
@@ -35,3 +36,20 @@ class RunOptions:
     report: Callable[[str], None] | None = None  # told each warning and note of the checks, before the first step
     checks: Sequence[Callable[[Any, dict], list]] = ()  # more checks of the system before it runs: -> Problems
     loops: LoopSettings = field(default_factory=LoopSettings)  # how algebraic loops are solved (cosim.engine.loops)
+
+    def check(self) -> RunOptions:
+        """The options, checked on their own (:func:`~cosim.engine.grid.grid_of` checks them against the system).
+
+        Raises
+        ------
+        OptionsError
+            An unknown algorithm, observers whose names clash, a step timeout that is not > 0, bad loop settings.
+        """
+        scheme_of(self.algorithm)
+        names = [spec.name for spec in self.observers]
+        if len(set(names)) != len(names) or set(GENERIC_FIELDS) & set(names):
+            raise OptionsError(f"observer names {names} must differ from each other and from the summary's own fields")
+        if self.step_timeout is not None and not self.step_timeout > 0.0:
+            raise OptionsError(f"step timeout {self.step_timeout!r} s is invalid: expected > 0 s")
+        self.loops.check()
+        return self

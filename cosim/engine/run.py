@@ -32,7 +32,7 @@ from ..observe.protocol import Observer
 from ..observe.recorder import ResultsRecorder
 from ..system.model import System
 from .algorithms import Algorithm, algorithm_for
-from .grid import Grid, loop_settings
+from .grid import Grid
 from .loops import LoopSolver
 from .options import RunOptions
 from .plan import Plan
@@ -115,7 +115,7 @@ class Run:
         g = self.grid
         with self._stack:
             try:
-                settings = loop_settings(self.options)
+                settings = self.options.loops.check()
                 self.initial_loops = initialise(self.system, self.comps, self.wiring, g.start, g.stop, settings)
                 plan = self.plan = Plan(self.system, self.comps, self.options.record, self.wiring.scales)
                 if self.scheme.solves_loops:

@@ -106,7 +106,7 @@ class Session:
                                "again (a fatal status or a hung step); load the system again")
         options = options or RunOptions()
         system = self.with_parameters(settings or {})
-        grid = grid_of(system, options)
+        grid = grid_of(system, options.check())
         if self._wiring is None:
             self._wiring = Wiring.of(self.system, self.mds)
         self._wiring.check_rates(grid.rates)
@@ -189,7 +189,7 @@ def simulate(system: System, out_dir: Path, options: RunOptions | None = None) -
         A step or stop time that does not fit.
     """
     options = options or RunOptions()
-    grid_of(system, options)  # bad options are refused before any FMU is loaded
+    grid_of(system, options.check())  # bad options are refused before any FMU is loaded
     with Session(system, policy="instantiate") as session:
         return session.run(out_dir, options)
 

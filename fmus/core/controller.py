@@ -37,8 +37,9 @@ SINGULAR_NAMES = ("", "cos(psi)cos(theta)cos(phi)", "cos(psi)cos(phi) + sin(psi)
 """By the code :func:`hold` and :func:`law_rates` return: the quantity that vanished (code 0: none)."""
 _NAN14 = (nan,) * len(CONTROLLER_STATE)
 # the positions of the signals the kernels read in the measured state, the reference and the controller state
-_X, _Y, _Z, _PSI, _XDOT, _YDOT, _ZDOT, _PHIDOT, _THETADOT, _PSIDOT = PLANT_STATE.indices(
-    "x", "y", "z", "psi", "xdot", "ydot", "zdot", "phidot", "thetadot", "psidot")
+_X, _Y, _Z, _PSI = PLANT_STATE.indices("x", "y", "z", "psi")
+_XDOT, _YDOT, _ZDOT, _PHIDOT, _THETADOT, _PSIDOT = PLANT_STATE.indices("xdot", "ydot", "zdot", "phidot", "thetadot",
+                                                                        "psidot")
 _X_D, _XDOT_D, _XDDOT_D, _Y_D, _YDOT_D, _YDDOT_D = REFERENCE.indices("x_d", "xdot_d", "xddot_d", "y_d", "ydot_d",
                                                                      "yddot_d")
 _Z_D, _ZDOT_D, _ZDDOT_D, _PSI_D, _PSIDOT_D, _PSIDDOT_D = REFERENCE.indices("z_d", "zdot_d", "zddot_d", "psi_d",
