@@ -26,7 +26,7 @@ import math
 
 import numba
 import numpy as np
-from numba.core import types
+from numba.core import cgutils, types
 from numba.extending import intrinsic
 from numba.np.unsafe.ndarray import to_fixed_tuple
 
@@ -145,6 +145,29 @@ def _stage(typingctx, x, k, c):
 
 
 @intrinsic
+def _table_row(typingctx, table, ix, k):
+    """``table[ix, k, :]`` of a 3-D array of floats as a tuple of :data:`N_REF` floats, read element by element:
+    a view of the shared table would count references per step."""
+    if not (isinstance(table, types.Array) and table.ndim == 3 and table.dtype == types.float64):
+        raise numba.core.errors.TypingError(f"expected a 3-D array of floats, got {table}")
+    row = types.UniTuple(types.float64, N_REF)
+
+    def codegen(context, builder, signature, args):
+        arr = context.make_array(signature.args[0])(context, builder, args[0])
+        shape, strides = cgutils.unpack_tuple(builder, arr.shape), cgutils.unpack_tuple(builder, arr.strides)
+        first = [context.cast(builder, v, t, types.intp) for v, t in zip(args[1:], signature.args[1:], strict=True)]
+        out = cgutils.get_null_value(context.get_value_type(row))
+        for j in range(N_REF):
+            where = [*first, context.get_constant(types.intp, j)]
+            ptr = cgutils.get_item_pointer2(context, builder, data=arr.data, shape=shape, strides=strides,
+                                            layout=signature.args[0].layout, inds=where)
+            out = builder.insert_value(out, builder.load(ptr), j)
+        return out
+
+    return row(table, ix, k), codegen
+
+
+@intrinsic
 def _combine(typingctx, x, a, b, c, d, h6):
     """The RK4 step's end ``x + h6 (a + 2 (b + c) + d)`` from its four stages, element by element, in
     ``rk4_step``'s order of operations (see :func:`_stage`)."""
@@ -231,9 +254,8 @@ def _extent(xp):
 @numba.njit(inline="always", **JIT)
 def _reference(k, t, table, ix, g, cb, ccf, cl, ab, acf, al):
     """The trajectory's outputs after ``k`` steps: from the table row, or computed at ``t``."""
-    if table.shape[0]:  # element by element: a view of the shared table would count references per step
-        return (table[ix, k, 0], table[ix, k, 1], table[ix, k, 2], table[ix, k, 3], table[ix, k, 4], table[ix, k, 5],
-                table[ix, k, 6], table[ix, k, 7], table[ix, k, 8], table[ix, k, 9], table[ix, k, 10], table[ix, k, 11])
+    if table.shape[0]:
+        return _table_row(table, ix, k)
     return mission_reference(t, g, cb, ccf, cl, ab, acf, al)
 
 
