@@ -126,3 +126,20 @@ def test_larger_adaptation_gain_learns_the_flapping_angles(tmp_path):
     s = run_reference(loop, tmp_path, step=2e-3, output_interval=0.1)
     assert s["status"] == "completed"
     assert 0.7 < s["mission"]["flapping_estimate_ratio"]["beta"] < 1.1
+
+
+def test_the_tracking_errors_are_measured_from_the_reference_and_the_plant_whatever_the_controller_calls_them():
+    from cosim.quadrotor.mission import MissionMetrics
+
+    names = ["trajectory.x_d", "trajectory.y_d", "trajectory.z_d", "trajectory.psi_d", "plant.x", "plant.y",
+             "plant.z", "plant.psi", "plant.phi", "plant.theta", "ctrl.err_x"]  # a controller of other names
+    rows = [[1.0, 2.0, 3.0, 0.5, 0.75, 2.5, 3.0, 0.25, 0.0, 0.0, 99.0],
+            [1.0, 2.0, 3.0, 0.5, 1.5, 2.0, 2.0, 0.5, 0.0, 0.0, -99.0]]
+    m = MissionMetrics(names)
+    for k, row in enumerate(rows):
+        assert m.update(0.01 * k, row) == (0, 0.0)
+    assert m.summary()["max_abs_error"] == {"x": 0.5, "y": 0.5, "z": 1.0, "psi": 0.25}
+    # without the reference or the plant, the controller's own errors, as before
+    own = MissionMetrics(["controller.e_x", "controller.e_z"])
+    own.update(0.0, [-0.125, 0.25])
+    assert own.summary()["max_abs_error"] == {"x": 0.125, "z": 0.25}

@@ -83,7 +83,8 @@ _X, _Y, _Z, _PHI, _THETA, _PSI = PLANT_STATE.indices("x", "y", "z", "phi", "thet
 _ALPHA, _CLIPPED = PLANT_OUTPUTS.indices("alpha", "clipped")
 _W1, _W2, _W3, _W4 = CONTROLLER_OUTPUTS.indices("omega1", "omega2", "omega3", "omega4")
 _SQ1, _SQ2, _SQ3, _SQ4 = CONTROLLER_OUTPUTS.indices("omega_sq1", "omega_sq2", "omega_sq3", "omega_sq4")
-_EX, _EY, _EZ, _EPSI, _SAT = CONTROLLER_OUTPUTS.indices("e_x", "e_y", "e_z", "e_psi", "saturated")
+_SAT = CONTROLLER_OUTPUTS.index["saturated"]
+_X_D, _Y_D, _Z_D, _PSI_D = REFERENCE.indices("x_d", "y_d", "z_d", "psi_d")
 _NAN_Y = (math.nan,) * len(CONTROLLER_OUTPUTS)
 _NAN_DXC = (math.nan,) * N_CSTATE
 
@@ -308,8 +309,10 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
             break
         lo, hi = extremes(y[_SQ1], y[_SQ2], y[_SQ3], y[_SQ4])
         clip = y[_SAT] if not dg[_CLIPPED] > y[_SAT] else dg[_CLIPPED]  # max(saturated, clipped)
-        guard, value, tally = mission_sample(tally, y[_EX], y[_EY], y[_EZ], y[_EPSI], cos_tilt(s), lo, hi, clip,
-                                             _extent(xp), cos_bound, tilt_limit, box)
+        # the tracking errors from the reference and the plant, as MissionMetrics measures them
+        guard, value, tally = mission_sample(tally, ref[_X_D] - xp[_X], ref[_Y_D] - xp[_Y], ref[_Z_D] - xp[_Z],
+                                             ref[_PSI_D] - xp[_PSI], cos_tilt(s), lo, hi, clip, _extent(xp),
+                                             cos_bound, tilt_limit, box)
         if guard:
             end = TILT if guard == TILT_CODE else BOX
             break

@@ -54,9 +54,11 @@ def box_message(extent: float, box: float, t: float) -> str:
 class MissionMetrics:
     """Running extremes of a mission: tracking errors, tilt, squared rotor speeds, clipping.
 
-    Signals are found by name (``controller.e_x``, ``plant.phi``, ...); a metric whose signals
-    are absent is reported as ``None``. Each sample goes through :func:`mission_sample`, the kernel
-    that the batch engine compiles.
+    Signals are found by name; a metric whose signals are absent is reported as ``None``. The
+    tracking errors are measured from the reference and the plant (``trajectory.x_d - plant.x``,
+    ..., ``trajectory.psi_d - plant.psi``), so that they mean the same whichever controller flies;
+    where a pair is absent, the controller's own ``controller.e_x``... is taken. Each sample goes
+    through :func:`mission_sample`, the kernel that the batch engine compiles.
 
     Parameters
     ----------
@@ -69,14 +71,19 @@ class MissionMetrics:
         Time [s] at which the ratio of estimated to true flapping angles is taken.
     """
 
-    _ERRORS = (("x", "controller.e_x"), ("y", "controller.e_y"), ("z", "controller.e_z"),
-               ("psi", "controller.e_psi"))
+    _ERRORS = (("x", "trajectory.x_d", "plant.x", "controller.e_x"),
+               ("y", "trajectory.y_d", "plant.y", "controller.e_y"),
+               ("z", "trajectory.z_d", "plant.z", "controller.e_z"),
+               ("psi", "trajectory.psi_d", "plant.psi", "controller.e_psi"))
+    """Each axis: the desired and the flown signal whose difference is its error, else the controller's error."""
 
     def __init__(self, names: Sequence[str], max_tilt_deg: float = MAX_TILT_DEG, box: float = BOX,
                  ratio_time: float = 50.0) -> None:
         ix = {n: i for i, n in enumerate(names)}
-        self._axes = [axis for axis, n in self._ERRORS if n in ix]
-        self._err = [ix.get(n) for _, n in self._ERRORS]
+        # per axis (desired, flown) positions, or (the controller's error, None), or None
+        self._err = [(ix[d], ix[f]) if d in ix and f in ix else (ix[e], None) if e in ix else None
+                     for _, d, f, e in self._ERRORS]
+        self._axes = [axis for (axis, *_), where in zip(self._ERRORS, self._err, strict=True) if where is not None]
         self._att = (ix.get("plant.phi"), ix.get("plant.theta"))
         self._sq = picker([ix[f"controller.omega_sq{i}"] for i in range(1, 5) if f"controller.omega_sq{i}" in ix])
         self._clip = picker([ix[n] for n in ("controller.saturated", "plant.clipped") if n in ix])
@@ -104,7 +111,7 @@ class MissionMetrics:
     def update(self, t: float, s: Sequence[float]) -> tuple[int, float]:
         """Account for one sample at time ``t`` [s]: ``(code, value)`` of :func:`mission_sample`, whose
         code is non-zero when a guard ends the run."""
-        e = [0.0 if i is None else s[i] for i in self._err]
+        e = [0.0 if w is None else s[w[0]] if w[1] is None else s[w[0]] - s[w[1]] for w in self._err]
         phi, theta = self._att
         cos_tilt = 1.0 if phi is None or theta is None else math.cos(s[phi]) * math.cos(s[theta])
         sq = self._sq(s)
