@@ -74,6 +74,14 @@ def test_failed_runs_are_recorded_and_do_not_stop_the_sweep(built_fmus, tmp_path
     assert [r["status"] for r in rows] == ["completed", "refused", "refused"]  # 0 kg: the class's m > 0, first
     assert "plant.m: PlantParams.m = 0.0 kg is invalid: expected > 0 kg" in rows[1]["message"]
     assert "plant.m: value 'abc' is not a number" in rows[2]["message"]
+    # with --strict the same sweep writes the same table and exits 1, naming what failed
+    strict = quadfmu("sweep", "--param", "plant.m=0.8,0,abc", "--stop", "1", "--workers", "2", "--quiet", "--strict",
+                     "--fmu-dir", str(built_fmus["plant"].parent), "--out", str(tmp_path / "strict"))
+    assert strict.returncode == 1 and "2 of 3 runs failed (refused 2); --strict exits 1" in strict.stderr, strict.stderr
+    assert table(tmp_path / "strict" / "runs.csv") == rows
+    ok = quadfmu("sweep", "--param", "plant.m=0.8,0.9", "--stop", "0.1", "--workers", "2", "--quiet", "--strict",
+                 "--fmu-dir", str(built_fmus["plant"].parent), "--out", str(tmp_path / "ok"))
+    assert ok.returncode == 0, ok.stderr
 
 
 def test_a_hung_run_is_bounded_by_the_timeout(built_fmus, c_fmus, tmp_path):

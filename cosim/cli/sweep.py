@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from ..errors import CosimError, UsageError
-from .common import EXIT_INTERRUPTED, EXIT_OK, SYSTEM_PATHS, loaded_system, system_arguments
+from .common import EXIT_INTERRUPTED, EXIT_OK, EXIT_RUN_FAILED, SYSTEM_PATHS, exit_code, loaded_system, system_arguments
 
 __all__ = ["add", "run"]
 
@@ -38,6 +38,9 @@ def add(sub: argparse._SubParsersAction) -> None:
                     help="fmu (default): every run co-simulates the system's FMUs; batch: the default system's "
                          "equations compiled (numba), thousands of vehicles at once, the same table")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.add_argument("--strict", action="store_true",
+                    help="exit 1 when a run did not complete (diverged, failed, refused, ...), after writing the "
+                         "table; without it a sweep that ran to its end exits 0 whatever its runs did")
     sw.set_defaults(func=run, paths=SYSTEM_PATHS | {"out": ("folder", "--out")})
 
 
@@ -107,4 +110,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"quadfmu sweep: interrupted with {s['runs']} of {s['planned']} runs done; the same command with "
               "--resume runs the others", file=sys.stderr)
         return EXIT_INTERRUPTED
+    failed = {status: n for status, n in s["statuses"].items() if exit_code(status) != EXIT_OK}
+    if args.strict and failed:
+        print(f"quadfmu sweep: {sum(failed.values())} of {s['runs']} runs failed "
+              f"({', '.join(f'{k} {v}' for k, v in sorted(failed.items()))}); --strict exits 1", file=sys.stderr)
+        return EXIT_RUN_FAILED
     return EXIT_OK
