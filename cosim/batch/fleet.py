@@ -24,7 +24,7 @@ import numpy as np
 from fmus.core import controller, plant
 from fmus.core.fields import field_names, with_changes
 from fmus.core.integrators import MAX_STEP, not_finite_after_step, step_failed, substeps
-from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_OUTPUTS, PLANT_STATE, REFERENCE
+from fmus.core.layout import CONTROLLER_STATE, PLANT_OUTPUTS, PLANT_STATE
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission
 
@@ -40,6 +40,7 @@ from .kernel import (
     PLANT_FAILED,
     ROW,
     ROW_PARTS,
+    ROW_SLICES,
     SINGULAR,
     SINGULAR_CODE,
     TILT,
@@ -53,23 +54,9 @@ _STATES = {"plant": PLANT_STATE, "controller": CONTROLLER_STATE}
 _INTERVALS = 5  # of an s-curve spline, at most
 _DEFAULTS = {c: cls() for c, cls in _CLASSES.items()}
 
-_PARTS = {"reference": ("trajectory.", REFERENCE), "plant_state": ("plant.", PLANT_STATE),
-          "plant_outputs": ("plant.", PLANT_OUTPUTS), "plant_derivatives": ("plant.der_", PLANT_STATE),
-          "controller_outputs": ("controller.", CONTROLLER_OUTPUTS),
-          "controller_derivatives": ("controller.der_", CONTROLLER_STATE)}
-COLUMNS = tuple(prefix + n for part in ROW_PARTS for prefix, layout in [_PARTS[part]] for n in layout.names)
+COLUMNS = tuple(prefix + n for prefix, layout in ROW_PARTS.values() for n in layout.names)
 """The watched outputs of the default system in the order of a run's sample (the rows of ``rows``)."""
-assert len(COLUMNS) == ROW and tuple(_PARTS) == tuple(ROW_PARTS)
-
-
-def _part(row: np.ndarray, part: str) -> np.ndarray:
-    """The values of the part ``part`` (:data:`~cosim.batch.kernel.ROW_PARTS`) of a sample's row."""
-    start = 0
-    for name, n in ROW_PARTS.items():
-        if name == part:
-            return row[start:start + n]
-        start += n
-    raise KeyError(part)
+assert len(COLUMNS) == ROW
 
 
 def supports(name: str) -> bool:
@@ -178,8 +165,9 @@ def _failed_step(code: int, t: float, row: np.ndarray, detail: np.ndarray) -> st
                                                                            float(detail[VALUE]))))
     else:
         names, values = ((PLANT_STATE.names + PLANT_OUTPUTS.names,
-                          np.concatenate([_part(row, "plant_state"), _part(row, "plant_outputs")]))
-                         if code == PLANT_FAILED else (CONTROLLER_STATE.names, _part(row, "controller_derivatives")))
+                          np.concatenate([row[ROW_SLICES["plant_state"]], row[ROW_SLICES["plant_outputs"]]]))
+                         if code == PLANT_FAILED else
+                         (CONTROLLER_STATE.names, row[ROW_SLICES["controller_derivatives"]]))
         why = not_finite_after_step(t, [n for n, v in zip(names, values, strict=True) if not math.isfinite(v)])
     return terminated_message(comp, t, f"{comp}: {why}")
 

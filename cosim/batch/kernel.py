@@ -22,6 +22,7 @@ route's summary.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numba
@@ -38,7 +39,7 @@ from fmus.core.trajectory import MissionGeometry
 from ..quadrotor.mission_kernel import BOX_CODE, TILT_CODE, MissionTally
 from .compiled import JIT, compiled_kernels
 
-__all__ = ["METRICS", "ROW", "ROW_PARTS", "STATUS", "fly", "reference_tables"]
+__all__ = ["METRICS", "ROW", "ROW_PARTS", "ROW_SLICES", "STATUS", "fly", "reference_tables"]
 
 _K = compiled_kernels()
 trig, matrix, cos_tilt = _K.rotation_trig, _K.rotation_matrix, _K.rotation_cos_tilt
@@ -63,17 +64,17 @@ VALUE, SINGULAR_CODE = range(len(DETAIL))
 METRICS = MissionTally.compiled._fields
 """The columns of ``metrics``: the mission's tally (:class:`~cosim.quadrotor.mission_kernel.MissionTally`)."""
 
-ROW_PARTS = {"reference": len(REFERENCE), "plant_state": len(PLANT_STATE), "plant_outputs": len(PLANT_OUTPUTS),
-             "plant_derivatives": len(PLANT_STATE), "controller_outputs": len(CONTROLLER_OUTPUTS),
-             "controller_derivatives": len(CONTROLLER_STATE)}
-"""The parts of a sample's row of watched outputs, in order, and their lengths."""
-_OFFSETS = [0]
-for _n in ROW_PARTS.values():
-    _OFFSETS.append(_OFFSETS[-1] + _n)
+ROW_PARTS = {"reference": ("trajectory.", REFERENCE), "plant_state": ("plant.", PLANT_STATE),
+             "plant_outputs": ("plant.", PLANT_OUTPUTS), "plant_derivatives": ("plant.der_", PLANT_STATE),
+             "controller_outputs": ("controller.", CONTROLLER_OUTPUTS),
+             "controller_derivatives": ("controller.der_", CONTROLLER_STATE)}
+"""The parts of a sample's row of watched outputs, in order: the prefix of their columns and their layout."""
+_OFFSETS = (0, *itertools.accumulate(len(layout) for _, layout in ROW_PARTS.values()))
+ROW_SLICES = {part: slice(*ends) for part, ends in zip(ROW_PARTS, itertools.pairwise(_OFFSETS), strict=True)}
+"""Where each part of :data:`ROW_PARTS` lies in a row."""
 ROW = _OFFSETS[-1]
-"""The length of a sample's row (:data:`ROW_PARTS`)."""
+"""The length of a sample's row."""
 _REF0, _XP0, _DG0, _DER0, _Y0, _DXC0, _END = _OFFSETS  # where each part begins (globals: numba's constants)
-del _n, _OFFSETS
 
 N_PLANT, N_CONTROLLER, N_GEOMETRY = (len(r.compiled._fields) for r in (PlantConstants, ControllerConstants,
                                                                          MissionGeometry))

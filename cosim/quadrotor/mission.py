@@ -95,19 +95,6 @@ class MissionMetrics:
         self.tally = initial_tally()
         self._ratio: dict[str, float | None] | None = None
 
-    @property
-    def max_err(self) -> dict[str, float]:
-        """Largest absolute tracking error per axis so far (NaN once one was NaN)."""
-        m = self.tally
-        return {axis: v for axis, v in zip(("x", "y", "z", "psi"), (m.max_err_x, m.max_err_y, m.max_err_z,
-                                                                   m.max_err_psi), strict=True) if axis in self._axes}
-
-    @property
-    def max_tilt(self) -> float:
-        """Largest tilt so far [deg]."""
-        c = self.tally.min_cos_tilt
-        return tilt_of_cos(c) if c <= 1.0 else 0.0
-
     def update(self, t: float, s: Sequence[float]) -> tuple[int, float]:
         """Account for one sample at time ``t`` [s]: ``(code, value)`` of :func:`mission_sample`, whose
         code is non-zero when a guard ends the run."""

@@ -17,6 +17,7 @@ a field added to a parameter class reaches the kernels as ``c.<field>`` with no 
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections import namedtuple
 from collections.abc import Sequence
 from operator import attrgetter
@@ -74,11 +75,19 @@ def parameter_values(p: Any) -> dict[str, float]:
     A number is itself, a flag 1.0 or 0.0, a choice the index of its value among the field's choices
     (``flap_omega = "mean"`` is 1.0 of ``rms, mean, per_rotor``).
     """
-    out: dict[str, float] = {}
-    for name, meta in describe(p).items():
-        value = getattr(p, name)
-        if isinstance(value, str):
-            out[name] = float(meta["choices"].index(value))
-        else:
-            out[name] = 1.0 if value is True else 0.0 if value is False else float(value)
+    numbers, flags, choices = _kinds(type(p))
+    out = {name: float(getattr(p, name)) for name in numbers}
+    for name in flags:
+        out[name] = 1.0 if getattr(p, name) else 0.0
+    for name, among in choices:
+        out[name] = float(among.index(getattr(p, name)))
     return out
+
+
+@functools.cache
+def _kinds(cls: type) -> tuple[tuple[str, ...], tuple[str, ...], tuple[tuple[str, tuple[str, ...]], ...]]:
+    """The fields of the parameter class ``cls``, read once: the numbers, the flags, and the choices with theirs."""
+    meta = describe(cls)
+    return (tuple(n for n, m in meta.items() if m["type"] not in (bool, str)),
+            tuple(n for n, m in meta.items() if m["type"] is bool),
+            tuple((n, m["choices"]) for n, m in meta.items() if m["type"] is str))
