@@ -74,6 +74,7 @@ COMPONENTS = {
     "plant": Component("plant", "plant_slave", "QuadPlant", ()),
     "controller": Component("controller", "controller_slave", "QuadController", ()),
     "trajectory": Component("trajectory", "trajectory_slave", "QuadTrajectory", ()),
+    "wind": Component("wind", "wind_slave", "QuadWind", ()),
 }
 
 

@@ -62,6 +62,11 @@ def _typed(s: VarSpec) -> dict[str, str]:
             typed["min"] = _fmt(float(s.min))
         if s.max is not None:
             typed["max"] = _fmt(float(s.max))
+    elif s.kind == "Integer":  # the wind's seed
+        if s.min is not None:
+            typed["min"] = str(int(s.min))
+        if s.max is not None:
+            typed["max"] = str(int(s.max))
     if s.causality != "output":
         typed["start"] = _fmt(s.start)
     return typed

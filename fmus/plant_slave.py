@@ -1,15 +1,16 @@
-"""Plant FMU: rotor speeds in, the 12 states and the flapping diagnostics out.
+"""Plant FMU: rotor speeds and the wind in, the 12 states and the flapping diagnostics out.
 
-The state is integrated with RK4 inside ``do_step``, the rotor speeds held over the
-communication step. The diagnostics (flapping angles, advance ratio, thrust, clipped rotors)
-are those of the end of the last step with the speeds applied during it; of all outputs only the
-state derivatives ``der_*`` depend directly on the inputs (they are computed when read).
+The state is integrated with RK4 inside ``do_step``, the rotor speeds and the wind held over the
+communication step (still air by default: the inputs ``w_x, w_y, w_z`` start at 0). The diagnostics
+(flapping angles, advance ratio, thrust, clipped rotors) are those of the end of the last step with the
+inputs applied during it; of all outputs only the state derivatives ``der_*`` depend directly on the
+inputs (they are computed when read).
 """
 
 from __future__ import annotations
 
 from .core import plant
-from .core.layout import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATE
+from .core.layout import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATE, WIND
 from .core.params import PlantParams
 from .slave import ComponentSlave
 from .variables import derivative_specs, max_step_spec, parameter_specs, signal_specs, start_specs
@@ -23,12 +24,14 @@ HOVER_RPM = plant.hover_speed(_DEFAULTS)
 class QuadPlant(ComponentSlave):
     """Quadrotor 6-DOF dynamics with rotor blade flapping (Lin and Xu, 2016)."""
 
-    description = "Quadrotor Newton-Euler dynamics with rotor blade flapping; rotor speeds in rpm"
+    description = ("Quadrotor Newton-Euler dynamics with rotor blade flapping in moving air; rotor speeds in rpm, "
+                   "wind in m/s")
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self._register(
             signal_specs(PLANT_INPUTS, "input", starts=[HOVER_RPM] * 4)
+            + signal_specs(WIND, "input", starts=[0.0] * len(WIND))
             + signal_specs(PLANT_STATE, "output")
             + signal_specs(PLANT_OUTPUTS, "output", discrete=("clipped",),
                            bounds={"mu": (0.0, None), "thrust": (0.0, None), "clipped": (0.0, 4.0)})
@@ -65,8 +68,7 @@ class QuadPlant(ComponentSlave):
     def _publish(self) -> None:
         v = self._values
         v[self._ox[0]:self._ox[1]] = self._x
-        w1, w2, w3, w4 = self.held_inputs()
-        v[self._oy[0]:self._oy[1]] = plant.diagnostics(self.constants, self._x, w1, w2, w3, w4)
+        v[self._oy[0]:self._oy[1]] = plant.diagnostics(self.constants, self._x, *self.held_inputs())
 
     def _hidden(self) -> list[float]:
         return list(self._x)

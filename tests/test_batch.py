@@ -21,7 +21,7 @@ from cosim.errors import SweepError
 from cosim.quadrotor import MISSION, default_system
 from cosim.quadrotor.checks import PARAMETER_BOUNDS
 from cosim.sweeps.runs import columns, sweep
-from fmus.core import controller, plant, rotation
+from fmus.core import controller, plant, rotation, wind
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission
 
@@ -36,6 +36,9 @@ VEHICLES = [
     {"plant.m": "-1"},  # refused by the parameter class
     {"plant.flap_omega": "mean", "plant.max_step": "2.5e-4", "controller.max_step": "5e-4", "plant.z_start": "0.5"},
     {"controller.c3": "60", "controller.c4": "0.5"},  # diverges: tilt
+    {"wind.turbulence_W20": "7.72", "wind.seed": "3", "wind.airspeed": "5"},  # light turbulence
+    {"wind.mean_x": "2", "wind.gust_start": "4", "wind.gust_length": "2", "wind.gust_y": "-3", "wind.mean_z": "0.5",
+     "wind.turbulence_W20": "15.4", "wind.seed": "11", "controller.Gamma1": "0"},  # wind, gust, moderate turbulence
 ]
 
 
@@ -72,7 +75,7 @@ def test_the_compiled_kernels_return_the_cores_bits(kernels):
         for _ in range(200):
             x = np.array([rng.gauss(0, 0.5) for _ in range(12)])
             xc = np.array([rng.gauss(0, 0.05) for _ in range(14)])
-            w = [rng.uniform(-100, 2000) for _ in range(4)]
+            w = [rng.uniform(-100, 2000) for _ in range(4)] + [rng.gauss(0, 3) for _ in range(3)]  # speeds, wind
             hd = plant.hold(pc, *w)
             assert kernels.plant_hold(pc_, *w) == hd
             assert kernels.plant_rates(pc_, hd, x) == plant.rates(pc, hd, list(x))
@@ -88,7 +91,7 @@ def test_the_compiled_kernels_return_the_cores_bits(kernels):
             assert compiled_hold[:2] == (code, value) and tuple(compiled_hold[2]) == held.values()
             # the loop hands the controller the plant's alpha: the same bits as its own
             s = rotation.trig(x[3], x[4], x[5])
-            alpha = plant.diagnostics(pc, list(x), *w)[3]
+            alpha = plant.diagnostics(pc, list(x), *w[:4], 0.0, 0.0, 0.0)[3]  # in still air
             assert kernels.controller_hold_from(cc_, x, np.array(ref), s, rotation.matrix(s), alpha) == compiled_hold
             rates = controller.law_rates(cc, held, list(xc))
             compiled = kernels.controller_law_rates(cc_, compiled_hold[2], xc)
@@ -97,6 +100,27 @@ def test_the_compiled_kernels_return_the_cores_bits(kernels):
             if rates[0] == 0:
                 assert kernels.controller_law_outputs(cc_, compiled_hold[2], xc, rates[2]) == controller.law_outputs(
                     cc, held, list(xc), rates[2])
+
+
+def test_the_compiled_wind_returns_the_cores_bits(kernels):
+    """The noise's integer hash, the Box-Muller normals and the filters, compiled, against Python."""
+    rng = random.Random(8)
+    for _ in range(20):
+        p = wind.WindParams(turbulence_W20=rng.uniform(0, 25), altitude=rng.uniform(1, 400),
+                            airspeed=rng.uniform(0, 30), seed=rng.randrange(2**31), gust_x=rng.uniform(-5, 5),
+                            gust_start=rng.uniform(0, 1), mean_y=rng.uniform(-5, 5))
+        h = rng.choice((1e-3, 0.01, 0.25))
+        c = wind.constants(p, h)
+        c_ = _twin(c)
+        s = wind.initial_state(c)
+        assert kernels.wind_initial_state(c_) == s
+        for k in range(1, 200):
+            t = k * h
+            assert kernels.wind_velocity(c_, t, s) == wind.velocity(c, t, s)
+            assert kernels.wind_advance(c_, s, k) == (s := wind.advance(c, s, k))
+        n = rng.randrange(2**30)
+        assert kernels.wind_normal(int(c.key), n) == wind.normal(int(c.key), n)
+        assert kernels.wind_mix32(n * 7919) == wind.mix32(n * 7919)
 
 
 def _numeric(row):
@@ -115,7 +139,7 @@ def test_each_vehicle_equals_its_fmu_route_run(built_fmus, tmp_path):
         results[engine] = table(res.runs)
     statuses = [r["status"] for r in results["fmu"]]
     assert statuses == ["completed", "diverged", "terminated", "completed", "completed", "refused", "completed",
-                        "diverged"], [r["message"] for r in results["fmu"]]
+                        "diverged", "completed", "completed"], [r["message"] for r in results["fmu"]]
     worst = 0.0
     for a, b in zip(results["fmu"], results["batch"], strict=True):
         assert (a["status"], a["message"]) == (b["status"], b["message"])

@@ -36,7 +36,7 @@ def test_the_default_system_is_clean(built_fmus, mds):
 
 @pytest.mark.parametrize(("change", "expect"), [
     (Connection("rotor", "x", "controller", "x"), "error: rotor.x: unknown component in connection rotor.x -> "
-                                                  "controller.x (components: trajectory, plant, controller)"),
+                                                  "controller.x (components: trajectory, wind, plant, controller)"),
     (Connection("plant", "altitude", "controller", "z"), "error: plant.altitude: no such variable (source of "
                                                          "connection plant.altitude -> controller.z)"),
     (Connection("controller", "x", "plant", "omega1"), "error: controller.x: connection controller.x -> plant.omega1 "
@@ -99,7 +99,7 @@ def test_an_algebraic_loop_is_named_with_its_path_and_how_it_is_solved():
 
 def test_step_and_initialisation_order_of_the_default_system(built_fmus, mds):
     system = default_system(built_fmus)
-    assert step_order(system, mds) == ["trajectory", "plant", "controller"]
+    assert step_order(system, mds) == ["trajectory", "wind", "plant", "controller"]  # the wind before the plant
     order = [str(c) for c in init_order(system, mds)]
     # the controller's inputs are set before its rotor speeds are read for the plant
     assert max(order.index(f"plant.{v} -> controller.{v}") for v in ("x", "z", "psidot")) < order.index(

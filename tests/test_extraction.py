@@ -66,7 +66,7 @@ from cosim import RunOptions, simulate
 from cosim.fmi.archive import EXTRACTIONS
 from cosim.quadrotor import quadrotor_system
 
-fmus = {n: Path(sys.argv[1]) / f"{n}.fmu" for n in ("plant", "controller", "trajectory")}
+fmus = {n: Path(sys.argv[1]) / f"{n}.fmu" for n in ("plant", "controller", "trajectory", "wind")}
 out = Path(tempfile.mkdtemp())
 marks = {}
 for i in range(1, 201):
@@ -86,7 +86,7 @@ def test_rss_stays_flat_over_200_simulations_in_one_process(built_fmus, tmp_path
                           text=True, timeout=600, cwd=ROOT, env={"TMPDIR": str(tmp_path), "PATH": "/usr/bin:/bin"})
     assert proc.returncode == 0, proc.stderr
     found = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert found["extractions"] == 3
+    assert found["extractions"] == 4  # one per FMU
     growth = found["rss"]["200"] - found["rss"]["20"]
     assert growth < 10 * 2**20, f"RSS grew {growth / 2**20:.1f} MB over 180 simulate() calls"
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith("quadfmu-fmus-")] == []  # removed at exit

@@ -26,7 +26,7 @@ from fmus.fmi3_slave import TIME_VR
 from .conftest import HOVER_RPM
 
 ROOT = Path(__file__).resolve().parents[1]
-NAMES = ("plant", "controller", "trajectory")
+NAMES = ("plant", "controller", "trajectory", "wind")
 G, MASS = 9.81, 0.8  # the plant's default gravity [m/s²] and mass [kg] (docs/model.md)
 
 
@@ -62,7 +62,7 @@ def test_the_fmi3_description_carries_the_fmi2_contract(built_fmus, built_fmus3,
 def test_the_fmi3_mission_equals_the_fmi2_mission(built_fmus, built_fmus3, tmp_path):
     runs = {}
     mixed = {"plant": built_fmus["plant"], "controller": built_fmus3["controller"],
-             "trajectory": built_fmus3["trajectory"]}
+             "trajectory": built_fmus3["trajectory"], "wind": built_fmus3["wind"]}
     for tag, fmus in (("fmi2", built_fmus), ("fmi3", built_fmus3), ("mixed", mixed)):
         system = default_system(fmus)
         if tag == "mixed":  # FMI 2.0 and FMI 3.0 FMUs in one SSP archive, written and read back

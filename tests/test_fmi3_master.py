@@ -36,7 +36,7 @@ def _columns(folder, *names):
 def _with_motor(built_fmus, motor):
     """The mission with one motor-lag FMU between the controller and the plant."""
     system = default_system(built_fmus)
-    system.connections = [c for c in system.connections if c.dst != "plant"]
+    system.connections = [c for c in system.connections if not (c.dst == "plant" and c.src == "controller")]
     system.components["motor"] = Component("motor", motor, {"tau": 0.005})
     for k in range(1, 5):
         system.connections += [Connection("controller", f"omega{k}", "motor", f"omega_cmd{k}"),

@@ -77,7 +77,7 @@ def test_linear_and_nonlinear_step_responses_agree(built_fmus, tmp_path, axis, s
     names, data = read_csv(tmp_path / "results.csv")
     t, y = data[:, 0], data[:, names.index(f"plant.{axis}")] - (4.0 if axis == "z" else 0.0)
     lin = linear.linearize(linear.closed_loop_system(), linear.trim_closed_loop())
-    u = np.zeros((12, t.size))
+    u = np.zeros((lin.ninputs, t.size))  # the reference, then the wind (still)
     u[{"x": 0, "z": 6, "psi": 9}[axis]] = size
     resp = ct.forced_response(lin, T=t, U=u)
     y_lin = resp.outputs[list(lin.output_labels).index(axis)]

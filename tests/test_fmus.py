@@ -51,7 +51,9 @@ def test_model_descriptions(built_fmus):
     # the plant's outputs do not depend directly on its inputs, but for its state derivatives; the controller's do
     plant_deps = {u.variable.name: {d.name for d in u.dependencies} for u in md["plant"].outputs}
     assert all(not d for n, d in plant_deps.items() if not n.startswith("der_"))
-    assert plant_deps["der_xdot"] == {"omega1", "omega2", "omega3", "omega4"} and plant_deps["der_x"] == set()
+    # the accelerations depend on the wind through the flapping drag
+    assert plant_deps["der_xdot"] == {"omega1", "omega2", "omega3", "omega4", "w_x", "w_y", "w_z"}
+    assert plant_deps["der_x"] == set()
     deps = {u.variable.name: {d.name for d in u.dependencies} for u in md["controller"].outputs}
     assert deps["e_x"] == {"x", "x_d"} and deps["beta_hat"] == set()
     assert {"phi", "theta", "psi", "z", "zdot", "z_d"} <= deps["omega1"]
@@ -253,7 +255,7 @@ def test_build_command(tmp_path):
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 2
     assert proc.stderr.strip() == ("quadfmu build: error: unknown component 'rotor'; "
-                                   "known: plant, controller, trajectory")
+                                   "known: plant, controller, trajectory, wind")
 
 
 def test_a_host_may_terminate_and_free_after_a_failed_initialisation(built_fmus):

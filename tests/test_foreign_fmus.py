@@ -34,7 +34,7 @@ def _columns(summary_dir, *names):
 def _between(fmus, fmu, name, inputs, outputs, params=None, n=4):
     """The mission with component ``name`` (or ``name1..4``, one per rotor) between controller and plant."""
     system = default_system(fmus)
-    system.connections = [c for c in system.connections if c.dst != "plant"]
+    system.connections = [c for c in system.connections if not (c.dst == "plant" and c.src == "controller")]
     if n == 1:
         system.components[name] = Component(name, fmu, dict(params or {}))
         for k in range(1, 5):

@@ -24,18 +24,22 @@ K = 1.119757  # docs/model.md §2.5, 1/s
 
 def test_hover_trim_and_the_closed_form():
     op = linear.trim_plant()
-    np.testing.assert_allclose(op.inputs, HOVER_RPM, atol=5e-5)
+    np.testing.assert_allclose(op.inputs, [HOVER_RPM] * 4 + [0.0] * 3, atol=5e-5)  # the speeds, in still air
     assert op.residual < 1e-9
     lin = linear.linearize(linear.plant_system(), op)
     assert list(lin.state_labels) == ["x", "y", "z", "phi", "theta", "psi", "xdot", "ydot", "zdot", "phidot",
                                       "thetadot", "psidot"]
-    assert list(lin.input_labels) == ["omega1", "omega2", "omega3", "omega4"]
+    assert list(lin.input_labels) == ["omega1", "omega2", "omega3", "omega4", "w_x", "w_y", "w_z"]
     p = PlantParams()
     k = 2 * p.A1c * math.sqrt(p.Cf * p.g) / (p.k_w * math.sqrt(p.m) * p.r)
     assert k == pytest.approx(K, abs=5e-7)
     np.testing.assert_allclose(lin.A, _closed_form(p, k), rtol=1e-6, atol=1e-9)
-    np.testing.assert_allclose(lin.B[8], [3.908689e-3] * 4, rtol=1e-6)  # docs/model.md §2.5, per rpm
-    np.testing.assert_allclose(lin.B[9], 7.370294e-1 * np.array([1, -1, -1, 1]), rtol=1e-6)
+    # the wind enters as the velocity does, with the opposite sign: the flapping drag of the apparent velocity
+    np.testing.assert_allclose(lin.B[6:, 4:7], -lin.A[6:, 6:9], rtol=1e-6, atol=1e-9)  # the dynamic rows
+    assert not lin.B[:6, 4:7].any()  # the wind moves no position: the kinematic rows
+    assert lin.B[6, 4] == pytest.approx(K, rel=1e-6) and lin.B[7, 4] == pytest.approx(-K, rel=1e-6)
+    np.testing.assert_allclose(lin.B[8, :4], [3.908689e-3] * 4, rtol=1e-6)  # docs/model.md §2.5, per rpm
+    np.testing.assert_allclose(lin.B[9, :4], 7.370294e-1 * np.array([1, -1, -1, 1]), rtol=1e-6)
     eig = np.linalg.eigvals(lin.A)
     for target in (-k + 1j * k, -k - 1j * k):
         assert np.min(np.abs(eig - target)) < 1e-6 * k

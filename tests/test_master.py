@@ -80,7 +80,7 @@ def test_gauss_seidel_and_jacobi_differ_by_the_delay_only(built_fmus, tmp_path):
 def _with_motor(fmus, motor, tau):
     system = default_system(fmus)
     system.components["motor"] = Component("motor", motor, {"tau": tau})
-    system.connections = [c for c in system.connections if c.dst != "plant"]
+    system.connections = [c for c in system.connections if not (c.dst == "plant" and c.src == "controller")]
     system.connections += [Connection("controller", f"omega{k}", "motor", f"omega_cmd{k}") for k in range(1, 5)]
     system.connections += [Connection("motor", f"omega{k}", "plant", f"omega{k}") for k in range(1, 5)]
     return system
@@ -94,7 +94,7 @@ def test_a_c_fmu_inserted_between_controller_and_plant(built_fmus, c_fmus, tmp_p
                           timeout=600)
     assert proc.returncode == 0, proc.stderr
     s = json.loads((tmp_path / "out" / "summary.json").read_text())
-    assert s["status"] == "completed" and set(s["fmus"]) == {"trajectory", "plant", "controller", "motor"}
+    assert s["status"] == "completed" and set(s["fmus"]) == {"trajectory", "wind", "plant", "controller", "motor"}
     err = s["mission"]["max_abs_error"]
     assert err["x"] < 0.05 and err["y"] < 0.23 and err["z"] < 0.02
     names, data = read_csv(tmp_path / "out" / "results.csv")

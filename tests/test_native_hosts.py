@@ -84,7 +84,7 @@ def test_quadfmu_check_with_fmusim(built_fmus, fmusim):
     proc = subprocess.run([sys.executable, "-m", "cosim", "check", "--host", str(fmusim),
                            *map(str, built_fmus.values())], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert proc.stdout.count("works in fmusim") == 3
+    assert proc.stdout.count("works in fmusim") == len(built_fmus) == 4
 
 
 # ---------------------------------------------------------------------------------------- C host

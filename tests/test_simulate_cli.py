@@ -26,7 +26,7 @@ def test_simulate_writes_results_summary_and_plots(fmu_dir, tmp_path):
     assert f"using FMUs in {fmu_dir}" in proc.stderr
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["status"] == "completed" and s["algorithm"] == "gauss-seidel" and s["steps"] == 3000
-    assert set(s["fmus"]) == {"plant", "controller", "trajectory"}
+    assert set(s["fmus"]) == {"plant", "controller", "trajectory", "wind"}
     names, data = read_csv(tmp_path / "results.csv")
     assert data.shape[0] == 301 and "controller.omega1" in names and "plant.phi" in names
     for png in ("path3d", "tracking", "errors", "attitude", "rotors", "flapping"):
@@ -60,7 +60,7 @@ def test_export_then_simulate_the_archive(fmu_dir, tmp_path):
     (["--set", "plant.mass=1"], "quadfmu simulate: error: plant.mass: no such parameter"),
     (["--set", "plant.m=abc"], "quadfmu simulate: error: plant.m: value 'abc' is not a number"),
     (["--set", "plant.m=-1"], "quadfmu simulate: error: plant.m: value -1.0 kg is invalid: expected >= 0 kg"),
-    (["--set", "rotor.m=1"], "unknown component 'rotor'; known: trajectory, plant, controller"),
+    (["--set", "rotor.m=1"], "unknown component 'rotor'; known: trajectory, wind, plant, controller"),
     (["--set", "plant.m"], "expected component.parameter=value"),
     (["--stop", "1.0003"], "stop = 1.0003 s is not a whole number of steps of 0.001 s from 0.0 s"),
     (["--step", "0"], "step = 0.0 s is invalid: expected > 0 s"),

@@ -12,13 +12,23 @@ from pythonfmu.enums import Fmi2Status
 from fmus.controller_slave import QuadController
 from fmus.core import plant
 from fmus.core.integrators import rk4_step
-from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATE, REFERENCE
+from fmus.core.layout import (
+    CONTROLLER_OUTPUTS,
+    CONTROLLER_STATE,
+    PLANT_INPUTS,
+    PLANT_OUTPUTS,
+    PLANT_STATE,
+    REFERENCE,
+    WIND,
+)
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission
+from fmus.core.wind import WindParams
 from fmus.plant_slave import HOVER_RPM, QuadPlant
 from fmus.trajectory_slave import QuadTrajectory
+from fmus.wind_slave import QuadWind
 
-CLASSES = [QuadPlant, QuadController, QuadTrajectory]
+CLASSES = [QuadPlant, QuadController, QuadTrajectory, QuadWind]
 
 
 def ready(cls, **params):
@@ -26,7 +36,7 @@ def ready(cls, **params):
     s.setup_experiment(0.0)
     s.enter_initialization_mode()
     for name, value in params.items():
-        setter = {float: s.set_real, str: s.set_string, bool: s.set_boolean}[type(value)]
+        setter = {float: s.set_real, str: s.set_string, bool: s.set_boolean, int: s.set_integer}[type(value)]
         setter([s.vr[name]], [value])
     s.exit_initialization_mode()
     return s
@@ -47,11 +57,12 @@ NP, NC = len(PLANT_STATE), len(CONTROLLER_STATE)
 
 
 @pytest.mark.parametrize(("cls", "counts"), [
-    (QuadPlant, {"input": len(PLANT_INPUTS), "output": NP + len(PLANT_OUTPUTS) + NP,
+    (QuadPlant, {"input": len(PLANT_INPUTS) + len(WIND), "output": NP + len(PLANT_OUTPUTS) + NP,
                  "parameter": _fields(PlantParams) + NP + 1}),
     (QuadController, {"input": NP + len(REFERENCE), "output": len(CONTROLLER_OUTPUTS) + NC,
                       "parameter": _fields(ControllerParams) + NC + 1}),
     (QuadTrajectory, {"input": 0, "output": len(REFERENCE), "parameter": _fields(MissionParams) + 1}),
+    (QuadWind, {"input": 0, "output": len(WIND), "parameter": _fields(WindParams)}),
 ])
 def test_variables(cls, counts):
     s = cls(instance_name="unit")
@@ -82,7 +93,7 @@ def test_outputs_are_valid_during_initialisation_mode():
 
 def test_plant_step_is_rk4_of_the_core():
     s = ready(QuadPlant, max_step=0.002)
-    u = [HOVER_RPM + 3.0, HOVER_RPM, HOVER_RPM - 2.0, HOVER_RPM + 1.0]
+    u = [HOVER_RPM + 3.0, HOVER_RPM, HOVER_RPM - 2.0, HOVER_RPM + 1.0, 1.5, -0.5, 0.25]  # speeds, then a wind
     s.set_real(s.inputs, u)
     x = [0.0] * 12
     p = PlantParams()
@@ -187,9 +198,9 @@ def _run(s, t0, n, h=0.01):
 
 @pytest.mark.parametrize("cls", CLASSES)
 def test_fmu_state_rollback_is_bit_identical(cls):
-    s = ready(cls)
+    s = ready(cls, **({"turbulence_W20": 7.72, "seed": 4} if cls is QuadWind else {}))
     if cls is QuadPlant:
-        s.set_real(s.inputs, [HOVER_RPM + 5, HOVER_RPM - 5, HOVER_RPM + 2, HOVER_RPM])
+        s.set_real(s.inputs, [HOVER_RPM + 5, HOVER_RPM - 5, HOVER_RPM + 2, HOVER_RPM, 2.0, 0.0, -1.0])
     if cls is QuadController:
         s.set_real([s.vr["x_d"], s.vr["z_d"], s.vr["psi"]], [0.5, 1.0, 1e-6])
     _run(s, 0.0, 20)
@@ -204,7 +215,9 @@ def test_fmu_state_rollback_is_bit_identical(cls):
 
 
 def test_layouts_reach_the_slaves():
-    assert [v.name for v in QuadPlant(instance_name="u").specs[4:22]] == list(PLANT_STATE.names + PLANT_OUTPUTS.names)
+    p = QuadPlant(instance_name="u")
+    assert [p.specs[i].name for i in p.inputs] == list(PLANT_INPUTS.names + WIND.names)
+    assert [v.name for v in p.specs[7:25]] == list(PLANT_STATE.names + PLANT_OUTPUTS.names)
     c = QuadController(instance_name="u")
     assert [c.specs[i].name for i in c.inputs] == list(PLANT_STATE.names + REFERENCE.names)
 
@@ -216,7 +229,7 @@ def test_repeated_reads_and_writes_take_the_checked_plan_and_stay_correct():
     first = s.get_real(list(vrs))
     assert s.get_real(list(vrs)) == first
     assert s.get_real(sorted(vrs)) == [first[names.index(n)] for n in sorted(names, key=s.vr.get)]
-    inputs = list(s.inputs)
+    inputs = list(s.inputs[:len(PLANT_INPUTS)])
     for k in range(3):
         s.set_real(list(inputs), [HOVER_RPM + k] * 4)  # contiguous: the slice path
         assert s.get_real(list(inputs)) == [HOVER_RPM + k] * 4

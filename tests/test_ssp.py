@@ -25,15 +25,16 @@ def test_export_is_schema_valid_and_self_contained(exported, tmp_path):
         names = set(zf.namelist())
         zf.extractall(tmp_path / "x")
     assert {"SystemStructure.ssd", "resources/plant.fmu", "resources/controller.fmu", "resources/trajectory.fmu",
-            "resources/plant.ssv", "resources/controller.ssv", "resources/trajectory.ssv"} <= names
+            "resources/wind.fmu", "resources/plant.ssv", "resources/controller.ssv", "resources/trajectory.ssv",
+            "resources/wind.ssv"} <= names
     validate_tree(etree.parse(str(tmp_path / "x" / "SystemStructure.ssd")).getroot(),
                   "SystemStructureDescription.xsd")
-    for comp in ("plant", "controller", "trajectory"):
+    for comp in ("plant", "controller", "trajectory", "wind"):
         validate_tree(etree.parse(str(tmp_path / "x" / "resources" / f"{comp}.ssv")).getroot(),
                       "SystemStructureParameterValues.xsd")
     ssd = read_ssd(str(exported))  # fmpy reads it too
-    assert {e.name for e in ssd.system.elements} == {"plant", "controller", "trajectory"}
-    assert len(ssd.system.connections) == 28
+    assert {e.name for e in ssd.system.elements} == {"plant", "controller", "trajectory", "wind"}
+    assert len(ssd.system.connections) == 31
 
 
 def test_round_trip(built_fmus, exported):

@@ -202,7 +202,7 @@ def test_a_c_fmu_in_the_loop_builds_and_flies_as_one_fmu(built_fmus, tmp_path, f
     """Four instances of the hand-written C pass-through between the controller and the plant."""
     through = build_c_fmu("passthrough", tmp_path)
     system = quadrotor_system(built_fmus)
-    system.connections = [c for c in system.connections if c.dst != "plant"]
+    system.connections = [c for c in system.connections if not (c.dst == "plant" and c.src == "controller")]
     for k in range(1, 5):
         system.components[f"ft{k}"] = Component(f"ft{k}", through)
         system.connections += [Connection("controller", f"omega{k}", f"ft{k}", "u"),
@@ -233,7 +233,7 @@ def test_quadfmu_build_system(tmp_path):
                           env={**clean_environment(), "PATH": f"{BIN}:/usr/bin:/bin"})
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert proc.stdout.splitlines()[0] == str(out)
-    assert "trajectory, plant, controller stepped in this order every 0.001 s; 1 outputs" in proc.stdout
+    assert "trajectory, wind, plant, controller stepped in this order every 0.001 s; 1 outputs" in proc.stdout
     md = read_model_description(str(out))
     assert float(next(v.start for v in md.modelVariables if v.name == "plant.m")) == 0.9
     with zipfile.ZipFile(out) as zf:

@@ -1,6 +1,6 @@
 """The model core's kernels compiled by numba: the very functions of :mod:`fmus.core`, not a copy.
 
-Each kernel of ``fmus.core.plant.KERNELS``, ``controller.KERNELS`` and ``trajectory.KERNELS`` (and
+Each kernel of ``fmus.core.plant.KERNELS``, ``controller.KERNELS``, ``trajectory.KERNELS`` and ``wind.KERNELS`` (and
 the rotation and the mixer they call), and the mission's (:mod:`cosim.quadrotor.mission_kernel`), is
 compiled in nopython mode. A kernel calls others through
 its module's globals; the compiled one is given a copy of those globals in which every callee is its
@@ -25,7 +25,7 @@ from typing import Any
 
 import numba
 
-from fmus.core import controller, layout, mixer, plant, records, rotation, trajectory
+from fmus.core import controller, layout, mixer, plant, records, rotation, trajectory, wind
 
 from ..quadrotor import mission_kernel
 
@@ -34,7 +34,7 @@ __all__ = ["JIT", "cache_folder", "compiled_kernels"]
 JIT: dict[str, Any] = {"cache": True, "error_model": "numpy", "fastmath": False}
 """numba's options for every compiled function of the batch engine: IEEE arithmetic, NaN for 0/0."""
 
-_SOURCES = (layout, records, rotation, mixer, plant, controller, trajectory, mission_kernel)
+_SOURCES = (layout, records, rotation, mixer, plant, controller, trajectory, wind, mission_kernel)
 
 
 def cache_folder() -> Path:
@@ -71,7 +71,7 @@ def compiled_kernels() -> types.SimpleNamespace:
     chains = (("rotation", (rotation.trig, rotation.matrix, rotation.rotation, rotation.body_velocity,
                             rotation.cos_tilt)),
               ("mixer", (mixer.controls, mixer.speeds_sq)), ("plant", plant.KERNELS),
-              ("controller", controller.KERNELS), ("trajectory", trajectory.KERNELS),
+              ("controller", controller.KERNELS), ("trajectory", trajectory.KERNELS), ("wind", wind.KERNELS),
               ("mission", mission_kernel.KERNELS))
     for module, kernels in chains:
         for func in kernels:

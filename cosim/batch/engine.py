@@ -35,7 +35,7 @@ def refusals(system: System, mds: Mapping[str, Any], names: Sequence[str],
              algorithm: str = GaussSeidel.name) -> list[str]:
     """Why the batch engine cannot fly ``system`` with the parameters ``names`` varied (empty: it can).
 
-    The batch engine flies the default system alone: this project's plant, controller and trajectory
+    The batch engine flies the default system alone: this project's plant, controller, trajectory and wind
     FMUs (FMI 2.0) connected as :func:`~cosim.quadrotor.system.default_system` connects them, every
     component at the base step, under Gauss-Seidel. Every parameter the system or the sweep sets must be one
     of :func:`~cosim.batch.fleet.supports`.
@@ -44,8 +44,8 @@ def refusals(system: System, mds: Mapping[str, Any], names: Sequence[str],
     models = {n: project_component(md) for n, md in mds.items()}
     if sorted(models.items()) != sorted((n, n) for n in COMPONENTS):
         found = ", ".join(f"{n} ({m or 'not one of this project'})" for n, m in sorted(models.items()))
-        why.append(f"the batch engine flies this project's plant, controller and trajectory FMUs only; this system "
-                   f"has {found}")
+        why.append(f"the batch engine flies this project's plant, controller, trajectory and wind FMUs only; this "
+                   f"system has {found}")
     else:
         default = {(c.src, c.src_var, c.dst, c.dst_var)
                    for c in default_system(dict.fromkeys(COMPONENTS, "")).connections}
@@ -110,7 +110,7 @@ def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: f
         else:
             table = np.empty((0, 1, N_REF))
         with numba.parallel_chunksize(GRAB):
-            fly(f.pc, f.cc, f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al, table, tix, f.xp0, f.xc0, f.nsp, f.nsc,
+            fly(f.pc, f.cc, f.wc, f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al, table, tix, f.xp0, f.xc0, f.nsp, f.nsc,
                 float(start), float(step), int(steps), bound, float(max_tilt_deg), float(box), status, kend, detail,
                 metrics, rows)
     return summaries(status, kend, detail, metrics, rows, start, step, max_tilt_deg, box)

@@ -1,8 +1,8 @@
 """A fleet of vehicles for the batch engine: their parameters as arrays, their ends as the FMU route's summaries.
 
-A vehicle is a mapping ``{"comp.param": value}`` over the three components of the default system,
-``plant``, ``controller`` and ``trajectory``, with the values as the FMUs take them (text or
-numbers). :func:`supports` tells what the batch engine can vary: every field of the three
+A vehicle is a mapping ``{"comp.param": value}`` over the four components of the default system,
+``plant``, ``controller``, ``trajectory`` and ``wind``, with the values as the FMUs take them (text or
+numbers). :func:`supports` tells what the batch engine can vary: every field of the four
 parameter classes, each component's ``max_step`` and the ``<state>_start`` values of the plant and
 the controller; not the trajectory's ``waypoints``.
 
@@ -21,12 +21,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fmus.core import controller, plant
+from fmus.core import controller, plant, wind
 from fmus.core.fields import field_names, with_changes
 from fmus.core.integrators import MAX_STEP, not_finite_after_step, step_failed, substeps
 from fmus.core.layout import CONTROLLER_STATE, PLANT_OUTPUTS, PLANT_STATE
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission
+from fmus.core.wind import WindParams
 
 from ..fmi.base import terminated_message
 from ..observe.guard import non_finite_message
@@ -49,7 +50,7 @@ from .kernel import (
 
 __all__ = ["COLUMNS", "Fleet", "summaries", "supports"]
 
-_CLASSES = {"plant": PlantParams, "controller": ControllerParams, "trajectory": MissionParams}
+_CLASSES = {"plant": PlantParams, "controller": ControllerParams, "trajectory": MissionParams, "wind": WindParams}
 _STATES = {"plant": PLANT_STATE, "controller": CONTROLLER_STATE}
 _INTERVALS = 5  # of an s-curve spline, at most
 _DEFAULTS = {c: cls() for c, cls in _CLASSES.items()}
@@ -76,8 +77,9 @@ def _spline_rows(spline, width: int) -> tuple[list[float], list[list[float]], in
     return breaks, coeffs, spline.last
 
 
-def _component(comp: str, values: Mapping[str, object], made: dict[tuple, dict]) -> dict[str, object]:
-    """A component's part of a vehicle's rows, from its parameter values (made once per distinct values)."""
+def _component(comp: str, values: Mapping[str, object], made: dict[tuple, dict], h: float) -> dict[str, object]:
+    """A component's part of a vehicle's rows, from its parameter values (made once per distinct values) for
+    the communication step ``h`` [s]."""
     cls = _CLASSES[comp]
     fields = field_names(cls)
     changes = {k: (str(v).lower() if isinstance(v, bool) else str(v)) for k, v in values.items() if k in fields}
@@ -89,6 +91,8 @@ def _component(comp: str, values: Mapping[str, object], made: dict[tuple, dict])
             part = {"pc": plant.constants(params).values()}
         elif comp == "controller":
             part = {"cc": controller.constants(params).values()}
+        elif comp == "wind":
+            part = {"wc": wind.constants(params, h).values()}
         else:
             mission = Mission(params)
             part = {"geo": mission.geometry.values()}
@@ -105,6 +109,7 @@ class Fleet:
 
     pc: np.ndarray
     cc: np.ndarray
+    wc: np.ndarray
     geo: np.ndarray
     cb: np.ndarray
     ccf: np.ndarray
@@ -134,7 +139,7 @@ class Fleet:
                 comp, _, par = name.partition(".")
                 split[comp][par] = value
             try:
-                parts = [_component(c, split[c], made) for c in _CLASSES]
+                parts = [_component(c, split[c], made, h) for c in _CLASSES]
             except (KeyError, ValueError) as exc:
                 raise ValueError(f"vehicle {n}: {exc.args[0] if exc.args else exc}") from None
             for part in parts:

@@ -5,12 +5,13 @@ runs its whole flight in a loop of plain floats, with nothing allocated per step
 :class:`cosim.engine.gauss_seidel.GaussSeidel`'s, as ``quadfmu simulate`` runs it with the three FMUs
 in the default system's dependency order (``t_k = t0 + k*h``):
 
-1. the trajectory publishes its reference at ``t_k + h``;
+1. the trajectory publishes its reference at ``t_k + h``, the wind advances its filters over the
+   step and gives the wind at ``t_k + h``;
 2. the plant integrates over ``[t_k, t_k + h]`` with the rotor speeds of the controller's last
-   outputs held (its RK4 sub-steps), then gives its state and diagnostics;
+   outputs and that wind held (its RK4 sub-steps), then gives its state and diagnostics;
 3. the controller takes that state and the new reference, integrates its own state over the same
    step with them held, and gives its outputs at the new state;
-4. the sample at ``t_k + h``: every watched output (the reference, the plant's state, diagnostics
+4. the sample at ``t_k + h``: every watched output (the reference, the wind, the plant's state, diagnostics
    and derivatives, the controller's outputs and derivatives) must be finite, then the mission's
    kernel (:func:`cosim.quadrotor.mission_kernel.mission_sample`, the one the FMU route's observer
    calls) updates its metrics and applies its tilt and box guards.
@@ -32,9 +33,10 @@ from numba.extending import intrinsic
 from numba.np.unsafe.ndarray import to_fixed_tuple
 
 from fmus.core.controller import ControllerConstants
-from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_OUTPUTS, PLANT_STATE, REFERENCE
+from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_OUTPUTS, PLANT_STATE, REFERENCE, WIND
 from fmus.core.plant import PlantConstants
 from fmus.core.trajectory import MissionGeometry
+from fmus.core.wind import WindConstants
 
 from ..quadrotor.mission_kernel import BOX_CODE, TILT_CODE, MissionTally
 from .compiled import JIT, compiled_kernels
@@ -49,6 +51,7 @@ controller_hold_at, controller_hold_from = _K.controller_hold_at, _K.controller_
 controller_rates, controller_outputs = _K.controller_law_rates, _K.controller_law_outputs
 mission_reference = _K.trajectory_mission_reference
 mission_sample, extremes, initial_tally = _K.mission_mission_sample, _K.mission_extremes, _K.mission_initial_tally
+wind_initial, wind_advance, wind_velocity = _K.wind_initial_state, _K.wind_advance, _K.wind_velocity
 
 COMPLETED, NON_FINITE, TILT, BOX, PLANT_FAILED, SINGULAR, CONTROLLER_FAILED = range(7)
 STATUS = ("completed", "non-finite output", "tilt", "box", "plant outputs not finite after its step",
@@ -64,7 +67,7 @@ VALUE, SINGULAR_CODE = range(len(DETAIL))
 METRICS = MissionTally.compiled._fields
 """The columns of ``metrics``: the mission's tally (:class:`~cosim.quadrotor.mission_kernel.MissionTally`)."""
 
-ROW_PARTS = {"reference": ("trajectory.", REFERENCE), "plant_state": ("plant.", PLANT_STATE),
+ROW_PARTS = {"reference": ("trajectory.", REFERENCE), "wind": ("wind.", WIND), "plant_state": ("plant.", PLANT_STATE),
              "plant_outputs": ("plant.", PLANT_OUTPUTS), "plant_derivatives": ("plant.der_", PLANT_STATE),
              "controller_outputs": ("controller.", CONTROLLER_OUTPUTS),
              "controller_derivatives": ("controller.der_", CONTROLLER_STATE)}
@@ -74,10 +77,10 @@ ROW_SLICES = {part: slice(*ends) for part, ends in zip(ROW_PARTS, itertools.pair
 """Where each part of :data:`ROW_PARTS` lies in a row."""
 ROW = _OFFSETS[-1]
 """The length of a sample's row."""
-_REF0, _XP0, _DG0, _DER0, _Y0, _DXC0, _END = _OFFSETS  # where each part begins (globals: numba's constants)
+_REF0, _WV0, _XP0, _DG0, _DER0, _Y0, _DXC0, _END = _OFFSETS  # where each part begins (globals: numba's constants)
 
-N_PLANT, N_CONTROLLER, N_GEOMETRY = (len(r.compiled._fields) for r in (PlantConstants, ControllerConstants,
-                                                                         MissionGeometry))
+N_PLANT, N_CONTROLLER, N_GEOMETRY, N_WIND = (len(r.compiled._fields) for r in (PlantConstants, ControllerConstants,
+                                                                                 MissionGeometry, WindConstants))
 N_PSTATE, N_CSTATE, N_REF = len(PLANT_STATE), len(CONTROLLER_STATE), len(REFERENCE)
 # the signals the loop reads by name: the plant's state and diagnostics, the controller's outputs
 _X, _Y, _Z, _PHI, _THETA, _PSI = PLANT_STATE.indices("x", "y", "z", "phi", "theta", "psi")
@@ -108,8 +111,8 @@ def _as_record(cls: type):
     return view
 
 
-_plant_constants, _controller_constants, _geometry = (_as_record(r) for r in (PlantConstants, ControllerConstants,
-                                                                               MissionGeometry))
+_plant_constants, _controller_constants, _geometry, _wind_constants = (
+    _as_record(r) for r in (PlantConstants, ControllerConstants, MissionGeometry, WindConstants))
 
 
 @numba.njit(inline="always", **JIT)
@@ -277,16 +280,19 @@ def reference_tables(geo, cb, ccf, cl, ab, acf, al, t0, h, nsteps):
 
 
 @numba.njit(**JIT)
-def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
+def _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
              tilt_limit, box, status, kend, detail, metrics, rows):
     # the constants as records, which the kernels read for free (an array row would be loaded whole at each call)
     cp_ = _plant_constants(to_fixed_tuple(pc[i], N_PLANT))
     cc_ = _controller_constants(to_fixed_tuple(cc[i], N_CONTROLLER))
+    wc_ = _wind_constants(to_fixed_tuple(wc[i], N_WIND))
     g, ix = _geometry(to_fixed_tuple(geo[i], N_GEOMETRY)), tix[i]
     cb_, ccf_, cl_, ab_, acf_, al_ = cb[i], ccf[i], cl[i], ab[i], acf[i], al[i]
     xp, xc = to_fixed_tuple(xp0[i], N_PSTATE), to_fixed_tuple(xc0[i], N_CSTATE)
     tally = initial_tally()
     ref = _reference(0, t0, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_)
+    ws = wind_initial(wc_)
+    wv = wind_velocity(wc_, t0, ws)
     s = trig(xp[_PHI], xp[_THETA], xp[_PSI])  # the attitude's sines and cosines, shared by all evaluated at xp
     R = matrix(s)
     code, _, hd = controller_hold_at(cc_, xp, ref, s)
@@ -294,8 +300,9 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
     if code == 0:
         y, dxc = _outputs(cc_, hd, xc)
     w1, w2, w3, w4 = y[_W1], y[_W2], y[_W3], y[_W4]  # the plant's inputs: the rotor speeds it steps with
-    hdp = plant_hold(cp_, w1, w2, w3, w4)
-    dg = plant_diagnostics_at(cp_, xp, w1, w2, w3, w4, R)
+    wx, wy, wz = wv
+    hdp = plant_hold(cp_, w1, w2, w3, w4, wx, wy, wz)
+    dg = plant_diagnostics_at(cp_, xp, w1, w2, w3, w4, wx, wy, wz, R)
     end, k, value = COMPLETED, 0, 0.0
     while True:
         t = t0 + k * h
@@ -304,8 +311,8 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
         # the plant's state and diagnostics were checked after its step (here at t0 only), a table's
         # reference when it was made
         if not (_finite(der) and _finite(y) and _finite(dxc) and (k > 0 or (_finite(xp) and _finite(dg)))
-                and (table.shape[0] > 0 or _finite(ref))):
-            _row(rows[i], ref, xp, dg, der, y, dxc)
+                and (table.shape[0] > 0 or _finite(ref)) and _finite(wv)):
+            _row(rows[i], ref, wv, xp, dg, der, y, dxc)
             end = NON_FINITE
             break
         lo, hi = extremes(y[_SQ1], y[_SQ2], y[_SQ3], y[_SQ4])
@@ -319,19 +326,25 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
             break
         if k == nsteps:
             break
-        # the macro step from t: trajectory, plant, controller
+        # the macro step from t: trajectory, wind, plant, controller
         ref = _reference(k + 1, t + h, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_)
+        ws = wind_advance(wc_, ws, k + 1)
+        wv = wind_velocity(wc_, t + h, ws)
         w1, w2, w3, w4 = y[_W1], y[_W2], y[_W3], y[_W4]
-        hdp = plant_hold(cp_, w1, w2, w3, w4)
+        wx, wy, wz = wv
+        hdp = plant_hold(cp_, w1, w2, w3, w4, wx, wy, wz)
         xp = _plant_step(cp_, hdp, xp, h, nsp[i], R)
         s = trig(xp[_PHI], xp[_THETA], xp[_PSI])
         R = matrix(s)
-        dg = plant_diagnostics_at(cp_, xp, w1, w2, w3, w4, R)
+        dg = plant_diagnostics_at(cp_, xp, w1, w2, w3, w4, wx, wy, wz, R)
         if not (_finite(xp) and _finite(dg)):
-            _row(rows[i], ref, xp, dg, der, y, dxc)  # the plant's outputs that were not finite, for the message
+            _row(rows[i], ref, wv, xp, dg, der, y, dxc)  # the plant's outputs that were not finite, for the message
             end = PLANT_FAILED
             break
-        code, value, hd = controller_hold_from(cc_, xp, ref, s, R, dg[_ALPHA])  # the plant's alpha at xp
+        if wx == 0.0 and wy == 0.0 and wz == 0.0:  # in still air the plant's alpha is the controller's, to the bit
+            code, value, hd = controller_hold_from(cc_, xp, ref, s, R, dg[_ALPHA])
+        else:  # the plant's is of the apparent velocity; the controller measures the ground velocity
+            code, value, hd = controller_hold_at(cc_, xp, ref, s)
         if code == 0:
             code, value, xc = _controller_step(cc_, hd, xc, h, nsc[i])
         if code:
@@ -339,7 +352,7 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
             detail[i, SINGULAR_CODE] = code
             break
         if not _finite(xc):
-            _row(rows[i], ref, xp, dg, der, y, xc)  # the states that were not finite, for the message
+            _row(rows[i], ref, wv, xp, dg, der, y, xc)  # the states that were not finite, for the message
             end = CONTROLLER_FAILED
             break
         y, dxc = _outputs(cc_, hd, xc)
@@ -349,9 +362,10 @@ def _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp
 
 
 @numba.njit(**JIT)
-def _row(row, ref, xp, dg, der, y, dxc):
+def _row(row, ref, wv, xp, dg, der, y, dxc):
     """The watched outputs of a sample in their order (:data:`ROW_PARTS`)."""
-    _load(ref, row[_REF0:_XP0])
+    _load(ref, row[_REF0:_WV0])
+    _load(wv, row[_WV0:_XP0])
     _load(xp, row[_XP0:_DG0])
     _load(dg, row[_DG0:_DER0])
     _load(der, row[_DER0:_Y0])
@@ -360,11 +374,11 @@ def _row(row, ref, xp, dg, der, y, dxc):
 
 
 @numba.njit(parallel=True, **JIT)
-def fly(pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound, tilt_limit,
+def fly(pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound, tilt_limit,
         box, status, kend, detail, metrics, rows):
     """Fly every vehicle of the arrays (one per row) from ``t0`` over ``nsteps`` steps of ``h`` [s].
 
-    Parameters are per vehicle: the plant's and the controller's constants (``pc``, ``cc``), the
+    Parameters are per vehicle: the plant's, the controller's and the wind's constants (``pc``, ``cc``, ``wc``), the
     mission's geometry and splines (``geo``; climb and angle breaks, coefficients and last
     interval), the initial states and the RK4 sub-steps per communication step of each component.
     ``table`` holds the reference of each distinct mission at every grid point (:func:`reference_tables`)
@@ -375,5 +389,5 @@ def fly(pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t
     mission's tally, :data:`METRICS`) and ``rows`` (the last sample's watched outputs).
     """
     for i in numba.prange(pc.shape[0]):
-        _fly_one(i, pc, cc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
+        _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
                  tilt_limit, box, status, kend, detail, metrics, rows)

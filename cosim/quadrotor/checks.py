@@ -22,7 +22,7 @@ from ..system.model import System
 
 __all__ = ["PARAMETER_BOUNDS", "ParameterBounds"]
 
-_MODELS = {"QuadPlant": "plant", "QuadController": "controller", "QuadTrajectory": "trajectory"}
+_MODELS = {"QuadPlant": "plant", "QuadController": "controller", "QuadTrajectory": "trajectory", "QuadWind": "wind"}
 _TOOL = "quadrotor-fmi"
 _DEFAULTS = {model: cls() for model, cls in COMPONENT_PARAMETERS.items()}  # frozen: one instance serves every check
 

@@ -22,11 +22,11 @@ import control as ct
 import numpy as np
 
 from fmus.core import controller, plant
-from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_INPUTS, PLANT_STATE, REFERENCE
+from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_INPUTS, PLANT_STATE, REFERENCE, WIND
 from fmus.core.mixer import speeds_sq_from_controls
 from fmus.core.params import ControllerParams, PlantParams
 
-from .system import default_system
+from .system import COMPONENTS, default_system
 
 NX = len(PLANT_STATE)  # plant states; the closed loop's state is the plant's, then the controller's
 
@@ -63,12 +63,13 @@ def _parameters(p: Any, component: str) -> tuple[dict[str, Any], Callable[[dict 
 
 
 def plant_system(p: PlantParams | None = None) -> ct.NonlinearIOSystem:
-    """The plant: inputs ``omega1..4`` [rpm], states and outputs the 12 of ``PLANT_STATE``; every field of
+    """The plant: inputs ``omega1..4`` [rpm] and the wind ``w_x, w_y, w_z`` [m/s], states and outputs the 12 of
+    ``PLANT_STATE``; every field of
     :class:`~fmus.core.params.PlantParams` as the system's ``params`` (``plant.m``...)."""
     params, resolve = _parameters(p or PlantParams(), "plant")
     return ct.nlsys(lambda t, x, u, params: np.array(plant.derivatives(t, x, u, resolve(params))),
                     lambda t, x, u, params: np.asarray(x, dtype=float),
-                    states=list(PLANT_STATE.names), inputs=list(PLANT_INPUTS.names),
+                    states=list(PLANT_STATE.names), inputs=list(PLANT_INPUTS.names + WIND.names),
                     outputs=list(PLANT_STATE.names), name="plant", params=params)
 
 
@@ -83,18 +84,19 @@ def controller_system(p: ControllerParams | None = None) -> ct.NonlinearIOSystem
 
 
 def closed_loop_system(pp: PlantParams | None = None, cp: ControllerParams | None = None) -> ct.InterconnectedSystem:
-    """Plant and controller wired as in the default SSP system; inputs the reference signals.
+    """Plant and controller wired as in the default SSP system; inputs the reference signals, then the wind
+    ``w_x, w_y, w_z`` [m/s] (what the trajectory and the wind components give).
 
     Outputs: the 12 plant states, then the controller's outputs prefixed ``u_`` (``u_omega1``,
     ``u_U1``, ``u_e_x``...), python-control signal names admitting no dot.
     """
-    system = default_system({n: Path(f"{n}.fmu") for n in ("plant", "controller", "trajectory")})
+    system = default_system({n: Path(f"{n}.fmu") for n in COMPONENTS})
     connections = [[f"{c.dst}.{c.dst_var}", f"{c.src}.{c.src_var}"] for c in system.connections
-                   if c.src != "trajectory"]
-    inplist = [f"controller.{n}" for n in REFERENCE.names]
+                   if c.src not in ("trajectory", "wind")]
+    inplist = [f"controller.{n}" for n in REFERENCE.names] + [f"plant.{n}" for n in WIND.names]
     outlist = [f"plant.{n}" for n in PLANT_STATE.names] + [f"controller.{n}" for n in CONTROLLER_OUTPUTS.names]
     return ct.interconnect([plant_system(pp), controller_system(cp)], connections=connections,
-                           inplist=inplist, inputs=list(REFERENCE.names), outlist=outlist,
+                           inplist=inplist, inputs=list(REFERENCE.names + WIND.names), outlist=outlist,
                            outputs=list(PLANT_STATE.names) + [f"u_{n}" for n in CONTROLLER_OUTPUTS.names],
                            name="closed_loop")
 
@@ -113,7 +115,7 @@ def trim_plant(p: PlantParams | None = None, *, speed: float = 0.0, heading: flo
     """Hover (``speed = 0``) or steady straight level flight at ``speed`` [m/s] along ``heading`` [rad].
 
     Solved with ``control.find_operating_point``: position, velocities, yaw and rates fixed; roll,
-    pitch and the four rotor speeds free; the six accelerations zero.
+    pitch and the four rotor speeds free, in still air; the six accelerations zero.
     """
     p = p or PlantParams()
     model = plant_system(p)
@@ -130,8 +132,10 @@ def trim_plant(p: PlantParams | None = None, *, speed: float = 0.0, heading: flo
     # accelerations must vanish: six equations for roll, pitch and the four rotor speeds
     with warnings.catch_warnings():  # it counts the fixed states as constraints and warns; the residual tells
         warnings.simplefilter("ignore", UserWarning)
-        op = ct.find_operating_point(model, x0, [plant.hover_speed(p)] * 4, state_indices=fixed, derivs=dx,
-                                     deriv_indices=list(range(NX // 2, NX)), return_result=True)
+        still = list(range(len(PLANT_INPUTS), len(PLANT_INPUTS) + len(WIND)))  # the wind, held at zero
+        op = ct.find_operating_point(model, x0, [plant.hover_speed(p)] * 4 + [0.0] * len(WIND), state_indices=fixed,
+                                     input_indices=still, derivs=dx, deriv_indices=list(range(NX // 2, NX)),
+                                     return_result=True)
     states, inputs = np.asarray(op.states), np.asarray(op.inputs)
     residual = float(np.max(np.abs(np.array(plant.derivatives(0.0, states, inputs, p)) - dx)))
     return OperatingPoint(states, inputs, residual)
@@ -139,15 +143,15 @@ def trim_plant(p: PlantParams | None = None, *, speed: float = 0.0, heading: flo
 
 def trim_closed_loop(pp: PlantParams | None = None, cp: ControllerParams | None = None, *,
                      height: float = 4.0) -> OperatingPoint:
-    """The closed loop hovering at ``height`` [m], its reference constant there."""
+    """The closed loop hovering at ``height`` [m] in still air, its reference constant there."""
     model = closed_loop_system(pp, cp)
-    ref = np.zeros(len(REFERENCE))
+    ref = np.zeros(len(REFERENCE) + len(WIND))  # the reference, then the wind
     ref[REFERENCE.index["z_d"]] = height
     x0 = np.zeros(model.nstates)
     x0[PLANT_STATE.index["z"]] = height
     with warnings.catch_warnings():  # as in trim_plant
         warnings.simplefilter("ignore", UserWarning)
-        op = ct.find_operating_point(model, x0, ref, input_indices=list(range(len(REFERENCE))), return_result=True)
+        op = ct.find_operating_point(model, x0, ref, input_indices=list(range(len(ref))), return_result=True)
     states = np.asarray(op.states)
     residual = float(np.max(np.abs(model.dynamics(0.0, states, ref))))
     return OperatingPoint(states, ref, residual)
@@ -246,10 +250,10 @@ def loop_margins(pp: PlantParams | None = None, cp: ControllerParams | None = No
     pp, cp = pp or PlantParams(), cp or ControllerParams()
     op = trim_closed_loop(pp, cp, height=height)
     xp, xc = op.states[:NX], op.states[NX:]
-    ref = op.inputs
+    ref = op.inputs[:len(REFERENCE)]
     psys, csys = plant_system(pp), controller_system(cp)
     omega0 = np.array(controller.outputs(0.0, xc, tuple(xp) + tuple(ref), cp)[:4])
-    plin = linearize(psys, OperatingPoint(xp, omega0, 0.0))
+    plin = linearize(psys, OperatingPoint(xp, np.concatenate([omega0, np.zeros(len(WIND))]), 0.0))
     clin = linearize(csys, OperatingPoint(xc, np.concatenate([xp, ref]), 0.0))
     # d omega / d U at the operating point: omega_i = sqrt(mixer_i(U))
     u0 = np.array(controller.outputs(0.0, xc, tuple(xp) + tuple(ref), cp)[4:8])
@@ -260,7 +264,8 @@ def loop_margins(pp: PlantParams | None = None, cp: ControllerParams | None = No
         up[j] += h
         um[j] -= h
         M[:, j] = (np.sqrt(speeds_sq_from_controls(*up, cp)) - np.sqrt(speeds_sq_from_controls(*um, cp))) / (2 * h)
-    plant_u = ct.ss(plin.A, plin.B @ M, plin.C, plin.D @ M, states=plin.state_labels,
+    speeds = slice(0, len(PLANT_INPUTS))  # the rotor speeds' columns; the wind stays still
+    plant_u = ct.ss(plin.A, plin.B[:, speeds] @ M, plin.C, plin.D[:, speeds] @ M, states=plin.state_labels,
                     inputs=["U1", "U2", "U3", "U4"], outputs=list(PLANT_STATE.names), name="plantU")
     ci = [CONTROLLER_OUTPUTS.index[f"U{k}"] for k in range(1, 5)]
     ctrl_u = ct.ss(clin.A, clin.B[:, :NX], clin.C[ci, :], clin.D[ci, :NX], states=clin.state_labels,

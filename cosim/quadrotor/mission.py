@@ -126,8 +126,11 @@ def tally_summary(m: MissionTally, axes: Sequence[str] = ("x", "y", "z", "psi"),
         return v if math.isfinite(v) else None
 
     errors = dict(zip(("x", "y", "z", "psi"), (m.max_err_x, m.max_err_y, m.max_err_z, m.max_err_psi), strict=True))
+    squares = dict(zip(("x", "y", "z", "psi"), (m.sum_sq_x, m.sum_sq_y, m.sum_sq_z, m.sum_sq_psi), strict=True))
     return {
         "max_abs_error": {axis: num(errors[axis]) for axis in axes} if axes else None,
+        "rms_error": {axis: num(math.sqrt(squares[axis] / m.samples)) if m.samples else None for axis in axes}
+        if axes else None,
         "max_tilt_deg": (tilt_of_cos(m.min_cos_tilt) if m.min_cos_tilt <= 1.0 else 0.0) if attitude else None,
         "rotor_speed_sq_min_rpm2": num(m.sq_min),
         "rotor_speed_sq_max_rpm2": num(m.sq_max),
@@ -186,6 +189,9 @@ class MissionGuards:
         Metric("max_abs_error_y", ("max_abs_error", "y"), "max |e_y| [mm]", 1e3),
         Metric("max_abs_error_z", ("max_abs_error", "z"), "max |e_z| [mm]", 1e3),
         Metric("max_abs_error_psi", ("max_abs_error", "psi")),
+        Metric("rms_error_x", ("rms_error", "x"), "RMS e_x [mm]", 1e3),
+        Metric("rms_error_y", ("rms_error", "y"), "RMS e_y [mm]", 1e3),
+        Metric("rms_error_z", ("rms_error", "z"), "RMS e_z [mm]", 1e3),
         Metric("max_tilt_deg", ("max_tilt_deg",), "max tilt [deg]"),
         Metric("rotor_speed_sq_min_rpm2", ("rotor_speed_sq_min_rpm2",)),
         Metric("rotor_speed_sq_max_rpm2", ("rotor_speed_sq_max_rpm2",)),

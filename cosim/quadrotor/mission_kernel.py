@@ -24,17 +24,19 @@ TILT_CODE, BOX_CODE = 1, 2
 """What :func:`mission_sample` returns when the tilt or the box guard ends the run (0: neither)."""
 
 MissionTally = record("MissionTally", ("max_err_x", "max_err_y", "max_err_z", "max_err_psi", "min_cos_tilt",
-                                       "sq_min", "sq_max", "clipped", "samples"), """The running extremes of a mission.
+                                       "sq_min", "sq_max", "clipped", "samples", "sum_sq_x", "sum_sq_y", "sum_sq_z",
+                                       "sum_sq_psi"), """The running extremes of a mission.
 
 The largest absolute tracking errors [m, m, m, rad] (NaN, once seen, stays), the smallest
 ``cos(phi) cos(theta)`` (the largest tilt), the range of the squared rotor speeds [rpm2], the number
-of samples with a rotor clipped or saturated, and the number of samples.""", __name__)
+of samples with a rotor clipped or saturated, the number of samples, and the sums of the squared
+tracking errors [m2, m2, m2, rad2] (their RMS over the run).""", __name__)
 
 
 # ------------------------------------------------------------------------------------------------ kernels
 def initial_tally() -> MissionTally:
     """The tally before the first sample."""
-    return MissionTally(0.0, 0.0, 0.0, 0.0, math.inf, math.inf, -math.inf, 0.0, 0.0)
+    return MissionTally(0.0, 0.0, 0.0, 0.0, math.inf, math.inf, -math.inf, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 def worse(largest: float, e: float) -> float:
@@ -89,7 +91,8 @@ def mission_sample(m: MissionTally, e_x: float, e_y: float, e_z: float, e_psi: f
     m = MissionTally(worse(m.max_err_x, abs(e_x)), worse(m.max_err_y, abs(e_y)), worse(m.max_err_z, abs(e_z)),
                      worse(m.max_err_psi, abs(e_psi)), cos_tilt if cos_tilt < m.min_cos_tilt else m.min_cos_tilt,
                      sq_lo if sq_lo < m.sq_min else m.sq_min, sq_hi if sq_hi > m.sq_max else m.sq_max,
-                     m.clipped + 1.0 if clip > 0.0 else m.clipped, m.samples + 1.0)
+                     m.clipped + 1.0 if clip > 0.0 else m.clipped, m.samples + 1.0, m.sum_sq_x + e_x * e_x,
+                     m.sum_sq_y + e_y * e_y, m.sum_sq_z + e_z * e_z, m.sum_sq_psi + e_psi * e_psi)
     if cos_tilt < cos_bound:  # near or past the limit: only then is the angle computed
         tilt = math.degrees(math.acos(max(-1.0, min(1.0, cos_tilt))))
         if tilt > max_tilt_deg:

@@ -127,6 +127,8 @@ def validate(obj: Any) -> None:
             if not isinstance(value, str) or (choices and value not in choices):
                 raise ValueError(f"{_where(cls.__name__, name, value, meta)} is invalid: expected one of "
                                  f"{', '.join(choices or ())}")
+        elif kind is int and (isinstance(value, bool) or not isinstance(value, int)):
+            raise ValueError(f"{_where(cls.__name__, name, value, meta)} is invalid: expected an integer")
         elif isinstance(value, bool) or not isinstance(value, int | float):
             raise ValueError(f"{_where(cls.__name__, name, value, meta)} is invalid: expected a real number")
         else:
@@ -163,6 +165,11 @@ def coerce(cls: Any, name: str, text: str) -> Any:
             raise ValueError(f"{cls.__name__}.{name}: {exc}") from None
     if kind is str:
         return text
+    if kind is int:
+        try:
+            return int(text)
+        except ValueError:
+            raise ValueError(f"{cls.__name__}.{name}: {text!r} is not an integer") from None
     try:
         return float(text)
     except ValueError:

@@ -15,6 +15,7 @@ __all__ = [
     "PLANT_OUTPUTS",
     "PLANT_STATE",
     "REFERENCE",
+    "WIND",
     "Layout",
     "Signal",
 ]
@@ -78,11 +79,18 @@ PLANT_INPUTS = Layout(
 )
 """Plant inputs: the four rotor speeds."""
 
+WIND = Layout(
+    ("w_x", "m/s", "wind velocity along world X"),
+    ("w_y", "m/s", "wind velocity along world Y"),
+    ("w_z", "m/s", "wind velocity along world Z (up)"),
+)
+"""The wind in the world frame: the wind component's outputs and the plant's other inputs (docs/model.md §9)."""
+
 PLANT_OUTPUTS = Layout(
     ("beta", "rad", "longitudinal flapping angle"),
     ("beta_perp", "rad", "lateral flapping angle"),
-    ("mu", "1", "advance ratio"),
-    ("alpha", "rad", "direction of the horizontal body velocity, atan2(v, u)"),
+    ("mu", "1", "advance ratio, from the apparent velocity"),
+    ("alpha", "rad", "direction of the horizontal apparent body velocity, atan2(v, u)"),
     ("thrust", "N", "total rotor thrust actually applied"),
     ("clipped", "1", "number of rotors whose negative speed was clipped to zero"),
 )

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from .fields import param, validate
+from .wind import WindParams
 
 __all__ = [
     "COMPONENT_PARAMETERS",
@@ -142,7 +143,7 @@ class MissionParams:
 
 
 COMPONENT_PARAMETERS = MappingProxyType({"plant": PlantParams, "controller": ControllerParams,
-                                         "trajectory": MissionParams})
+                                         "trajectory": MissionParams, "wind": WindParams})
 """The parameter class of each of the project's components, by component name."""
 
 

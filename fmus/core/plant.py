@@ -1,8 +1,10 @@
 """Quadrotor plant: Newton-Euler translation with blade flapping (corrected eq 6) and eq 2b.
 
 The contract is ``derivatives(t, x, u, p) -> dx`` with ``x`` the 12 states of
-:data:`~fmus.core.layout.PLANT_STATE` and ``u`` the four rotor speeds [rpm]. Rotor speeds below
-zero are clipped to zero (a rotor cannot reverse); :func:`outputs` reports how many were.
+:data:`~fmus.core.layout.PLANT_STATE` and ``u`` the four rotor speeds [rpm], optionally followed by
+the wind ``w_x, w_y, w_z`` [m/s] in the world frame (:data:`~fmus.core.layout.WIND`, still air when
+left out). The flapping sees the apparent velocity ``R^T (v - w)`` (docs/model.md §9). Rotor speeds
+below zero are clipped to zero (a rotor cannot reverse); :func:`outputs` reports how many were.
 
 Plain floats on purpose: one call is made several times per integration step, and float
 arithmetic is an order of magnitude faster than numpy on arrays this small.
@@ -13,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from math import atan2, inf, sqrt
 
-from .layout import PLANT_STATE
+from .layout import PLANT_INPUTS, PLANT_STATE, WIND
 from .mixer import controls
 from .params import PlantParams
 from .records import parameter_names, parameter_values, record
@@ -79,12 +81,14 @@ def clip(w1: float, w2: float, w3: float, w4: float) -> tuple[float, float, floa
     return w1, w2, w3, w4, clipped
 
 
-def hold(c: PlantConstants, w1: float, w2: float, w3: float, w4: float) -> tuple[float, float, float, float, float]:
-    """What depends on the rotor speeds [rpm] alone: ``(U1, k, roll, pitch, yaw inputs)`` (eq 7, the flapping gain)."""
+def hold(c: PlantConstants, w1: float, w2: float, w3: float, w4: float, wx: float, wy: float,
+         wz: float) -> tuple[float, float, float, float, float, float, float, float]:
+    """What depends on the inputs alone: ``(U1, k, roll, pitch, yaw inputs, wx, wy, wz)`` (eq 7, the flapping
+    gain) from the rotor speeds [rpm] and the wind [m/s] in the world frame."""
     w1, w2, w3, w4, _ = clip(w1, w2, w3, w4)
     U1, U2, U3, U4 = controls(w1 * w1, w2 * w2, w3 * w3, w4 * w4, c.Cf, c.Cq)
     k = gain(c, w1, w2, w3, w4, U1) if c.flap_on else 0.0
-    return U1, k, c.roll_arm * U2, c.pitch_arm * U3, U4 / c.Izz
+    return U1, k, c.roll_arm * U2, c.pitch_arm * U3, U4 / c.Izz, wx, wy, wz
 
 
 def rates(c: PlantConstants, hd: Sequence[float], x: Sequence[float]) -> tuple[float, ...]:
@@ -94,16 +98,18 @@ def rates(c: PlantConstants, hd: Sequence[float], x: Sequence[float]) -> tuple[f
 
 def rates_at(c: PlantConstants, hd: Sequence[float], x: Sequence[float], R: Sequence[float]) -> tuple[float, ...]:
     """:func:`rates` with the rotation matrix of the state's attitude given (:func:`~fmus.core.rotation.rotation`)."""
-    U1, k, roll_input, pitch_input, yaw_input = hd
+    U1, k, roll_input, pitch_input, yaw_input, wx, wy, wz = hd
     xd, yd, zd, phid, thd, psid = x[_XDOT], x[_YDOT], x[_ZDOT], x[_PHIDOT], x[_THETADOT], x[_PSIDOT]
     m = c.m
     R11, R12, R13, R21, R22, R23, R31, R32, R33 = R
     fx = fy = 0.0
     if c.flap_on:
         A1c, A1s = c.A1c, c.A1s
-        # rotation.body_velocity written out: this runs at every RK4 stage, where a call costs
-        ub = R11 * xd + R21 * yd + R31 * zd
-        vb = R12 * xd + R22 * yd + R32 * zd
+        # the apparent velocity R^T (v - w), rotation.body_velocity written out: this runs at every RK4
+        # stage, where a call costs (v - 0.0 is v to the bit: still air flies as it did before wind)
+        ax, ay, az = xd - wx, yd - wy, zd - wz
+        ub = R11 * ax + R21 * ay + R31 * az
+        vb = R12 * ax + R22 * ay + R32 * az
         fx = -k * (A1c * ub + A1s * vb)
         fy = -k * (-A1s * ub + A1c * vb)
     return (
@@ -117,19 +123,19 @@ def rates_at(c: PlantConstants, hd: Sequence[float], x: Sequence[float], R: Sequ
     )
 
 
-def diagnostics(c: PlantConstants, x: Sequence[float], w1: float, w2: float, w3: float,
-                w4: float) -> tuple[float, float, float, float, float, float]:
-    """The outputs of :func:`outputs` from the constants and the rotor speeds [rpm]."""
-    return diagnostics_at(c, x, w1, w2, w3, w4, rotation(x[3], x[4], x[5]))
+def diagnostics(c: PlantConstants, x: Sequence[float], w1: float, w2: float, w3: float, w4: float, wx: float,
+                wy: float, wz: float) -> tuple[float, float, float, float, float, float]:
+    """The outputs of :func:`outputs` from the constants, the rotor speeds [rpm] and the wind [m/s]."""
+    return diagnostics_at(c, x, w1, w2, w3, w4, wx, wy, wz, rotation(x[3], x[4], x[5]))
 
 
-def diagnostics_at(c: PlantConstants, x: Sequence[float], w1: float, w2: float, w3: float, w4: float,
-                   R: Sequence[float]) -> tuple[float, float, float, float, float, float]:
+def diagnostics_at(c: PlantConstants, x: Sequence[float], w1: float, w2: float, w3: float, w4: float, wx: float,
+                   wy: float, wz: float, R: Sequence[float]) -> tuple[float, float, float, float, float, float]:
     """:func:`diagnostics` with the rotation matrix of the state's attitude given."""
     xd, yd, zd = x[_XDOT], x[_YDOT], x[_ZDOT]
     w1, w2, w3, w4, clipped = clip(w1, w2, w3, w4)
     thrust = c.Cf * (w1 * w1 + w2 * w2 + w3 * w3 + w4 * w4)
-    ub, vb = body_velocity(R, xd, yd, zd)
+    ub, vb = body_velocity(R, xd - wx, yd - wy, zd - wz)  # the apparent velocity
     speed = sqrt(ub * ub + vb * vb)
     if thrust > 0.0:
         mu = gain(c, w1, w2, w3, w4, thrust) * speed / thrust
@@ -162,8 +168,8 @@ def bind(p: PlantParams) -> Callable[[Sequence[float]], Callable[[float, Sequenc
     c = constants(p)
 
     def with_inputs(u: Sequence[float]) -> Callable[[float, Sequence[float]], tuple[float, ...]]:
-        w1, w2, w3, w4 = u
-        hd = hold(c, w1, w2, w3, w4)
+        w1, w2, w3, w4, wx, wy, wz = _inputs(u)
+        hd = hold(c, w1, w2, w3, w4, wx, wy, wz)
 
         def f(t: float, x: Sequence[float]) -> tuple[float, ...]:
             return rates_at(c, hd, x, matrix(trig(x[3], x[4], x[5])))  # rates(), one call less per stage
@@ -174,7 +180,7 @@ def bind(p: PlantParams) -> Callable[[Sequence[float]], Callable[[float, Sequenc
 
 
 def with_inputs(u: Sequence[float], p: PlantParams) -> Callable[[float, Sequence[float]], tuple[float, ...]]:
-    """The plant's right-hand side ``f(t, x)`` with the rotor speeds ``u`` [rpm] held.
+    """The plant's right-hand side ``f(t, x)`` with the rotor speeds ``u`` [rpm] (and the wind) held.
 
     What depends on the speeds alone (clipping, eq 7, the flapping gain) is computed once here,
     so integrating over a communication step costs one rotation matrix per stage.
@@ -192,8 +198,9 @@ def derivatives(t: float, x: Sequence[float], u: Sequence[float], p: PlantParams
         Time [s] (the plant is time invariant).
     x : sequence of 12 floats
         State in the order of :data:`~fmus.core.layout.PLANT_STATE` [m, rad, m/s, rad/s].
-    u : sequence of 4 floats
-        Rotor speeds [rpm]; negative values are taken as zero.
+    u : sequence of 4 or 7 floats
+        Rotor speeds [rpm], negative values taken as zero; then the wind ``w_x, w_y, w_z`` [m/s] in the
+        world frame (zero when only the speeds are given).
     p : PlantParams
         Plant parameters.
 
@@ -213,5 +220,14 @@ def outputs(t: float, x: Sequence[float], u: Sequence[float], p: PlantParams) ->
     of the horizontal body velocity [rad] (``atan2(0, 0) = 0``), the applied thrust [N] and the
     number of clipped rotor speeds.
     """
-    w1, w2, w3, w4 = u
-    return diagnostics(constants(p), x, w1, w2, w3, w4)
+    return diagnostics(constants(p), x, *_inputs(u))
+
+
+def _inputs(u: Sequence[float]) -> tuple[float, ...]:
+    """The rotor speeds and the wind of ``u``: 4 speeds (still air) or 4 speeds and 3 wind components."""
+    if len(u) == len(PLANT_INPUTS):
+        return (*u, 0.0, 0.0, 0.0)
+    if len(u) != len(PLANT_INPUTS) + len(WIND):
+        raise ValueError(f"plant inputs: expected {len(PLANT_INPUTS)} rotor speeds and optionally {len(WIND)} "
+                         f"wind components, got {len(u)} values")
+    return tuple(u)

@@ -18,7 +18,7 @@ from cosim.quadrotor import MISSION, default_system
 
 
 def main(fmu_dir: Path, runs: int, out: Path) -> int:
-    fmus = {n: fmu_dir / f"{n}.fmu" for n in ("plant", "controller", "trajectory")}
+    fmus = {n: fmu_dir / f"{n}.fmu" for n in ("plant", "controller", "trajectory", "wind")}
     options = RunOptions(stop=0.004, step=1e-3, output_interval=0.004, observers=(MISSION,))
     statuses: dict[str, int] = {}
     session = Session(default_system(fmus))

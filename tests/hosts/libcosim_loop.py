@@ -23,7 +23,7 @@ def main(fmu_dir: str, stop: float, step: float) -> None:
     log_output_level(CosimLogLevel.WARNING)
     ex = CosimExecution.from_step_size(step_size=round(step * 1e9))
     idx = {n: ex.add_local_slave(local_slave=CosimLocalSlave(fmu_path=f"{fmu_dir}/{n}.fmu", instance_name=n))
-           for n in ("plant", "controller", "trajectory")}
+           for n in ("plant", "controller", "trajectory", "wind")}
     refs = {n: {v.name.decode(): v.reference for v in ex.slave_variables(i)} for n, i in idx.items()}
 
     def connect(src, dst, names, dst_names=None):
@@ -33,6 +33,7 @@ def main(fmu_dir: str, stop: float, step: float) -> None:
     connect("trajectory", "controller", REFERENCE)
     connect("plant", "controller", STATES)
     connect("controller", "plant", [f"omega{k}" for k in range(1, 5)])
+    connect("wind", "plant", ["w_x", "w_y", "w_z"])  # still air, as the default system
     observer = CosimObserver.create_last_value()
     ex.add_observer(observer=observer)
     ok = ex.simulate_until(target_time=round(stop * 1e9))
