@@ -207,3 +207,18 @@ def test_a_batch_sweep_from_the_command_line_resumes_and_runs_on_dask(built_fmus
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert (tmp_path / "dask" / "runs.csv").read_text() == full
     assert json.loads((tmp_path / "dask" / "sweep.json").read_text())["chunks"] == 2
+
+
+def test_hovering_in_a_breeze_the_monte_carlo_meets_the_linear_prediction():
+    """24 seeds hovering 150 s in W20 = 0.5 m/s, where the loop is nearly linear: the horizontal RMS error of the
+    nonlinear loop within 15 % below and 20 % above the linearised loop's prediction (the seeds' scatter)."""
+    from cosim.batch.turbulence import hover_monte_carlo
+    from cosim.quadrotor.gusts import predicted_rms
+
+    p = wind.WindParams(turbulence_W20=0.5)
+    linear = predicted_rms(p).lyapunov
+    rms = np.sqrt((hover_monte_carlo(p, range(1, 25), duration=150.0) ** 2).mean(axis=0))
+    ratio = [rms[i] / linear[a] for i, a in enumerate("xy")]
+    print(f"Monte Carlo over linear, x and y: {ratio[0]:.3f}, {ratio[1]:.3f}")
+    assert all(0.85 <= r <= 1.2 for r in ratio)
+    assert linear["z"] < 1e-9 * linear["x"]  # at hover the wind has no linear path to the height

@@ -80,8 +80,9 @@ def test_a_rolled_back_step_leaves_no_trace(built_fmus, mass, tmp_path):
         assert (tmp_path / label / "loose" / "results.csv").read_bytes() == \
             (tmp_path / label / "fixed" / "results.csv").read_bytes(), label
         if label == "mission":  # the metrics see the accepted steps: every 10 ms here, every 5 ms there
-            assert {k: v for k, v in loose["mission"].items() if k != "metric_samples"} == \
-                {k: v for k, v in fixed["mission"].items() if k != "metric_samples"}
+            sampled = ("metric_samples", "rms_error")  # both are over the samples taken
+            assert {k: v for k, v in loose["mission"].items() if k not in sampled} == \
+                {k: v for k, v in fixed["mission"].items() if k not in sampled}
 
 
 def test_rejected_steps_are_rolled_back_and_retried_shorter(mass, tmp_path):

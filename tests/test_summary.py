@@ -34,13 +34,14 @@ def test_a_run_reports_its_summary_as_the_dataclass_has_it(tmp_path):
 def test_a_sweep_tabulates_the_metrics_its_observers_declare_and_no_other():
     assert columns(()) == COLUMNS == ("status", "message", "t_end")
     assert columns((MISSION,)) == COLUMNS + (
-        "max_abs_error_x", "max_abs_error_y", "max_abs_error_z", "max_abs_error_psi", "max_tilt_deg",
-        "rotor_speed_sq_min_rpm2", "rotor_speed_sq_max_rpm2", "clipped_samples")
+        "max_abs_error_x", "max_abs_error_y", "max_abs_error_z", "max_abs_error_psi", "rms_error_x", "rms_error_y",
+        "rms_error_z", "max_tilt_deg", "rotor_speed_sq_min_rpm2", "rotor_speed_sq_max_rpm2", "clipped_samples")
     summary = {"status": "diverged", "message": "tilt", "t_end": 1.5,
-               "mission": {"max_abs_error": {"x": 0.25, "y": None, "z": 1e-3, "psi": 0.0}, "max_tilt_deg": 81.0,
+               "mission": {"max_abs_error": {"x": 0.25, "y": None, "z": 1e-3, "psi": 0.0},
+                           "rms_error": {"x": 0.125, "y": None, "z": 5e-4, "psi": 0.0}, "max_tilt_deg": 81.0,
                            "rotor_speed_sq_min_rpm2": 0.0, "rotor_speed_sq_max_rpm2": 4e6, "clipped_samples": 2}}
-    assert result_values(summary, (MISSION,)) == ["diverged", "tilt", "1.5", "0.25", "", "0.001", "0.0", "81.0",
-                                                  "0.0", "4000000.0", 2]
+    assert result_values(summary, (MISSION,)) == ["diverged", "tilt", "1.5", "0.25", "", "0.001", "0.0", "0.125", "",
+                                                  "0.0005", "81.0", "0.0", "4000000.0", 2]
     assert result_values(summary) == ["diverged", "tilt", "1.5"]
     assert Metric("a", ("x", "y")).value({"x": {"y": 3}}) == 3 and Metric("a", ("x", "y")).value({"x": None}) is None
     assert metrics_of(object()) == ()

@@ -30,6 +30,8 @@ def table(path):
 def test_grid_and_sample_specifications():
     assert parse_grid("plant.m=0.6:1.0:5") == ("plant.m", ["0.6", "0.7", "0.8", "0.9", "1.0"])
     assert parse_grid("controller.Gamma1=7e-5,7e-3") == ("controller.Gamma1", ["7e-5", "7e-3"])
+    assert parse_grid("wind.seed=1:4:4") == ("wind.seed", ["1", "2", "3", "4"])  # whole numbers for an Integer
+    assert parse_grid("plant.m=1:2:3") == ("plant.m", ["1.0", "1.5", "2.0"])
     assert parse_sample("plant.A1c=uniform:0:3") == ("plant.A1c", "uniform", (0.0, 3.0))
     for bad in ("plant.m", "plant=1", "plant.m=1:2", "plant.m=a:b:3"):
         with pytest.raises(SweepError, match="--param"):

@@ -235,3 +235,47 @@ def test_a_rollback_replays_the_same_turbulence(built_fmus):
     fmu.freeInstance()
     assert first == again
     assert np.allclose(first, series(WindParams(turbulence_W20=LIGHT, seed=8), 0.01, 21)[11:], rtol=0, atol=0)
+
+
+def test_a_third_party_wind_fmu_in_km_per_hour_takes_the_wind_components_place(built_fmus, tmp_path):
+    """A hand-written C FMU (other names, km/h, a compass bearing) swapped in through an SSP file flies the
+    mission as our wind component does with the same steady wind."""
+    from cosim import RunOptions, read_ssp, simulate, write_ssp
+    from cosim.quadrotor import MISSION, default_system
+    from cosim.system.model import Component, Connection
+
+    from .c_fmus import build_c_fmu
+
+    breeze = build_c_fmu("breeze", tmp_path)
+    ours = default_system(built_fmus)
+    ours.components["wind"].parameters.update({"mean_x": 2.0})  # 2 m/s towards world x
+    theirs = default_system(built_fmus)
+    theirs.components["wind"] = Component("wind", breeze, {"speed": 7.2, "bearing": 90.0})  # 7.2 km/h east
+    theirs.connections = [c for c in theirs.connections if c.src != "wind"] + [
+        Connection("wind", a, "plant", b) for a, b in (("east", "w_x"), ("north", "w_y"), ("up", "w_z"))]
+    theirs, _ = read_ssp(write_ssp(theirs, tmp_path / "breeze.ssp"))
+    runs = {}
+    for tag, system in (("ours", ours), ("theirs", theirs)):
+        s = simulate(system, tmp_path / tag, RunOptions(stop=8.0, step=1e-3, observers=(MISSION,)))
+        assert s["status"] == "completed", s["message"]
+        runs[tag] = s
+    assert any("converted from km/h to m/s" in n for n in runs["theirs"]["notes"]), runs["theirs"]["notes"]
+    a, b = (runs[t]["mission"]["max_abs_error"] for t in ("ours", "theirs"))
+    assert a["x"] > 0.01  # the wind moves the vehicle: 2 m/s of drag on the climb
+    for axis in "xyz":
+        assert b[axis] == pytest.approx(a[axis], rel=1e-9, abs=1e-12)
+
+
+def test_the_linear_rms_prediction_is_its_spectral_integral_and_its_lyapunov_solution():
+    """Two independent computations of the linear loop's RMS error in Dryden turbulence agree."""
+    from cosim.quadrotor.gusts import predicted_rms, wind_to_error
+
+    pred = predicted_rms(WindParams(turbulence_W20=LIGHT))
+    for axis in "xy":
+        assert pred.integral[axis] == pytest.approx(pred.lyapunov[axis], rel=1e-4)
+        assert 0.01 < pred.lyapunov[axis] < 0.1  # centimetres in light turbulence at hover
+    T = wind_to_error()
+    # a slow wind along x moves the vehicle (the drag over the loop's stiffness); the integrators remove a
+    # steady one at last (zero gain at zero frequency); the vertical wind has no linear path to the height
+    slow = np.abs(T(0.1j))
+    assert slow[0, 0] > 1e-3 and abs(T.dcgain()[0, 0]) < 1e-9 and slow[2, 2] < 1e-9

@@ -8,14 +8,14 @@ the linear loop has the variance
 
 with ``T`` the transfer from the wind to the position error and ``Phi_j`` the one-sided Dryden
 spectra (docs/model.md §9.2). :func:`predicted_rms` computes it twice: by that integral, and exactly,
-from the Lyapunov equation of the loop in series with the Dryden shaping filters. :func:`hover_monte_carlo`
-flies the nonlinear loop in the batch engine with one seed per vehicle, to compare.
+from the Lyapunov equation of the loop in series with the Dryden shaping filters.
+:func:`cosim.batch.turbulence.hover_monte_carlo` flies the nonlinear loop in the batch engine with one
+seed per vehicle, to compare.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import control as ct
@@ -27,8 +27,7 @@ from fmus.core.wind import WindParams, dryden
 
 from . import linear
 
-__all__ = ["AXES", "Prediction", "dryden_filters", "hover_monte_carlo", "hover_vehicle", "predicted_rms",
-           "wind_to_error"]
+__all__ = ["AXES", "Prediction", "dryden_filters", "dryden_psd", "predicted_rms", "wind_to_error"]
 
 AXES = ("x", "y", "z")
 
@@ -95,29 +94,3 @@ def predicted_rms(p: WindParams, pp: PlantParams | None = None, cp: ControllerPa
     exact = np.diag(series.C @ P @ series.C.T)
     return Prediction({a: float(math.sqrt(v)) for a, v in zip(AXES, variance, strict=True)},
                       {a: float(math.sqrt(v)) for a, v in zip(AXES, exact, strict=True)})
-
-
-def hover_vehicle(height: float = 4.0, duration: float = 300.0) -> dict[str, object]:
-    """The batch engine's values of a vehicle that hovers at ``height`` [m] for ``duration`` [s]: the mission
-    reduced to its hover (a climb and a circle of a nanometre, the plant started there)."""
-    return {"plant.z_start": height, "trajectory.z0": height, "trajectory.climb_height": 1e-9,
-            "trajectory.climb_time": 1.0, "trajectory.climb_ramp": 0.5, "trajectory.circle_radius": 1e-9,
-            "trajectory.circle_time": 1.0, "trajectory.circle_ramp": 0.5, "trajectory.hover_time": duration - 2.0}
-
-
-def hover_monte_carlo(p: WindParams, seeds: Sequence[int], duration: float = 300.0, step: float = 1e-3,
-                      height: float = 4.0) -> np.ndarray:
-    """The RMS position errors [m] of the nonlinear loop hovering in the turbulence of ``p``, one row per seed
-    (columns x, y, z), flown by the batch engine; a run that did not complete raises :class:`RuntimeError`."""
-    from ..batch.engine import fly_vehicles
-
-    base = {**hover_vehicle(height, duration), **{f"wind.{k}": v for k, v in _values(p).items()}}
-    runs = fly_vehicles([{**base, "wind.seed": int(s)} for s in seeds], 0.0, step, int(round(duration / step)))
-    bad = [(s, r["message"]) for s, r in zip(seeds, runs, strict=True) if r["status"] != "completed"]
-    if bad:
-        raise RuntimeError(f"hover in turbulence: seed {bad[0][0]} did not complete: {bad[0][1]}")
-    return np.array([[r["mission"]["rms_error"][a] for a in AXES] for r in runs])
-
-
-def _values(p: WindParams) -> dict[str, object]:
-    return {name: getattr(p, name) for name in p.__dataclass_fields__}

@@ -33,7 +33,10 @@ def _name(spec: str, flag: str) -> tuple[str, str]:
 
 
 def parse_grid(spec: str) -> tuple[str, list[str]]:
-    """``comp.par=start:stop:count`` (evenly spaced, ends included) or ``comp.par=a,b,c``."""
+    """``comp.par=start:stop:count`` (evenly spaced, ends included) or ``comp.par=a,b,c``.
+
+    A range of whole numbers written as such (``wind.seed=1:200:200``) gives whole numbers, as an Integer
+    parameter takes them; any other range gives floats."""
     name, rhs = _name(spec, "--param")
     if ":" in rhs:
         parts = rhs.split(":")
@@ -43,7 +46,11 @@ def parse_grid(spec: str) -> tuple[str, list[str]]:
             raise SweepError(f"--param {spec!r}: expected start:stop:count with a whole count") from None
         if len(parts) != 3 or count < 1:
             raise SweepError(f"--param {spec!r}: expected start:stop:count with count >= 1")
-        return name, [repr(float(v)) for v in np.linspace(start, stop, count)]
+        values = np.linspace(start, stop, count)
+        if parts[0].strip().lstrip("+-").isdigit() and parts[1].strip().lstrip("+-").isdigit() and all(
+                float(v).is_integer() for v in values):
+            return name, [str(int(v)) for v in values]
+        return name, [repr(float(v)) for v in values]
     return name, [v.strip() for v in rhs.split(",") if v.strip()]
 
 

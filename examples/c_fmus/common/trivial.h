@@ -44,4 +44,16 @@ fmi2Status fmi2Reset(fmi2Component c) { (void)c; return fmi2Error; }
     TEST_FMU_SETUP_EXPERIMENT(T)                                                                           \
     fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
 
+/* As TEST_FMU_PLAIN_START, with `init` (statements on the new instance `self`) setting its defaults. */
+#define TEST_FMU_START_WITH(T, init)                                                                         \
+    fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,  \
+                                  const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) { \
+        (void)name;                                                                                        \
+        TEST_FMU_NEW_INSTANCE(T, self);                                                                    \
+        init;                                                                                              \
+        return self;                                                                                       \
+    }                                                                                                      \
+    TEST_FMU_SETUP_EXPERIMENT(T)                                                                           \
+    fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
+
 #endif

@@ -11,15 +11,7 @@ typedef struct {
     double time, u, w, k;
 } Gain;
 
-fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
-                              const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
-    (void)name;
-    TEST_FMU_NEW_INSTANCE(Gain, self);
-    self->k = 1.0;
-    return self;
-}
-TEST_FMU_SETUP_EXPERIMENT(Gain)
-fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
+TEST_FMU_START_WITH(Gain, self->k = 1.0)
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     Gain *g = c;
