@@ -30,7 +30,7 @@ from pathlib import Path
 
 from cosim.hosts import clean_environment, find_fmusim
 
-NAMES = ("plant", "controller", "trajectory")
+NAMES = ("plant", "controller", "trajectory", "wind")
 FMPY_ONE_STEP = """
 import sys
 from fmpy import simulate_fmu

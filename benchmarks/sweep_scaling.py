@@ -49,7 +49,7 @@ from pathlib import Path
 sys.path[:0] = [{root!r}]
 from cosim import RunOptions, Session
 from cosim.quadrotor import MISSION, default_system
-fmus = {{n: Path({folder!r}) / f"{{n}}.fmu" for n in ("plant", "controller", "trajectory")}}
+fmus = {{n: Path({folder!r}) / f"{{n}}.fmu" for n in ("plant", "controller", "trajectory", "wind")}}
 with tempfile.TemporaryDirectory() as tmp, Session(default_system(fmus)) as s:
     o = RunOptions(stop={stop!r}, step=1e-3, output_interval={stop!r}, observers=(MISSION,))
     s.run(Path(tmp), o)
