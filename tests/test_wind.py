@@ -279,3 +279,17 @@ def test_the_linear_rms_prediction_is_its_spectral_integral_and_its_lyapunov_sol
     # steady one at last (zero gain at zero frequency); the vertical wind has no linear path to the height
     slow = np.abs(T(0.1j))
     assert slow[0, 0] > 1e-3 and abs(T.dcgain()[0, 0]) < 1e-9 and slow[2, 2] < 1e-9
+
+
+def test_the_run_plots_show_the_wind_when_it_blows(tmp_path):
+    from cosim.quadrotor.plots import plot_run
+
+    t = np.arange(0.0, 1.0, 0.1)
+    head = ["time", "plant.phi", "plant.theta", "wind.w_x", "wind.w_y", "wind.w_z"]
+    for tag, gust in (("still", 0.0), ("gusty", 2.0)):
+        rows = np.column_stack([t, 0 * t, 0 * t, gust * np.sin(t), 0 * t, 0 * t])
+        (tmp_path / tag).mkdir()
+        path = tmp_path / tag / "results.csv"
+        path.write_text(",".join(head) + "\n" + "\n".join(",".join(repr(float(v)) for v in r) for r in rows) + "\n")
+        names = {p.name for p in plot_run(path, tmp_path / tag)}
+        assert names == ({"attitude.png", "wind.png"} if gust else {"attitude.png"}), names

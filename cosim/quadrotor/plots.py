@@ -1,9 +1,10 @@
-"""PNG plots of a run from its ``results.csv``: path, tracking, errors, attitude, rotors, flapping.
+"""PNG plots of a run from its ``results.csv``: path, tracking, errors, attitude, rotors, flapping, wind.
 
 Each plot is drawn only when its columns are in the file, so runs of other component sets
-get the plots that apply to them. A results file with none of the mission's plots gets one figure
-per component instead (``signals_<component>.png``): each recorded numeric output against time
-(Real, Integer, Boolean; strings and binaries are not plotted), in a grid of small panels.
+get the plots that apply to them (and the wind's only when it blows). A results file with none of
+the mission's plots gets one figure per component instead (``signals_<component>.png``): each
+recorded numeric output against time (Real, Integer, Boolean; strings and binaries are not plotted),
+in a grid of small panels.
 """
 
 from __future__ import annotations
@@ -87,6 +88,10 @@ def plot_run(results: Path, out_dir: Path) -> list[Path]:
             ("beta [deg]", [("plant.beta", "true", deg), ("controller.beta_hat", "estimate", deg)]),
             ("beta_perp [deg]", [("plant.beta_perp", "true", deg),
                                  ("controller.beta_perp_hat", "estimate", deg)])]))
+    wind = [f"wind.w_{a}" for a in "xyz"]
+    if written and _has(c, *wind) and any(np.any(c[n] != 0.0) for n in wind):
+        written.append(_series(c, out_dir, "wind.png", "Wind in the world frame", [
+            (f"w_{a} [m/s]", [(f"wind.w_{a}", f"w_{a}", 1.0)]) for a in "xyz"]))
     if not written:
         written = _per_component(c, out_dir)
     return written
