@@ -30,7 +30,7 @@ pytest.importorskip("numba")
 VEHICLES = [
     {},
     {"plant.m": "0.2"},  # diverges: tilt beyond 80 deg at 11.84 s
-    {"controller.Cf": "1e-7"},  # all four rotors stop: the plant's flapping outputs are not finite (terminated)
+    {"controller.Cf": "1e-7"},  # all four rotors stop: the plant's flapping outputs are not finite (discarded)
     {"trajectory.circle_time": "11", "trajectory.circle_ramp": "5", "controller.m": "1.2", "plant.flap_on": "false"},
     {"plant.A1c": "3.0", "controller.c1": "0.5", "trajectory.climb_height": "6"},
     {"plant.m": "-1"},  # refused by the parameter class
@@ -128,7 +128,7 @@ def _numeric(row):
 
 
 def test_each_vehicle_equals_its_fmu_route_run(built_fmus, tmp_path):
-    """Parameters of all three components varied; two runs diverge, one ends at a non-finite output, one is refused."""
+    """Parameters of all four components varied; two runs diverge, one plant step is discarded, one run refused."""
     ssp = write_ssp(default_system(built_fmus), tmp_path / "system.ssp")
     results = {}
     for engine in ("fmu", "batch"):
@@ -138,7 +138,7 @@ def test_each_vehicle_equals_its_fmu_route_run(built_fmus, tmp_path):
         assert res.summary["engine"] == engine
         results[engine] = table(res.runs)
     statuses = [r["status"] for r in results["fmu"]]
-    assert statuses == ["completed", "diverged", "terminated", "completed", "completed", "refused", "completed",
+    assert statuses == ["completed", "diverged", "discarded", "completed", "completed", "refused", "completed",
                         "diverged", "completed", "completed"], [r["message"] for r in results["fmu"]]
     worst = 0.0
     for a, b in zip(results["fmu"], results["batch"], strict=True):

@@ -93,3 +93,19 @@ def test_a_diverging_run_exits_non_zero_with_its_status(fmu_dir, tmp_path):
     assert "status: diverged" in proc.stdout
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["status"] == "diverged" and s["t_end"] == pytest.approx(21.7, abs=1.5)  # docs/model.md §3.1
+
+
+@pytest.mark.parametrize("fmi", ["2", "3"])
+def test_a_step_the_plant_cannot_complete_is_a_failure_with_the_results_kept(fmu_dir, tmp_path, fmi):
+    """All four rotors stopped (the controller's Cf ten times too small): at t = 10.282 s the plant's flapping
+    outputs are not finite. The plant discards the step, as FMI intends, and the run ends discarded, exit 1."""
+    args = ["--fmu-dir", fmu_dir] if fmi == "2" else ["--fmi", "3"]
+    proc = quadfmu("simulate", *args, "--set", "controller.Cf=1e-7", "--stop", "12", "--no-plots", "--quiet",
+                   "--out", str(tmp_path))
+    assert proc.returncode == 1, proc.stderr
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["status"] == "discarded" and s["failed_component"] == "plant" and s["t_end"] == pytest.approx(10.282)
+    assert s["message"] == (f"plant: fmi{fmi}DoStep returned discard at t = 10.282 s: plant: non-finite values after "
+                            "the step from t = 10.282 s: beta, beta_perp, mu")
+    _, data = read_csv(tmp_path / "results.csv")
+    assert data[-1, 0] == pytest.approx(10.282)  # the results so far, to the last step completed

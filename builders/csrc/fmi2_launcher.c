@@ -1,9 +1,12 @@
 /* The FMI 2.0 binary of the project's pythonfmu FMUs: starts Python (pystart.c), then forwards
  * every FMI call to pythonfmu's own binary, which lies beside this one in binaries/<platform>/.
  *
- * fmi2Instantiate is the only call that does more than forward: on the first call it makes sure
- * Python runs in this process and loads pythonfmu's binary; when that fails it logs why, with the
- * fix, through the host's logger (whatever loggingOn says) and returns NULL.
+ * Two calls do more than forward. fmi2Instantiate, on the first call, makes sure Python runs in this
+ * process and loads pythonfmu's binary; when that fails it logs why, with the fix, through the host's
+ * logger (whatever loggingOn says) and returns NULL. fmi2GetBooleanStatus answers fmi2Terminated with
+ * false: pythonfmu 0.7 reports every step its slave refuses as a wish to end the simulation, but the
+ * project's slaves refuse a step only when they cannot complete it (a non-finite state, a singular
+ * law), and FMI 2.0 says so with fmi2Discard alone: a master may retry the step shorter, or fail.
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -53,7 +56,6 @@
     X(fmi2GetStatus, (fmi2Component c, const fmi2StatusKind k, fmi2Status *v), (c, k, v))                         \
     X(fmi2GetRealStatus, (fmi2Component c, const fmi2StatusKind k, fmi2Real *v), (c, k, v))                       \
     X(fmi2GetIntegerStatus, (fmi2Component c, const fmi2StatusKind k, fmi2Integer *v), (c, k, v))                 \
-    X(fmi2GetBooleanStatus, (fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v), (c, k, v))                 \
     X(fmi2GetStringStatus, (fmi2Component c, const fmi2StatusKind k, fmi2String *v), (c, k, v))
 
 FORWARDED(PYSTART_POINTER)
@@ -64,6 +66,16 @@ static fmi2FreeInstanceTYPE *real_fmi2FreeInstance;
 #define FORWARD(name, params, args) \
     fmi2Status name params { return real_##name ? real_##name args : fmi2Error; }
 FORWARDED(FORWARD)
+
+static fmi2GetBooleanStatusTYPE *real_fmi2GetBooleanStatus;
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v) {
+    if (k == fmi2Terminated && v) { /* never on purpose: see the top of this file */
+        *v = fmi2False;
+        return fmi2OK;
+    }
+    return real_fmi2GetBooleanStatus ? real_fmi2GetBooleanStatus(c, k, v) : fmi2Error;
+}
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 
@@ -88,6 +100,7 @@ static const char *bind(void *lib) {
     FORWARDED(PYSTART_BIND)
     PYSTART_BIND(fmi2Instantiate, , )
     PYSTART_BIND(fmi2FreeInstance, , )
+    PYSTART_BIND(fmi2GetBooleanStatus, , )
     return NULL;
 }
 

@@ -29,7 +29,7 @@ from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission
 from fmus.core.wind import WindParams
 
-from ..fmi.base import terminated_message
+from ..errors import FMI_STATUS, FmiError
 from ..observe.guard import non_finite_message
 from ..quadrotor.mission import box_message, tally_summary, tilt_message
 from ..quadrotor.mission_kernel import MissionTally
@@ -162,8 +162,12 @@ class Fleet:
         return first, index.reshape(n).astype(np.int64)
 
 
+DISCARD = FMI_STATUS.index("discard")
+
+
 def _failed_step(code: int, t: float, row: np.ndarray, detail: np.ndarray) -> str:
-    """The FMU route's message for a step that a component ended (its ``do_step`` returned false)."""
+    """The FMU route's message for a step that a component could not complete (its ``do_step`` returned false:
+    ``fmi2Discard``)."""
     comp = "plant" if code == PLANT_FAILED else "controller"
     if code == SINGULAR:
         why = step_failed(t, ZeroDivisionError(controller.singular_message(int(detail[SINGULAR_CODE]),
@@ -174,7 +178,7 @@ def _failed_step(code: int, t: float, row: np.ndarray, detail: np.ndarray) -> st
                          if code == PLANT_FAILED else
                          (CONTROLLER_STATE.names, row[ROW_SLICES["controller_derivatives"]]))
         why = not_finite_after_step(t, [n for n, v in zip(names, values, strict=True) if not math.isfinite(v)])
-    return terminated_message(comp, t, f"{comp}: {why}")
+    return str(FmiError(comp, "fmi2DoStep", DISCARD, t, f"{comp}: {why}"))
 
 
 def summaries(status: np.ndarray, kend: np.ndarray, detail: np.ndarray, metrics: np.ndarray, rows: np.ndarray,
@@ -193,7 +197,7 @@ def summaries(status: np.ndarray, kend: np.ndarray, detail: np.ndarray, metrics:
         elif code == BOX:
             summary.update(status="diverged", message=box_message(float(detail[i, VALUE]), box, t))
         elif code in (PLANT_FAILED, SINGULAR, CONTROLLER_FAILED):
-            summary.update(status="terminated", message=_failed_step(code, t, rows[i], detail[i]))
+            summary.update(status="discarded", message=_failed_step(code, t, rows[i], detail[i]))
         summary["mission"] = tally_summary(MissionTally(*(float(v) for v in metrics[i])))
         out.append(summary)
     assert metrics.shape[1] == len(METRICS)
