@@ -119,7 +119,7 @@ def test_the_compiled_wind_returns_the_cores_bits(kernels):
             assert kernels.wind_velocity(c_, t, s) == wind.velocity(c, t, s)
             assert kernels.wind_advance(c_, s, k) == (s := wind.advance(c, s, k))
         n = rng.randrange(2**30)
-        assert kernels.wind_normal(int(c.key), n) == wind.normal(int(c.key), n)
+        assert kernels.wind_normal_pair(int(c.key), n) == wind.normal_pair(int(c.key), n)
         assert kernels.wind_mix32(n * 7919) == wind.mix32(n * 7919)
 
 

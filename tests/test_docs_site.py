@@ -27,7 +27,7 @@ def site(tmp_path_factory) -> Path:
     pytest.importorskip("myst_nb", reason="the site needs the docs extra: pip install -e '.[docs]'")
     out = tmp_path_factory.mktemp("site")
     env = {**os.environ, "QUADFMU_NOTEBOOK_STOP": "5", "QUADFMU_NOTEBOOK_WORKERS": "2", "QUADFMU_NOTEBOOK_DRAWS": "300",
-           "QUADFMU_NOTEBOOK_SEEDS": "20", "QUADFMU_NOTEBOOK_HOVER": "20"}
+           "QUADFMU_NOTEBOOK_SEEDS": "20", "QUADFMU_NOTEBOOK_HOVER": "20", "QUADFMU_NOTEBOOK_MISSION_SEEDS": "3"}
     proc = subprocess.run([sys.executable, str(ROOT / "docs" / "build_site.py"), "--out", str(out)],
                           capture_output=True, text=True, timeout=1200, env=env)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-5000:]

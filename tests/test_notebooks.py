@@ -20,6 +20,7 @@ def test_notebook_runs(notebook, tmp_path, monkeypatch):
     monkeypatch.setenv("QUADFMU_NOTEBOOK_DRAWS", "300")  # vehicles per gain set for the batch engine
     monkeypatch.setenv("QUADFMU_NOTEBOOK_SEEDS", "20")  # vehicles hovering in turbulence
     monkeypatch.setenv("QUADFMU_NOTEBOOK_HOVER", "20")  # [s] each
+    monkeypatch.setenv("QUADFMU_NOTEBOOK_MISSION_SEEDS", "3")  # turbulence seeds per level and gain set
     nb = nbformat.read(EXAMPLES / notebook, as_version=4)
     NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
     outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]

@@ -15,7 +15,7 @@ starts in its stationary distribution, so the turbulence has its standard deviat
 sample, at any step.
 
 The noise is counter based: the ``n``-th standard normal of a seed is a function of the seed and ``n``
-alone (:func:`normal`: a 32-bit integer hash, then Box-Muller), computed in integer arithmetic that
+alone (:func:`normal_pair`: 32-bit integer hashes, then Box-Muller), computed in integer arithmetic that
 Python and compiled code do alike. A run's turbulence is then a function of the seed and of the
 steps taken, the same in every host, in FMI 2.0 and 3.0 and in the batch engine, and the wind
 component's FMU state (its step count and five filter states) replays it after a rollback.
@@ -26,7 +26,7 @@ Plain floats, as the other kernels: the wind FMU calls them from Python, the bat
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import cos, exp, expm1, log, pi, sqrt
+from math import cos, exp, expm1, log, pi, sin, sqrt
 
 from .fields import param, validate
 from .records import parameter_names, parameter_values, record
@@ -44,6 +44,7 @@ __all__ = [
     "initial_state",
     "mix32",
     "normal",
+    "normal_pair",
     "velocity",
 ]
 
@@ -56,7 +57,7 @@ AIRSPEED_FLOOR = 1.0
 
 Taylor's hypothesis has no meaning at zero airspeed (the time constants ``L / V`` grow without bound);
 1 m/s keeps the turbulence's time scale that of a slow drift, tens of seconds at mission heights."""
-_STREAMS = 5  # normals drawn per step: one for u, two each for v and w
+_PAIRS = 3  # pairs of normals drawn per step: five normals, one for u and two each for v and w
 _MASK = 0xFFFFFFFF
 _TWO_PI = 2.0 * pi
 _SQRT3 = sqrt(3.0)
@@ -195,14 +196,21 @@ def mix32(x: int) -> int:
     return x
 
 
-def normal(key: int, n: int) -> float:
-    """The ``n``-th standard normal of the noise ``key``: Box-Muller on two 53-bit uniforms of four hashes."""
-    m = 4 * n
-    a, b = mix32(mix32(m) ^ key), mix32(mix32(m + 1) ^ key)
-    c, d = mix32(mix32(m + 2) ^ key), mix32(mix32(m + 3) ^ key)
+def normal_pair(key: int, m: int) -> tuple[float, float]:
+    """The ``m``-th pair of standard normals of the noise ``key`` (normals ``2m`` and ``2m + 1``): Box-Muller on
+    two 53-bit uniforms made of four hashes of the counter."""
+    j = 4 * m
+    a, b = mix32(mix32(j) ^ key), mix32(mix32(j + 1) ^ key)
+    c, d = mix32(mix32(j + 2) ^ key), mix32(mix32(j + 3) ^ key)
     u1 = ((a >> 5) * 67108864 + (b >> 6)) * (1.0 / 9007199254740992.0)  # [0, 1), as CPython's random()
     u2 = ((c >> 5) * 67108864 + (d >> 6)) * (1.0 / 9007199254740992.0)
-    return sqrt(-2.0 * log(1.0 - u1)) * cos(_TWO_PI * u2)
+    r, angle = sqrt(-2.0 * log(1.0 - u1)), _TWO_PI * u2
+    return r * cos(angle), r * sin(angle)
+
+
+def normal(key: int, n: int) -> float:
+    """The ``n``-th standard normal of the noise ``key`` (of :func:`normal_pair`)."""
+    return normal_pair(key, n // 2)[n % 2]
 
 
 def gust(c: WindConstants, t: float) -> tuple[float, float, float]:
@@ -215,23 +223,26 @@ def gust(c: WindConstants, t: float) -> tuple[float, float, float]:
 
 
 def initial_state(c: WindConstants) -> tuple[float, float, float, float, float]:
-    """The filters' state at the start, drawn from its stationary distribution (normals 0 to 4)."""
+    """The filters' state at the start, drawn from its stationary distribution (pairs 0 to 2)."""
     if not c.turbulent:
         return 0.0, 0.0, 0.0, 0.0, 0.0
     key = int(c.key)
-    return (normal(key, 0), c.v_s1 * normal(key, 1), c.v_s2 * normal(key, 2), c.w_s1 * normal(key, 3),
-            c.w_s2 * normal(key, 4))
+    e0, e1 = normal_pair(key, 0)
+    e2, e3 = normal_pair(key, 1)
+    e4, _ = normal_pair(key, 2)
+    return e0, c.v_s1 * e1, c.v_s2 * e2, c.w_s1 * e3, c.w_s2 * e4
 
 
 def advance(c: WindConstants, s: tuple[float, float, float, float, float],
             k: int) -> tuple[float, float, float, float, float]:
-    """The filters' state after the ``k``-th step (k >= 1) from the state ``s`` before it (normals 5k to 5k + 4)."""
+    """The filters' state after the ``k``-th step (k >= 1) from the state ``s`` before it (pairs 3k to 3k + 2)."""
     if not c.turbulent:
         return s
-    key, n = int(c.key), _STREAMS * k
+    key, m = int(c.key), _PAIRS * k
     xu, v1, v2, w1, w2 = s
-    e0, e1, e2, e3, e4 = (normal(key, n), normal(key, n + 1), normal(key, n + 2), normal(key, n + 3),
-                          normal(key, n + 4))
+    e0, e1 = normal_pair(key, m)
+    e2, e3 = normal_pair(key, m + 1)
+    e4, _ = normal_pair(key, m + 2)
     return (c.u_a * xu + c.u_b * e0,
             c.v_f11 * v1 + c.v_f12 * v2 + c.v_l11 * e1, c.v_f21 * v1 + c.v_f22 * v2 + (c.v_l21 * e1 + c.v_l22 * e2),
             c.w_f11 * w1 + c.w_f12 * w2 + c.w_l11 * e3, c.w_f21 * w1 + c.w_f22 * w2 + (c.w_l21 * e3 + c.w_l22 * e4))
@@ -245,5 +256,5 @@ def velocity(c: WindConstants, t: float, s: tuple[float, float, float, float, fl
             c.mean_z + gz + (c.w_c1 * w1 + c.w_c2 * w2))
 
 
-KERNELS = (mix32, normal, gust, initial_state, advance, velocity)
+KERNELS = (mix32, normal_pair, normal, gust, initial_state, advance, velocity)
 """The wind's kernels, callees before callers (what a compiler of the core takes)."""
