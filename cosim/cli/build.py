@@ -18,7 +18,7 @@ _MISSION = "the paper's mission"  # --system given without a file
 
 def add(sub: argparse._SubParsersAction) -> None:
     build = sub.add_parser(
-        "build", help="build the co-simulation FMUs (plant, controller, trajectory), or a system as one FMU",
+        "build", help="build the co-simulation FMUs (plant, controller, trajectory, wind), or a system as one FMU",
         description="Builds each named component (default all) into DIR/<name>.fmu for Linux x86-64 and "
                     "validates it with fmpy; prints each path. With --system, builds a system (an .ssp archive "
                     "or .ssd file; without one, the paper's mission) into one co-simulation FMU, for tools that "
