@@ -52,6 +52,9 @@ def cases(fmu_dir: str, out: str) -> list[tuple[str, tuple[str, ...], int]]:
         ("export-ssp writes", ("export-ssp", *fmus, f"{out}/x0.ssp"), OK),
         ("export-ssp refuses an unknown component's rate", ("export-ssp", *fmus, "--rate", "rotor=0.01",
                                                             f"{out}/x1.ssp"), REFUSED),
+        # an option is taken by its whole name only: this is no --fmu-dir (which would build FMUs into "plant=...")
+        ("export-ssp refuses an option it does not have", ("export-ssp", "--fmu", f"plant={out}/none.fmu",
+                                                           f"{out}/x2.ssp"), REFUSED),
         ("params lists", ("params", "wind"), OK),
         ("params refuses an unknown component", ("params", "rotor"), REFUSED),
         ("linearize writes", ("linearize", "--what", "plant", "--out", f"{out}/l0"), OK),

@@ -20,9 +20,19 @@ __all__ = ["COMMANDS", "main", "parser"]
 COMMANDS = (reference, build, check, simulate, animate, sweep, linearize, export, params)
 
 
+class _Parser(argparse.ArgumentParser):
+    """A parser that takes an option only by its whole name: with argparse's abbreviations,
+    ``export-ssp --fmu plant=x.fmu`` was read as ``--fmu-dir plant=x.fmu`` and built FMUs into that folder.
+    The commands' parsers are made of this class too (``add_subparsers`` makes them of its parser's)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
+
+
 def parser() -> argparse.ArgumentParser:
     """The parser of every command."""
-    top = argparse.ArgumentParser(
+    top = _Parser(
         prog="quadfmu",
         description="Quadrotor with blade flapping and adaptive backstepping control: runs and FMUs.")
     sub = top.add_subparsers(dest="command", required=True)
