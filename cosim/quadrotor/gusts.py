@@ -46,11 +46,9 @@ def wind_to_error(pp: PlantParams | None = None, cp: ControllerParams | None = N
 def dryden_filters(p: WindParams) -> ct.StateSpace:
     """The Dryden shaping filters of ``p``: from three unit white noises to the turbulence ``u, v, w`` along world
     x, y, z [m/s] (``H_u = sigma_u sqrt(2T)/(1 + T s)``, ``H_v = sigma_v sqrt(T)(1 + sqrt(3) T s)/(1 + T s)^2``)."""
-    d = dryden(p)
     blocks = []
-    for sigma, L, first in ((d.sigma_u, d.L_u, True), (d.sigma_v, d.L_v, False), (d.sigma_w, d.L_w, False)):
-        T = L / d.airspeed
-        if first:
+    for sigma, T, order in dryden(p).axes:
+        if order == 1:
             blocks.append(ct.ss([[-1.0 / T]], [[1.0]], [[sigma * math.sqrt(2.0 / T)]], [[0.0]]))
         else:
             b = 1.0 / T
@@ -62,14 +60,13 @@ def dryden_filters(p: WindParams) -> ct.StateSpace:
 
 def dryden_psd(p: WindParams, omega: np.ndarray) -> np.ndarray:
     """The one-sided Dryden spectra of ``u, v, w`` at ``omega`` [rad/s], as rows [(m/s)^2 s/rad]."""
-    d = dryden(p)
     out = []
-    for sigma, L, first in ((d.sigma_u, d.L_u, True), (d.sigma_v, d.L_v, False), (d.sigma_w, d.L_w, False)):
-        s2 = (L * omega / d.airspeed) ** 2
-        if first:
-            out.append(sigma**2 * 2.0 * L / (math.pi * d.airspeed) / (1.0 + s2))
+    for sigma, T, order in dryden(p).axes:  # L / (pi V) = T / pi
+        s2 = (T * omega) ** 2
+        if order == 1:
+            out.append(sigma**2 * 2.0 * T / math.pi / (1.0 + s2))
         else:
-            out.append(sigma**2 * L / (math.pi * d.airspeed) * (1.0 + 3.0 * s2) / (1.0 + s2) ** 2)
+            out.append(sigma**2 * T / math.pi * (1.0 + 3.0 * s2) / (1.0 + s2) ** 2)
     return np.array(out)
 
 

@@ -101,6 +101,12 @@ class Dryden:
     airspeed: float  # [m/s], floored
     altitude_ft: float  # [ft], clamped
 
+    @property
+    def axes(self) -> tuple[tuple[float, float, int], ...]:
+        """``(sigma [m/s], T = L / V [s], order of the shaping filter)`` of u, v and w, in this order."""
+        V = self.airspeed
+        return ((self.sigma_u, self.L_u / V, 1), (self.sigma_v, self.L_v / V, 2), (self.sigma_w, self.L_w / V, 2))
+
 
 def dryden(p: WindParams) -> Dryden:
     """The intensities and scale lengths of MIL-F-8785C's low-altitude model for ``p``.
@@ -169,12 +175,11 @@ def _second_order(sigma: float, T: float, h: float) -> tuple[float, ...]:
 
 def constants(p: WindParams, h: float) -> WindConstants:
     """What the wind's kernels read of ``p`` for the communication step ``h`` [s] (> 0)."""
-    d = dryden(p)
+    (sigma_u, Tu, _), (sigma_v, Tv, _), (sigma_w, Tw, _) = dryden(p).axes
     turbulent = p.turbulence_W20 > 0.0
-    Tu, Tv, Tw = d.L_u / d.airspeed, d.L_v / d.airspeed, d.L_w / d.airspeed
-    v, w = _second_order(d.sigma_v, Tv, h), _second_order(d.sigma_w, Tw, h)
+    v, w = _second_order(sigma_v, Tv, h), _second_order(sigma_w, Tw, h)
     values = dict(turbulent=1.0 if turbulent else 0.0, key=float(mix32(p.seed ^ 0x5BD1E995)),
-                  u_a=exp(-h / Tu), u_b=sqrt(-expm1(-2.0 * h / Tu)), u_c=d.sigma_u)
+                  u_a=exp(-h / Tu), u_b=sqrt(-expm1(-2.0 * h / Tu)), u_c=sigma_u)
     names = ("f11", "f12", "f21", "f22", "l11", "l21", "l22", "s1", "s2", "c1", "c2")
     values.update({f"v_{n}": x for n, x in zip(names, v, strict=True)})
     values.update({f"w_{n}": x for n, x in zip(names, w, strict=True)})
