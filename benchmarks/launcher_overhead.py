@@ -30,10 +30,11 @@ def _build(folder: Path, launcher: bool) -> dict[str, Path]:
     if launcher:
         return {p.stem: p for p in builder.build_all(None, folder)}
 
-    def none(cache=None):
+    def none(cache=None, fmi=2, platform=None):
         raise native.NativeBuildError("left out for the comparison")
 
-    with mock.patch.object(builder.native, "compile_launcher", none), warnings.catch_warnings():
+    with mock.patch.object(builder.native, "compile_launcher", none), \
+            mock.patch.object(builder.native, "buildable_platforms", lambda: ()), warnings.catch_warnings():
         warnings.simplefilter("ignore", builder.BuildWarning)
         return {p.stem: p for p in builder.build_all(None, folder)}
 

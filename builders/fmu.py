@@ -15,7 +15,9 @@ and its bundle's digest covers the FMI version, so both FMUs of a component load
 
 The FMU's binary ``binaries/linux64/<Model>.so`` (FMI 3.0: ``binaries/x86_64-linux/``) is the
 project's launcher (``builders/native.py``), with the runtime library ``libquadfmu-python.so.1``
-and pythonfmu's binary beside it: when the host is not Python it finds a CPython 3.10+ on the
+and pythonfmu's binary beside it; where mingw-w64 is installed, ``binaries/win64/<Model>.dll``
+(FMI 3.0: ``binaries/x86_64-windows/``) is the same launcher for Windows, with the runtime linked
+in, beside pythonfmu's ``pythonfmu-export.dll``: when the host is not Python it finds a CPython 3.10+ on the
 machine (the one recorded in ``resources/python.cfg`` is one candidate) and starts it, checks
 ``resources/requirements.txt``, then forwards every FMI call to pythonfmu's binary. Without a C
 compiler or Python's headers the build falls back to pythonfmu's binary alone, with a
@@ -43,12 +45,12 @@ import pythonfmu3
 from . import native
 from .errors import BuildError, BuildWarning
 from .model_description import model_description
-from .platforms import binary_folder
+from .platforms import LINUX, Platform, binary_folder
 from .reproducible import content_digest, write_reproducible_zip
 from .structure import measure
 
-__all__ = ["COMPONENTS", "BuildError", "BuildWarning", "Component", "build", "build_all", "runtime_needs",
-           "source_digest"]
+__all__ = ["COMPONENTS", "BuildError", "BuildWarning", "Component", "build", "build_all", "default_platforms",
+           "platforms_of", "runtime_needs", "source_digest"]
 
 PACKAGE_DIR = Path(__file__).resolve().parents[1] / "fmus"
 PYTHONFMU_DIR = Path(pythonfmu.__file__).resolve().parent
@@ -200,26 +202,34 @@ def _platform(fmi: int) -> str:
     return binary_folder(fmi)
 
 
-def _binaries(component: Component, fmi: int = 2) -> dict[str, Path]:
-    """Archive name to file of the FMU's binaries: the launcher and pythonfmu's binary, or the latter alone."""
+def _binaries(component: Component, fmi: int, platforms: tuple[Platform, ...]) -> dict[str, Path]:
+    """Archive name to file of the FMU's binaries, per platform: the launcher, its runtime (Linux) and
+    pythonfmu's binary; on Linux without a C compiler, pythonfmu's binary alone (with a warning)."""
     tool, folder, made_for = ((pythonfmu, PYTHONFMU_DIR, LAUNCHER_PYTHONFMU) if fmi == 2
                               else (pythonfmu3, PYTHONFMU3_DIR, LAUNCHER_PYTHONFMU3))
-    pythonfmu_binary = folder / "resources" / "binaries" / _platform(fmi) / "libpythonfmu-export.so"
     if tool.__version__ not in made_for:
         raise BuildError(f"{component.name}: the launcher is made for {folder.name} {', '.join(made_for)}, "
                          f"not {tool.__version__}; install the version that pyproject.toml pins")
-    main = f"binaries/{_platform(fmi)}/{component.cls}.so"
-    try:
-        launcher = native.compile_launcher(fmi=fmi)
-    except native.NativeBuildError as exc:
-        limits = "" if fmi == 2 else ", and only from t = 0 (pythonfmu3 does not pass the start time on)"
-        warnings.warn(f"{component.name}: {exc}; the FMU gets {folder.name}'s binary alone and runs in Python hosts "
-                      f"only (fmpy, libcosimpy), not in fmusim or other native hosts{limits}", BuildWarning,
-                      stacklevel=3)
-        return {main: pythonfmu_binary}
-    runtime = native.compile_runtime()
-    return {main: launcher, f"binaries/{_platform(fmi)}/{native.RUNTIME_BINARY}": runtime,
-            f"binaries/{_platform(fmi)}/{native.LAUNCHED_BINARY}": pythonfmu_binary}
+    members = {}
+    for platform in platforms:
+        where = f"binaries/{platform.folder(fmi)}"
+        pythonfmu_binary = folder / "resources" / where / platform.pythonfmu_binary
+        main = f"{where}/{component.cls}{platform.suffix}"
+        try:
+            files = native.launcher_binaries(fmi, platform)
+        except native.NativeBuildError as exc:
+            if platform is not LINUX:
+                raise BuildError(f"{component.name}: {exc}") from None
+            limits = "" if fmi == 2 else ", and only from t = 0 (pythonfmu3 does not pass the start time on)"
+            warnings.warn(f"{component.name}: {exc}; the FMU gets {folder.name}'s binary alone and runs in Python "
+                          f"hosts only (fmpy, libcosimpy), not in fmusim or other native hosts{limits}", BuildWarning,
+                          stacklevel=4)
+            members[main] = pythonfmu_binary
+            continue
+        members[main] = files.pop("launcher")
+        members.update({f"{where}/{name}": path for name, path in files.items()})
+        members[f"{where}/{platform.pythonfmu_binary}"] = pythonfmu_binary
+    return members
 
 
 def _load_slave_class(component: Component, resources: Path, entry: str, digest: str, fmi: int = 2) -> type:
@@ -243,7 +253,8 @@ def _load_slave_class(component: Component, resources: Path, entry: str, digest:
             del sys.modules[name]
 
 
-def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bool = True, fmi: int = 2) -> Path:
+def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bool = True, fmi: int = 2,
+          platforms: tuple[Platform, ...] | None = None) -> Path:
     """Build one component into ``out_dir/<name>.fmu`` and return its path.
 
     Parameters
@@ -258,12 +269,15 @@ def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bo
         Run fmpy's validation on the result; any problem fails the build.
     fmi : int
         2 (pythonfmu) or 3 (pythonfmu3).
+    platforms : tuple of Platform, optional
+        The platforms to carry binaries for (default :func:`default_platforms`: Linux, and Windows where
+        mingw-w64 is installed).
 
     Raises
     ------
     BuildError
-        Unknown component, unwritable output folder, sources that do not import, or an FMU
-        with validation problems. Nothing is left at the target path.
+        Unknown component, unwritable output folder, sources that do not import, a platform that cannot
+        be compiled for, or an FMU with validation problems. Nothing is left at the target path.
     """
     if name not in COMPONENTS:
         raise BuildError(f"unknown component {name!r}; known: {', '.join(COMPONENTS)}")
@@ -293,7 +307,8 @@ def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bo
                 outputs, initial = measure(lambda: cls(instance_name="build"))
             except Exception as exc:
                 raise BuildError(f"{name}: the slave fails in-process: {type(exc).__name__}: {exc}") from exc
-            members = {arcname: binary.read_bytes() for arcname, binary in _binaries(component, fmi).items()}
+            chosen = default_platforms() if platforms is None else tuple(platforms)
+            members = {arcname: binary.read_bytes() for arcname, binary in _binaries(component, fmi, chosen).items()}
             for f in sorted(resources.rglob("*")):
                 if f.is_file() and "__pycache__" not in f.parts:  # the import above may leave bytecode
                     members[f"resources/{f.relative_to(resources).as_posix()}"] = f.read_bytes()
@@ -313,6 +328,20 @@ def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bo
     finally:
         partial.unlink(missing_ok=True)
     return target
+
+
+def default_platforms() -> tuple[Platform, ...]:
+    """Linux (with pythonfmu's binary alone where there is no C compiler), and every other platform this
+    machine can compile for (:func:`builders.native.buildable_platforms`)."""
+    return (LINUX, *(p for p in native.buildable_platforms() if p is not LINUX))
+
+
+def platforms_of(fmu: Path) -> list[str]:
+    """The folders under ``binaries/`` of an FMU file."""
+    import zipfile
+
+    with zipfile.ZipFile(fmu) as zf:
+        return sorted({n.split("/")[1] for n in zf.namelist() if n.startswith("binaries/") and n.count("/") >= 2})
 
 
 def build_all(names: list[str] | None, out_dir: Path, **kwargs) -> list[Path]:

@@ -1,21 +1,24 @@
-"""The project's C code: the FMUs' Python launcher and a plain C FMI host, compiled with the C compiler.
+"""The project's C code: the FMUs' Python launcher and a plain C FMI host, for Linux and Windows.
 
-``builders/csrc/`` holds the sources:
+``builders/csrc/`` holds the sources. The FMI logic is written once; each system has a seam of two
+files, ``platform_<system>.c`` (loading libraries, files, locks) and ``pyfind_<system>.c`` (finding a
+Python), named by :attr:`builders.platforms.Platform.seam`:
 
-* ``pyruntime.c`` + ``pyfind.c``: ``libquadfmu-python.so.1``, shipped in every FMU and shared by all
-  of them in a process (one per soname): it finds a CPython 3.10+ on the machine (``pyfind.c``)
-  and starts it once per process when the host is not Python. Compiled against the stable ABI.
+* ``pyruntime.c`` + ``pyfind_common.c`` + the seam: the Python runtime, which finds a CPython 3.10+ on
+  the machine and starts it once per process when the host is not Python. On Linux it is
+  ``libquadfmu-python.so.1``, shipped in every FMU and shared by all of them in a process (one per
+  soname); on Windows it is linked into each launcher.
 * ``fmi2_launcher.c`` + ``pystart.c``: the binary of every pythonfmu FMU the project builds
-  (``fmi3_launcher.c`` + ``pystart.c`` for the pythonfmu3 FMUs of FMI 3.0), linked against that
-  library. It has Python started, runs ``prelude.py`` (the Python's fitness, requirements), then
-  forwards each FMI call to pythonfmu's own binary, shipped beside it (``docs/fmus.md``, "Taking an
-  FMU to another machine").
+  (``fmi3_launcher.c`` + ``pystart.c`` for the pythonfmu3 FMUs of FMI 3.0). It has Python started,
+  runs ``prelude.py`` (the Python's fitness, requirements), then forwards each FMI call to
+  pythonfmu's own binary, shipped beside it (``docs/fmus.md``, "Taking an FMU to another machine").
 * ``fmi_host.c``: a minimal FMI 2.0 (and, compiled with ``-DFMI3``, FMI 3.0) co-simulation host with
-  no Python in it, used by
-  ``quadfmu check`` and the tests.
+  no Python in it, used by ``quadfmu check`` and the tests.
 
-The compiler is ``$CC`` or ``cc``/``gcc`` on the PATH. The runtime library needs Python's headers
-(any CPython 3.10+; ``Py_LIMITED_API`` keeps it to the stable ABI); the launcher needs none.
+The Linux compiler is ``$CC`` or ``cc``/``gcc`` on the PATH; the Windows one is ``$QUADFMU_MINGW_CC`` or
+mingw-w64's ``x86_64-w64-mingw32-gcc`` (Debian: ``apt-get install gcc-mingw-w64-x86-64``), linking
+libgcc statically, so that the DLLs import nothing but Windows' own libraries. No Python headers are
+needed: Python's functions are looked up at run time (``pyapi.h``).
 """
 
 from __future__ import annotations
@@ -33,38 +36,54 @@ from pathlib import Path
 import fmpy
 
 from .errors import NativeBuildError
-from .platforms import LINUX
+from .platforms import LINUX, PLATFORMS, Platform
 
-__all__ = ["CSRC", "FMI_HEADERS", "LAUNCHED_BINARY", "RUNTIME_BINARY", "NativeBuildError", "compile_host",
-           "compile_launcher", "compile_runtime", "compile_shared", "compiler", "python_runtime", "runtime_config"]
+__all__ = ["CSRC", "FMI_HEADERS", "LAUNCHED_BINARY", "MINGW_HINT", "RUNTIME_BINARY", "NativeBuildError",
+           "buildable_platforms", "compile_host", "compile_launcher", "compile_runtime", "compile_shared", "compiler",
+           "launcher_binaries", "python_runtime", "runtime_config"]
 
 CSRC = Path(__file__).resolve().parent / "csrc"
 FMI_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
 LAUNCHED_BINARY = "libpythonfmu-export.so"  # the name fmi2_launcher.c loads pythonfmu's binary by
 RUNTIME_BINARY = "libquadfmu-python.so.1"  # the soname of the shared runtime (pyruntime.h)
 _FLAGS = ["-O2", "-Wall", "-Wextra", "-Wno-unused-parameter", "-fvisibility=hidden"]
+_SYSTEM_FLAGS = {"linux": ["-fPIC"], "windows": ["-static-libgcc", "-D__USE_MINGW_ANSI_STDIO=1"]}
+_SYSTEM_LIBS = {"linux": ["-ldl", "-lpthread"], "windows": ["-ladvapi32"]}
+MINGW = "x86_64-w64-mingw32-gcc"
+MINGW_HINT = "install mingw-w64 (Debian and Ubuntu: apt-get install gcc-mingw-w64-x86-64), or set QUADFMU_MINGW_CC"
 
 
-def compiler() -> str | None:
-    """The C compiler: ``$CC`` if set, else ``cc`` or ``gcc`` on the PATH, else ``None``."""
+def compiler(platform: Platform = LINUX) -> str | None:
+    """The C compiler for ``platform``, or ``None``: for Linux ``$CC`` if set, else ``cc`` or ``gcc`` on the PATH;
+    for Windows ``$QUADFMU_MINGW_CC`` if set, else mingw-w64's ``x86_64-w64-mingw32-gcc``."""
+    if platform.system == "windows":
+        cc = os.environ.get("QUADFMU_MINGW_CC")
+        return shutil.which(cc) if cc else shutil.which(MINGW)
     cc = os.environ.get("CC")
     return shutil.which(cc) if cc else (shutil.which("cc") or shutil.which("gcc"))
 
 
-def _run(args: list[str], what: str) -> None:
-    cc = compiler()
+def buildable_platforms() -> tuple[Platform, ...]:
+    """The platforms whose binaries this machine can compile."""
+    return tuple(p for p in PLATFORMS if compiler(p) is not None)
+
+
+def _run(args: list[str], what: str, platform: Platform = LINUX) -> None:
+    cc = compiler(platform)
     if cc is None:
-        raise NativeBuildError(f"{what}: no C compiler (set CC, or install gcc)")
+        how = MINGW_HINT if platform.system == "windows" else "set CC, or install gcc"
+        raise NativeBuildError(f"{what}: no C compiler for {platform.fmi2} ({how})")
     proc = subprocess.run([cc, *args], capture_output=True, text=True, timeout=300)
     if proc.returncode != 0:
         raise NativeBuildError(f"{what}: {Path(cc).name} failed: {(proc.stderr or proc.stdout).strip()[-2000:]}")
 
 
-def compile_shared(sources: list[Path], out: Path, includes: list[Path] = (), libs: list[str] = ()) -> Path:
-    """Compile C ``sources`` into the shared library ``out`` (stripped); returns ``out``."""
+def compile_shared(sources: list[Path], out: Path, includes: list[Path] = (), libs: list[str] = (),
+                   platform: Platform = LINUX) -> Path:
+    """Compile C ``sources`` into the shared library ``out`` for ``platform`` (stripped); returns ``out``."""
     out.parent.mkdir(parents=True, exist_ok=True)
-    args = ["-shared", "-fPIC", *_FLAGS, "-s"] + [f"-I{p}" for p in includes]
-    _run([*args, "-o", str(out), *map(str, sources), *libs], out.name)
+    args = ["-shared", *_SYSTEM_FLAGS[platform.system], *_FLAGS, "-s"] + [f"-I{p}" for p in includes]
+    _run([*args, "-o", str(out), *map(str, sources), *libs], out.name, platform)
     return out
 
 
@@ -72,52 +91,72 @@ def _cache_folder(cache: Path | None) -> Path:
     return Path(cache) if cache else Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "quadrotor-fmi"
 
 
-def _cached(name: str, key: str, cache: Path | None, make) -> Path:
-    """``make(path)`` once per ``key`` into the cache folder; concurrent builders each write their own file."""
-    out = _cache_folder(cache) / f"{name}-{hashlib.sha256(key.encode()).hexdigest()[:12]}"
+def _cached(name: str, key: str, cache: Path | None, make, suffix: str = "") -> Path:
+    """``make(path)`` once per ``key`` into the cache folder (as ``<name>-<hash><suffix>``); concurrent builders
+    each write their own file."""
+    out = _cache_folder(cache) / f"{name}-{hashlib.sha256(key.encode()).hexdigest()[:12]}{suffix}"
     if not out.is_file():
         out.parent.mkdir(parents=True, exist_ok=True)
-        partial = out.with_name(f"{out.name}.{os.getpid()}.partial")
+        partial = out.with_name(f"{out.stem}.{os.getpid()}.partial{out.suffix}")
         make(partial)
         os.replace(partial, out)
     return out
 
 
-def _sources_key(*names: str) -> str:
-    return "".join(f"{n}\0{(CSRC / n).read_text(encoding='utf-8')}\0" for n in names)
+def _sources_key(platform: Platform, *extra: str) -> str:
+    """What a compiled file depends on: the compiler, the platform, ``extra`` and every C source and header."""
+    files = sorted(p for p in CSRC.iterdir() if p.suffix in (".c", ".h"))
+    return f"{compiler(platform)}\0{platform}\0{extra}\0" + "".join(
+        f"{p.name}\0{p.read_text(encoding='utf-8')}\0" for p in files)
+
+
+def _runtime_sources(platform: Platform) -> list[Path]:
+    return [CSRC / n for n in ("pyruntime.c", "pyfind_common.c", *platform.seam)]
 
 
 def compile_runtime(cache: Path | None = None) -> Path:
-    """``libquadfmu-python.so.1``: the Python runtime that all the project's FMUs in a process share
-    (``pyruntime.c`` and ``pyfind.c``), compiled against the stable ABI of CPython 3.10 (cached by
-    sources)."""
-    include = Path(sysconfig.get_paths()["include"])
-    if not (include / "Python.h").is_file():
-        raise NativeBuildError(f"the launcher needs Python's C headers, not found in {include} "
-                               f"(on Debian: apt-get install python{sysconfig.get_python_version()}-dev)")
-    key = f"{include}\0{compiler()}\0" + _sources_key("pyruntime.c", "pyfind.c", "pyruntime.h")
-    return _cached("libquadfmu-python", key, cache, lambda out: compile_shared(
-        [CSRC / "pyruntime.c", CSRC / "pyfind.c"], out, [CSRC, include],
-        [f"-Wl,-soname,{RUNTIME_BINARY}", "-Wl,-z,nodelete", "-ldl", "-lpthread"]))
+    """``libquadfmu-python.so.1``: the Python runtime that all the project's FMUs in a Linux process share
+    (``pyruntime.c``, ``pyfind_common.c`` and the Linux seam), cached by sources."""
+    return _cached("libquadfmu-python", _sources_key(LINUX, "runtime"), cache, lambda out: compile_shared(
+        _runtime_sources(LINUX), out, [CSRC],
+        [f"-Wl,-soname,{RUNTIME_BINARY}", "-Wl,-z,nodelete", *_SYSTEM_LIBS["linux"]]))
 
 
-def compile_launcher(cache: Path | None = None, fmi: int = 2) -> Path:
-    """The launcher of the pythonfmu FMUs (FMI 2.0) or of the pythonfmu3 FMUs (``fmi=3``), linked
-    against :func:`compile_runtime`'s library, which the FMU ships beside it (cached by sources)."""
+def compile_launcher(cache: Path | None = None, fmi: int = 2, platform: Platform = LINUX) -> Path:
+    """The launcher of the pythonfmu FMUs (FMI 2.0) or of the pythonfmu3 FMUs (``fmi=3``) for ``platform``
+    (cached by sources). On Linux it is linked against :func:`compile_runtime`'s library, which the FMU
+    ships beside it; on Windows the runtime is linked in."""
+    main = [CSRC / f"fmi{fmi}_launcher.c", CSRC / "pystart.c"]
+    if platform.system == "windows":
+        return _cached(f"fmi{fmi}_launcher-{platform.fmi2}", _sources_key(platform, "launcher", fmi), cache,
+                       lambda out: compile_shared([*main, *_runtime_sources(platform)], out, [CSRC, FMI_HEADERS],
+                                                  _SYSTEM_LIBS["windows"], platform))
     runtime = compile_runtime(cache)
-    source = f"fmi{fmi}_launcher.c"
-    key = f"{compiler()}\0{runtime.name}\0" + _sources_key(source, "pystart.c", "pystart.h", "pyruntime.h")
-    return _cached(f"fmi{fmi}_launcher", key, cache, lambda out: compile_shared(
-        [CSRC / source, CSRC / "pystart.c"], out, [CSRC, FMI_HEADERS],
-        [str(runtime), "-Wl,-rpath,$ORIGIN", "-Wl,--enable-new-dtags", "-ldl", "-lpthread"]))
+    return _cached(f"fmi{fmi}_launcher", _sources_key(LINUX, "launcher", fmi, runtime.name), cache,
+                   lambda out: compile_shared([*main, CSRC / LINUX.seam[0]], out, [CSRC, FMI_HEADERS],
+                                              [str(runtime), "-Wl,-rpath,$ORIGIN", "-Wl,--enable-new-dtags",
+                                               *_SYSTEM_LIBS["linux"]]))
 
 
-def compile_host(cache: Path | None = None, fmi: int = 2) -> Path:
-    """The plain C host (``fmi_host.c``) for FMI ``fmi`` (2 or 3), compiled once into ``cache`` (default: a
-    user cache)."""
-    name, define = f"fmi{fmi}_host", ["-DFMI3"] if fmi == 3 else []
-    return _cached(name, f"{compiler()}\0{fmi}\0" + _sources_key("fmi_host.c"), cache, lambda out: _run(
-        [*_FLAGS, *define, f"-I{FMI_HEADERS}", "-o", str(out), str(CSRC / "fmi_host.c"), "-ldl"], name))
+def launcher_binaries(fmi: int, platform: Platform, cache: Path | None = None) -> dict[str, Path]:
+    """The project's files of an FMU's ``binaries/<platform>/`` folder: ``"launcher"`` (named after the model
+    in the FMU), and on Linux the runtime library under its soname. Raises :class:`NativeBuildError`."""
+    files = {"launcher": compile_launcher(cache, fmi, platform)}
+    if platform.system == "linux":
+        files[RUNTIME_BINARY] = compile_runtime(cache)
+    return files
+
+
+def compile_host(cache: Path | None = None, fmi: int = 2, platform: Platform = LINUX) -> Path:
+    """The plain C host (``fmi_host.c``) for FMI ``fmi`` (2 or 3) and ``platform`` (on Windows an ``.exe``),
+    compiled once into ``cache`` (default: a user cache)."""
+    name = f"fmi{fmi}_host" + ("" if platform.system == "linux" else f"-{platform.fmi2}")
+    define = ["-DFMI3"] if fmi == 3 else []
+    flags = [f for f in _SYSTEM_FLAGS[platform.system] if f != "-fPIC"]
+    return _cached(name, _sources_key(platform, "host", fmi), cache, lambda out: _run(
+        [*flags, *_FLAGS, *define, f"-I{CSRC}", f"-I{FMI_HEADERS}", "-o", str(out), str(CSRC / "fmi_host.c"),
+         str(CSRC / platform.seam[0]), *_SYSTEM_LIBS[platform.system]], name, platform),
+        ".exe" if platform.system == "windows" else "")
 
 
 def _site_folders(requirements: tuple[str, ...]) -> list[str]:

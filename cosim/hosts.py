@@ -18,11 +18,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from builders import native
-from builders.platforms import LINUX
+from builders.platforms import LINUX, Platform
 
 from .fmi.archive import safe_extract
 from .fmi.kinds import kind, shape
 from .fmi.loader import inspect_fmu
+from .wine import Wine, find_wine
 
 __all__ = ["CheckResult", "HostRun", "check_fmu", "clean_environment", "find_fmusim", "run_c_host", "run_fmusim"]
 
@@ -108,11 +109,12 @@ def run_fmusim(fmusim: Path, fmu: Path, stop: float, step: float, start: dict[st
 
 def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: dict[str, float] | None = None,
                rounds: int = 1, alive: int = 1, timeout: float = 120.0, host: Path | None = None,
-               env: dict[str, str] | None = None) -> HostRun:
+               env: dict[str, str] | None = None, platform: Platform = LINUX) -> HostRun:
     """Run ``fmu`` in the project's C host (``builders/csrc/fmi_host.c``, of the FMU's FMI version).
 
     ``rounds`` times, ``alive`` instances at once; rows are ``round, instance, time, *outputs``.
-    ``env`` replaces :func:`clean_environment`.
+    ``env`` replaces :func:`clean_environment`. With ``platform=WINDOWS`` the Windows host runs the FMU's
+    Windows binary under wine (:mod:`cosim.wine`).
     """
     md = inspect_fmu(Path(fmu).stem, Path(fmu))
     refs = {v.name: v.valueReference for v in md.modelVariables}
@@ -120,18 +122,38 @@ def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: d
     if unknown:
         raise KeyError(f"{fmu}: no variable {unknown[0]!r}")
     fmi3 = md.fmiVersion.startswith("3.")
-    host = host or native.compile_host(fmi=3 if fmi3 else 2)
+    host = host or native.compile_host(fmi=3 if fmi3 else 2, platform=platform)
+    wine = None
+    if platform is not LINUX:
+        wine = find_wine()
+        if wine is None:
+            raise FileNotFoundError("wine is not installed (Debian: apt-get install wine wine64); the Windows host "
+                                    "runs under it")
+        wine.start()
     with tempfile.TemporaryDirectory(prefix="quadfmu-chost-") as tmp:
         safe_extract(fmu, Path(tmp), str(fmu))
-        binary = Path(tmp, "binaries", LINUX.folder(md.fmiVersion), md.coSimulation.modelIdentifier + LINUX.suffix)
-        resources = str(Path(tmp, "resources")) + "/" if fmi3 else Path(tmp, "resources").as_uri()
-        args = [str(host), "-l", "-r", str(rounds), "-a", str(alive)]
+        binary = Path(tmp, "binaries", platform.folder(md.fmiVersion),
+                      md.coSimulation.modelIdentifier + platform.suffix)
+        if not binary.is_file():
+            raise FileNotFoundError(f"no binary for {platform.folder(md.fmiVersion)} (binaries/"
+                                    f"{platform.folder(md.fmiVersion)}/{binary.name} is missing)")
+        folder = Path(tmp, "resources")
+        if wine:
+            resources = Wine.path(folder) + "\\" if fmi3 else Wine.uri(folder)
+        else:
+            resources = str(folder) + "/" if fmi3 else folder.as_uri()
+        args = ["-l", "-r", str(rounds), "-a", str(alive)]
         for name, value in (start or {}).items():
             args += ["-s", f"{refs[name]}={value!r}"]
-        args += [str(binary), resources, md.guid, repr(stop), repr(step)]
-        proc = _run(args + [str(refs[n]) for n in outputs], timeout, env)
+        args += [Wine.path(binary) if wine else str(binary), resources, md.guid, repr(stop), repr(step)]
+        args += [str(refs[n]) for n in outputs]
+        if wine:
+            proc = wine.run([str(host), *args], env if env is not None else clean_environment(), timeout)
+        else:
+            proc = _run([str(host), *args], timeout, env)
     _, rows = _read_rows(proc.stdout, False)
-    return HostRun(f"the C host ({host})", proc.returncode, proc.stderr, ["round", "instance", "time", *outputs], rows)
+    name = f"the Windows C host under wine ({host})" if wine else f"the C host ({host})"
+    return HostRun(name, proc.returncode, proc.stderr, ["round", "instance", "time", *outputs], rows)
 
 
 def _run(args: list[str], timeout: float, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
@@ -143,8 +165,10 @@ def _run(args: list[str], timeout: float, env: dict[str, str] | None = None) -> 
         return subprocess.CompletedProcess(args, -9, out, f"timed out after {timeout:g} s")
 
 
-def check_fmu(fmu: Path, fmusim: Path | None = None, stop: float = 1.0, step: float = 0.01) -> CheckResult:
-    """Run ``fmu`` once in a fresh non-Python host: fmusim when given, else the project's C host.
+def check_fmu(fmu: Path, fmusim: Path | None = None, stop: float = 1.0, step: float = 0.01,
+              platform: Platform = LINUX, env: dict[str, str] | None = None) -> CheckResult:
+    """Run ``fmu`` once in a fresh non-Python host: fmusim when given, else the project's C host of
+    ``platform`` (Windows: under wine), with ``env`` (default :func:`clean_environment`).
 
     It works when the host exits 0 having written a finite row for every step.
     """
@@ -156,7 +180,7 @@ def check_fmu(fmu: Path, fmusim: Path | None = None, stop: float = 1.0, step: fl
         md = inspect_fmu(fmu.stem, fmu)
         outputs = [v.name for v in md.modelVariables if v.causality == "output" and kind(v) == "Real"
                    and not shape(v)][:8]
-        run = run_c_host(fmu, stop, step, outputs)
+        run = run_c_host(fmu, stop, step, outputs, env=env, platform=platform)
     seconds = time.perf_counter() - started
     steps = round(stop / step)
     values = [v for row in run.rows for v in row]

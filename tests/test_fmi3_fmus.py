@@ -291,10 +291,11 @@ def test_without_a_compiler_an_fmi3_build_warns_and_runs_from_time_zero(tmp_path
     from builders import fmu as builder
     from builders import native
 
-    def no_compiler(cache=None, fmi=2):
+    def no_compiler(cache=None, fmi=2, platform=None):
         raise native.NativeBuildError(f"fmi{fmi}_launcher: no C compiler (set CC, or install gcc)")
 
     monkeypatch.setattr(builder.native, "compile_launcher", no_compiler)
+    monkeypatch.setattr(builder.native, "buildable_platforms", lambda: ())  # no compiler for any platform
     with pytest.warns(builder.BuildWarning, match=r"pythonfmu3's binary alone .* only from t = 0"):
         path = builder.build("trajectory", tmp_path, fmi=3)
     system = System("t", {"t": Component("t", path)}, [], 0.0, 0.5, 0.01)

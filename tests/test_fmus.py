@@ -15,7 +15,9 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
+from builders import native
 from builders.fmu import BuildError, build
+from builders.platforms import WINDOWS
 from fmus.core.trajectory import Mission
 from fmus.plant_slave import HOVER_RPM
 
@@ -246,8 +248,13 @@ def test_build_command(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "cosim", "build", "--out", str(tmp_path), "plant"],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
-    path, *needs = proc.stdout.strip().splitlines()
+    path, carried, *needs = proc.stdout.strip().splitlines()
     assert path == str(tmp_path / "plant.fmu")
+    assert carried.startswith("binaries for linux64")
+    if native.compiler(WINDOWS):
+        assert carried == "binaries for linux64, win64 in each FMU"
+    else:
+        assert needs.pop(0).startswith("the FMUs have no Windows binaries: install mingw-w64")
     assert needs[0].startswith("the FMUs need CPython 3.10 or newer (built with ")
     assert "QUADFMU_PYTHON" in proc.stdout and "docs/fmus.md" in proc.stdout  # the short form of the docs
     assert needs[-1] == "and nothing but the standard library"

@@ -176,10 +176,11 @@ def test_each_fmu_says_what_it_needs(built_fmus):
 def test_without_a_compiler_the_build_warns_and_ships_pythonfmus_binary(tmp_path, monkeypatch):
     from builders import fmu as builder
 
-    def no_compiler(cache=None, fmi=2):
+    def no_compiler(cache=None, fmi=2, platform=None):
         raise native.NativeBuildError("fmi2_launcher: no C compiler (set CC, or install gcc)")
 
     monkeypatch.setattr(builder.native, "compile_launcher", no_compiler)
+    monkeypatch.setattr(builder.native, "buildable_platforms", lambda: ())  # no compiler for any platform
     with pytest.warns(builder.BuildWarning, match="runs in Python hosts only"):
         path = builder.build("plant", tmp_path)
     with zipfile.ZipFile(path) as zf:

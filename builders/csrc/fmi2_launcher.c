@@ -1,5 +1,5 @@
 /* The FMI 2.0 binary of the project's pythonfmu FMUs: starts Python (pystart.c), then forwards
- * every FMI call to pythonfmu's own binary, which lies beside this one in binaries/<platform>/.
+ * every FMI call to pythonfmu's own binary, which lies beside this one in binaries/<platform>/ (platform.h names it).
  *
  * Two calls do more than forward. fmi2Instantiate, on the first call, makes sure Python runs in this
  * process and loads pythonfmu's binary; when that fails it logs why, with the fix, through the host's
@@ -8,15 +8,13 @@
  * project's slaves refuse a step only when they cannot complete it (a non-finite state, a singular
  * law), and FMI 2.0 says so with fmi2Discard alone: a master may retry the step shorter, or fail.
  */
-#define _GNU_SOURCE
-#include <dlfcn.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "fmi2Functions.h"
 #include "pystart.h"
 
-#define PYTHONFMU_BINARY "libpythonfmu-export.so"
+#define PYTHONFMU_BINARY PLAT_PYTHONFMU_BINARY
 
 /* The calls forwarded as they are: name, parameters, arguments. */
 #define FORWARDED(X)                                                                                              \

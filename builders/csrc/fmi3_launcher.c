@@ -1,5 +1,5 @@
 /* The FMI 3.0 binary of the project's pythonfmu3 FMUs: starts Python (pystart.c), then forwards
- * every FMI call to pythonfmu3's own binary, which lies beside this one in binaries/x86_64-linux/.
+ * every FMI call to pythonfmu3's own binary, which lies beside this one in binaries/<platform>/ (platform.h names it).
  *
  * Three calls do more than forward:
  * - fmi3InstantiateCoSimulation: on the first call, makes sure Python runs in this process and loads
@@ -11,15 +11,13 @@
  * - fmi3DoStep: pythonfmu3 0.3.4 writes neither eventHandlingNeeded nor earlyReturn, and
  *   terminateSimulation only when the slave says; all three are cleared before the call.
  */
-#define _GNU_SOURCE
-#include <dlfcn.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "fmi3Functions.h"
 #include "pystart.h"
 
-#define PYTHONFMU_BINARY "libpythonfmu-export.so"
+#define PYTHONFMU_BINARY PLAT_PYTHONFMU_BINARY
 #define TIME_VR 2147483647u /* fmus/fmi3_slave.py */
 
 /* The calls forwarded as they are: name, parameters, arguments. */

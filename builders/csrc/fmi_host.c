@@ -1,5 +1,6 @@
 /* A minimal FMI co-simulation host in C: no Python in the process, for `quadfmu check` and the tests.
- * Compiled as fmi2_host for FMI 2.0 and, with -DFMI3, as fmi3_host for FMI 3.0.
+ * Compiled as fmi2_host for FMI 2.0 and, with -DFMI3, as fmi3_host for FMI 3.0; for Linux and, with
+ * mingw-w64, for Windows (fmi2_host.exe), with platform.h's seam.
  *
  * usage: fmi2_host [-l] [-r ROUNDS] [-a ALIVE] [-s VR=VALUE]... BINARY RESOURCE_URI GUID STOP STEP [VR...]
  *        fmi3_host [-l] [-r ROUNDS] [-a ALIVE] [-s VR=VALUE]... BINARY RESOURCE_PATH TOKEN STOP STEP [VR...]
@@ -13,12 +14,13 @@
  * Exit status: 0 when every call returned OK (or warning), 1 when one failed, 2 for bad usage or
  * a binary that does not load.
  */
-#include <dlfcn.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+
+#include "platform.h"
 
 #ifdef FMI3
 #include "fmi3Functions.h"
@@ -52,7 +54,7 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
 #endif
 
 static void *load(void *lib, const char *name) {
-    void *f = dlsym(lib, name);
+    void *f = plat_sym(lib, name);
     if (!f) {
         fprintf(stderr, HOST ": the binary has no %s\n", name);
         exit(2);
@@ -100,9 +102,9 @@ int main(int argc, char **argv) {
         return 2;
     }
 
-    void *lib = dlopen(binary, RTLD_NOW | RTLD_LOCAL);
+    void *lib = plat_open(binary, 0);
     if (!lib) {
-        fprintf(stderr, HOST ": dlopen: %s\n", dlerror());
+        fprintf(stderr, HOST ": cannot load %s: %s\n", binary, plat_error());
         return 2;
     }
 #ifdef FMI3
@@ -183,6 +185,6 @@ int main(int argc, char **argv) {
         }
     }
     fflush(stdout);
-    dlclose(lib);
+    plat_close(lib);
     return 0;
 }

@@ -7,37 +7,34 @@
  * FMI call. This library prevents both, before pythonfmu's binary is even loaded:
  *
  * 1. Python's symbols: if the process has none (the host is not Python), pyfind() finds a Python
- *    and its libpython is loaded with RTLD_GLOBAL, so that pythonfmu's binary and the extension
- *    modules both find them.
+ *    and pyfind_load() loads it: on Linux with RTLD_GLOBAL, so that pythonfmu's binary and the
+ *    extension modules both find its symbols; on Windows python3X.dll and then python3.dll, so that
+ *    pythonfmu's binary, which imports python3.dll, binds to the one loaded.
  * 2. The interpreter: if it is not initialised, it is started here with its home and program
  *    name set and no signal handlers (the host owns them), and the site folders of the Python
  *    found are added. It is never finalised: pythonfmu sees an initialised Python and leaves it
  *    alone, and the process exit takes it down without running its teardown.
  *
- * Compiled with Py_LIMITED_API for 3.10, so the compiler refuses any call outside the stable
- * ABI; every Python function is looked up at run time, so that one build works with any CPython
- * from 3.10 on, and a missing libpython is a message and not a failed dlopen.
+ * Every Python function is looked up at run time in the Python found (pyapi.h declares the few of
+ * the stable ABI it calls), so that one build works with any CPython from 3.10 on, needs no Python
+ * headers to build, and a missing Python is a message and not a failed load.
  */
-#define _GNU_SOURCE 1
-#define Py_LIMITED_API 0x030A0000
-#include <Python.h>
-#include <dlfcn.h>
-#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "platform.h"
+#include "pyapi.h"
 #include "pyruntime.h"
 
 #define MESSAGE_SIZE (PYRUNTIME_TRAIL + 2048)
 
-static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER; /* one per process: see pyruntime.h */
-static int running = 0;                                  /* Python was found running or started */
-static int started = 0;                                  /* ... and it was started here */
+static int running = 0; /* Python was found running or started (by this copy of the runtime) */
+static int started = 0; /* ... and it was started here */
 
 static void fail(pyruntime_report report, void *context, const char *format, ...) {
-    static char message[MESSAGE_SIZE]; /* under the lock: a host's thread may have a small stack */
+    static char message[MESSAGE_SIZE]; /* under the process lock: a host's thread may have a small stack */
     va_list args;
     va_start(args, format);
     vsnprintf(message, sizeof message, format, args);
@@ -45,37 +42,23 @@ static void fail(pyruntime_report report, void *context, const char *format, ...
     report(context, message);
 }
 
-#define PY(name) static __typeof__(&name) name##_
-#define LOOK(name)                                                   \
-    do {                                                             \
-        name##_ = (__typeof__(&name))dlsym(RTLD_DEFAULT, #name);     \
-        if (!name##_ && !missing) missing = #name;                   \
-    } while (0)
+#define PY_POINTER(name, result, params) static result(*name##_) params;
+PYAPI_FUNCTIONS(PY_POINTER)
+PYAPI_START_FUNCTIONS(PY_POINTER)
+#define PY_LOOK(name, result, params)                                    \
+    if (!(name##_ = (result(*) params)plat_sym(lib, #name)) && !missing) \
+        missing = #name;
 
-/* Py_SetPythonHome and Py_SetProgramName are deprecated since 3.11 in favour of PyConfig, which is
- * not part of the stable ABI; they are the stable ABI's way to set the home before the start, and
- * every CPython from 3.10 to 3.13 has them (measured). */
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
-PY(Py_GetVersion); PY(Py_IsInitialized); PY(Py_InitializeEx); PY(Py_SetPythonHome); PY(Py_SetProgramName);
-PY(Py_DecodeLocale); PY(PyEval_SaveThread); PY(PyGILState_Ensure); PY(PyGILState_Release); PY(Py_CompileString);
-PY(PyEval_EvalCode); PY(PyDict_New); PY(PyDict_GetItemString); PY(PyObject_Str); PY(PyUnicode_AsUTF8AndSize);
-PY(Py_DecRef); PY(PyErr_Print);
-
-/* Binds the Python functions of the process that every FMU needs, and with `to_start` those that
- * start an interpreter; returns the name of a missing one, or NULL. */
-static const char *bind_python(int to_start) {
+/* Binds the Python functions in `lib` that every FMU needs, and with `to_start` those that start an
+ * interpreter; returns the name of a missing one, or NULL. */
+static const char *bind_python(void *lib, int to_start) {
     const char *missing = NULL;
-    LOOK(Py_GetVersion); LOOK(Py_IsInitialized); LOOK(PyGILState_Ensure); LOOK(PyGILState_Release);
-    LOOK(Py_CompileString); LOOK(PyEval_EvalCode); LOOK(PyDict_New); LOOK(PyDict_GetItemString);
-    LOOK(PyObject_Str); LOOK(PyUnicode_AsUTF8AndSize); LOOK(Py_DecRef); LOOK(PyErr_Print);
+    PYAPI_FUNCTIONS(PY_LOOK)
     if (to_start) {
-        LOOK(Py_InitializeEx); LOOK(Py_SetPythonHome); LOOK(Py_SetProgramName); LOOK(Py_DecodeLocale);
-        LOOK(PyEval_SaveThread);
+        PYAPI_START_FUNCTIONS(PY_LOOK)
     }
     return missing;
 }
-#pragma GCC diagnostic pop
 
 /* The minor version of the running library's "3.X.Y (...)", or -1. */
 static int running_minor(const char **full) {
@@ -126,10 +109,6 @@ static int add_site_folders(const PyCandidate *c) {
     return quadfmu_python_exec(code, NULL, NULL, 0);
 }
 
-static const char FIX[] = "Install CPython 3.10 or newer with its shared library (on Debian and Ubuntu: apt-get "
-                          "install libpython3.11), or name an interpreter with QUADFMU_PYTHON=/path/to/python3 "
-                          "(docs/fmus.md, \"Taking an FMU to another machine\")";
-
 /* Starts the candidate's interpreter, already loaded; returns 0 or -1 after one message. */
 static int start(const PyCandidate *c, pyruntime_report report, void *context) {
     /* Py_SetPythonHome and Py_SetProgramName keep the pointers: these strings live for the process */
@@ -158,8 +137,10 @@ static int ensure(const char *resources, pyruntime_report report, void *context)
     trail.length = 0;
     trail.text[0] = 0;
     const char *full;
-    if (dlsym(RTLD_DEFAULT, "Py_IsInitialized")) { /* the host is Python, or has loaded it */
-        const char *missing = bind_python(0);
+    static char path[PYRUNTIME_PATH], error[1024];
+    void *lib = pyfind_running(path, sizeof path);
+    if (lib) { /* the host is Python, or has loaded it */
+        const char *missing = bind_python(lib, 0);
         if (missing) {
             fail(report, context, "the Python in this process has no %s: it is not a CPython 3.%d or newer",
                  missing, PYRUNTIME_OLDEST_MINOR);
@@ -173,16 +154,15 @@ static int ensure(const char *resources, pyruntime_report report, void *context)
             return -1;
         }
         if (Py_IsInitialized_()) return 0;
-        Dl_info info; /* loaded but not started: start it with the home its folder gives */
-        if ((missing = bind_python(1))) {
+        /* loaded but not started: start it with the home its folder gives */
+        if ((missing = bind_python(lib, 1))) {
             fail(report, context, "this process has loaded Python %.*s without starting it, and that Python has no "
                  "%s to start it with (CPython 3.10 to 3.13 have it)", (int)strcspn(full, " "), full, missing);
             return -1;
         }
-        if (!dladdr((void *)Py_IsInitialized_, &info) || !info.dli_fname ||
-            !pyfind_library(info.dli_fname, "the libpython this process loaded", &c, &trail)) {
+        if (!path[0] || !pyfind_library(path, "the Python library this process loaded", &c, &trail)) {
             fail(report, context, "this process has loaded Python %.*s without starting it, and its home was not "
-                 "found: %s", (int)strcspn(full, " "), full, trail.length ? trail.text : "dladdr failed");
+                 "found: %s", (int)strcspn(full, " "), full, trail.length ? trail.text : "its file is not known");
             return -1;
         }
         return start(&c, report, context);
@@ -190,7 +170,7 @@ static int ensure(const char *resources, pyruntime_report report, void *context)
     int found = pyfind(resources, &c, &trail);
     if (trail.length && trail.text[trail.length - 1] == '\n') trail.text[--trail.length] = 0;
     if (found == 2) {
-        fail(report, context, "the Python named for this FMU cannot run it: %s. %s", trail.text, FIX);
+        fail(report, context, "the Python named for this FMU cannot run it: %s. %s", trail.text, PYFIND_FIX);
         return -1;
     }
     if (found == 1) {
@@ -200,14 +180,14 @@ static int ensure(const char *resources, pyruntime_report report, void *context)
             end = line + strcspn(line, "\n");
             n += (size_t)snprintf(list + n, sizeof list - n, "\n  - %.*s", (int)(end - line), line);
         }
-        fail(report, context, "no Python that can run this FMU was found. Tried, in order:%s\n%s", list, FIX);
+        fail(report, context, "no Python that can run this FMU was found. Tried, in order:%s\n%s", list, PYFIND_FIX);
         return -1;
     }
-    if (!dlopen(c.libpython, RTLD_NOW | RTLD_GLOBAL)) {
-        fail(report, context, "%s: cannot load it: %s. %s", c.origin, dlerror(), FIX);
+    if (!(lib = pyfind_load(&c, error, sizeof error))) {
+        fail(report, context, "%s: cannot load it: %s. %s", c.origin, error, PYFIND_FIX);
         return -1;
     }
-    const char *missing = bind_python(1);
+    const char *missing = bind_python(lib, 1);
     if (missing) {
         fail(report, context, "%s has no %s, which starting it needs (CPython 3.10 to 3.13 have it)", c.origin,
              missing);
@@ -222,10 +202,10 @@ static int ensure(const char *resources, pyruntime_report report, void *context)
 }
 
 int quadfmu_python_start(const char *resources, pyruntime_report report, void *context, int *started_here) {
-    pthread_mutex_lock(&lock);
+    plat_process_lock_take();
     int rc = running ? 0 : ensure(resources, report, context);
     if (!rc) running = 1;
     *started_here = started;
-    pthread_mutex_unlock(&lock);
+    plat_process_lock_give();
     return rc;
 }

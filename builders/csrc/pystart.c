@@ -8,23 +8,20 @@
  * 2. pythonfmu's binary, beside the launcher, is loaded, and an exit handler releases its
  *    interpreter guard before its static destructors run (see release_pythonfmu_state).
  */
-#define _GNU_SOURCE 1
 #include "pystart.h"
 
-#include <dlfcn.h>
-#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "platform.h"
 #include "pyruntime.h"
 
 #define MESSAGE_SIZE 4096
 #define LINE_SIZE 4096
 
-static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER; /* this launcher's state; Python's is pyruntime's */
-static void *pythonfmu = NULL; /* pythonfmu's binary, once loaded */
+static void *pythonfmu = NULL; /* pythonfmu's binary, once loaded (under plat_lock: Python's state is pyruntime's) */
 static void (*release_state)(void) = NULL;
 
 /* pythonfmu 0.7 keeps its interpreter guard in a static shared_ptr that the process exit destroys,
@@ -76,21 +73,21 @@ static void *load(const char *resources, const char *library, pystart_report rep
         report(context, message);
         return NULL;
     }
-    void *handle = dlopen(library, RTLD_NOW | RTLD_LOCAL);
+    void *handle = plat_open(library, 0);
     if (!handle) {
-        fail(report, context, "cannot load pythonfmu's binary %s: %s", library, dlerror());
+        fail(report, context, "cannot load pythonfmu's binary %s: %s", library, plat_error());
         return NULL;
     }
-    release_state = (void (*)(void))dlsym(handle, "finalizePythonInterpreter");
+    release_state = (void (*)(void))plat_sym(handle, "finalizePythonInterpreter");
     if (release_state) atexit(release_pythonfmu_state);
     return handle;
 }
 
 void *pystart_ensure(const char *resources, const char *library, pystart_report report, void *context) {
-    pthread_mutex_lock(&lock);
+    plat_lock_take();
     if (!pythonfmu) pythonfmu = load(resources, library, report, context);
     void *handle = pythonfmu;
-    pthread_mutex_unlock(&lock);
+    plat_lock_give();
     return handle;
 }
 
@@ -119,18 +116,15 @@ int pystart_uri_to_path(const char *uri, char *out, size_t size) {
     }
     while (k > 1 && out[k - 1] == '/') k--;
     out[k] = 0;
+    if (PLAT_DRIVE_LETTERS && out[0] == '/' && out[1] && out[2] == ':') memmove(out, out + 1, k); /* /C:/a */
     return 0;
 }
 
 int pystart_library_folder(const void *symbol, char *out, size_t size) {
-    Dl_info info;
-    if (!dladdr(symbol, &info) || !info.dli_fname) return -1;
-    const char *slash = strrchr(info.dli_fname, '/');
-    if (!slash) return -1;
-    size_t n = (size_t)(slash - info.dli_fname);
-    if (n + 1 > size) return -1;
-    memcpy(out, info.dli_fname, n);
-    out[n] = 0;
+    if (plat_module_path(symbol, out, size)) return -1;
+    char *separator = (char *)plat_last_separator(out);
+    if (!separator) return -1;
+    *separator = 0;
     return 0;
 }
 
@@ -138,7 +132,7 @@ void *pystart_launch(const char *resources, const void *symbol, const char *bina
                      int *bound, pystart_report report, void *context) {
     char folder[LINE_SIZE], library[LINE_SIZE + 256];
     if (pystart_library_folder(symbol, folder, sizeof folder)) {
-        report(context, "cannot find the folder of the FMU's binary (dladdr failed)");
+        report(context, "cannot find the folder of the FMU's binary");
         return NULL;
     }
     snprintf(library, sizeof library, "%s/%s", folder, binary);

@@ -10,6 +10,8 @@
 
 #include <stddef.h>
 
+#include "platform.h"
+
 /* Receives one complete message about why Python could not be started. */
 typedef void (*pystart_report)(void *context, const char *message);
 
@@ -30,7 +32,7 @@ int pystart_library_folder(const void *symbol, char *out, size_t size);
  * call, and, inside a function `const char *bind(void *lib)`, its lookup in the binary `lib`. */
 #define PYSTART_POINTER(name, params, args) static name##TYPE *real_##name;
 #define PYSTART_BIND(name, params, args) \
-    if (!(real_##name = (name##TYPE *)dlsym(lib, #name))) return #name;
+    if (!(real_##name = (name##TYPE *)plat_sym(lib, #name))) return #name;
 
 /* What every launcher does before it forwards its first call: finds `binary` (pythonfmu's or
  * pythonfmu3's) in the folder of the launcher that holds `symbol`, makes sure Python runs

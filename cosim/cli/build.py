@@ -19,12 +19,16 @@ _MISSION = "the paper's mission"  # --system given without a file
 def add(sub: argparse._SubParsersAction) -> None:
     build = sub.add_parser(
         "build", help="build the co-simulation FMUs (plant, controller, trajectory, wind), or a system as one FMU",
-        description="Builds each named component (default all) into DIR/<name>.fmu for Linux x86-64 and "
-                    "validates it with fmpy; prints each path. With --system, builds a system (an .ssp archive "
+        description="Builds each named component (default all) into DIR/<name>.fmu, with binaries for Linux "
+                    "x86-64 and, where mingw-w64 is installed, Windows x86-64, and validates it with fmpy; prints each "
+                    "path and the platforms it carries. With --system, builds a system (an .ssp archive "
                     "or .ssd file; without one, the paper's mission) into one co-simulation FMU, for tools that "
                     "import FMUs but not SSP (docs/fmus.md, \"The loop as one FMU\").")
     build.add_argument("names", nargs="*", metavar="NAME", help="plant, controller or trajectory")
     fmi_argument(build)
+    build.add_argument("--platforms", default=None, metavar="P,P",
+                       help="the platforms to carry binaries for, by FMI 2.0 or 3.0 name: linux64, win64 (default: "
+                            "linux64, and win64 where mingw-w64 is installed)")
     build.add_argument("--out", type=Path, default=None,
                        help="output folder (default build/fmus); with --system the FMU file (default "
                             "build/<system>.fmu)")
@@ -53,8 +57,29 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from None
 
 
+def _platforms(text: str | None):
+    """The platforms ``--platforms`` names (``None``: the default), each one this machine can build."""
+    from builders import native
+    from builders.platforms import LINUX, platform_named
+
+    if text is None:
+        return None
+    try:
+        chosen = tuple(dict.fromkeys(platform_named(n.strip()) for n in text.split(",") if n.strip()))
+    except ValueError as exc:
+        raise UsageError(f"--platforms: {exc}") from None
+    if not chosen:
+        raise UsageError("--platforms: name at least one platform (linux64, win64)")
+    for p in chosen:
+        if p is not LINUX and native.compiler(p) is None:
+            raise UsageError(f"--platforms {p.fmi2}: no C compiler for it here; {native.MINGW_HINT}")
+    return chosen
+
+
 def _run_components(args: argparse.Namespace) -> int:
-    from builders.fmu import COMPONENTS, BuildError, build_all, runtime_needs
+    from builders import native
+    from builders.fmu import COMPONENTS, BuildError, build_all, platforms_of, runtime_needs
+    from builders.platforms import WINDOWS
 
     extra = [flag for flag, value in (("--step", args.step), ("--output", args.output), ("--set", args.set),
                                       ("--fmu", args.fmu), ("--rate", args.rate)) if value]
@@ -63,13 +88,19 @@ def _run_components(args: argparse.Namespace) -> int:
     unknown = [n for n in args.names if n not in COMPONENTS]
     if unknown:
         raise UsageError(f"unknown component {unknown[0]!r}; known: {', '.join(COMPONENTS)}")
+    platforms = _platforms(args.platforms)
     out = output_folder(args.out or Path("build/fmus"), "--out")
     try:
-        for path in build_all(args.names, out, fmi=args.fmi):
-            print(path)
+        paths = build_all(args.names, out, fmi=args.fmi, platforms=platforms)
     except BuildError as exc:
         print(f"quadfmu build: error: {exc}", file=sys.stderr)
         return EXIT_RUN_FAILED
+    for path in paths:
+        print(path)
+    carried = sorted({f for p in paths for f in platforms_of(p)})
+    print(f"binaries for {', '.join(carried)} in each FMU")
+    if platforms is None and native.compiler(WINDOWS) is None:
+        print(f"the FMUs have no Windows binaries: {native.MINGW_HINT}, then build again")
     print(runtime_needs(args.names))
     return EXIT_OK
 

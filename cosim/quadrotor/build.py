@@ -6,15 +6,17 @@ import os
 from collections.abc import Callable
 from pathlib import Path
 
-from builders.fmu import COMPONENTS, build, source_digest
+from builders.fmu import COMPONENTS, build, default_platforms, source_digest
 
 __all__ = ["cache_dir", "default_fmus"]
 
 
 def cache_dir(fmi: int = 2) -> Path:
-    """Folder of the FMUs of FMI version ``fmi`` built from the current sources (changes when they change)."""
+    """Folder of the FMUs of FMI version ``fmi`` built from the current sources for the platforms this machine
+    builds (changes when either does: installing mingw-w64 adds Windows binaries)."""
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    return base / "quadrotor-fmi" / (f"fmus-{source_digest(fmi=fmi)}" + ("" if fmi == 2 else "-fmi3"))
+    platforms = "".join(f"-{p.fmi2}" for p in default_platforms()[1:])  # Linux always
+    return base / "quadrotor-fmi" / (f"fmus-{source_digest(fmi=fmi)}{platforms}" + ("" if fmi == 2 else "-fmi3"))
 
 
 def default_fmus(folder: Path | None = None, report: Callable[[str], object] = print, fmi: int = 2) -> dict[str, Path]:

@@ -1,4 +1,4 @@
-/* Finding a Python that can run the FMU, on a machine that may not be the one that built it.
+/* Finding a Python that can run the FMU on Linux, on a machine that may not be the one that built it.
  *
  * See pyruntime.h for the order. A candidate fits when it is CPython 3.10 or newer (not a
  * free-threaded build, which has no stable ABI), its shared libpython exists, and its standard
@@ -10,6 +10,7 @@
  * thread may have a small stack.
  */
 #define _GNU_SOURCE 1
+#include <dlfcn.h>
 #include <errno.h>
 #include <spawn.h>
 #include <stdarg.h>
@@ -20,47 +21,24 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "platform.h"
 #include "pyruntime.h"
 
 extern char **environ;
 
-#define NEWEST_MINOR 20 /* library and interpreter names tried, newest first: 3.20 .. 3.10 */
+const char PYFIND_FIX[] = "Install CPython 3.10 or newer with its shared library (on Debian and Ubuntu: apt-get "
+                          "install libpython3.11), or name an interpreter with QUADFMU_PYTHON=/path/to/python3 "
+                          "(docs/fmus.md, \"Taking an FMU to another machine\")";
+
 #define OUTPUT_SIZE (PYRUNTIME_SITE + 4 * PYRUNTIME_PATH)
 #define LISTING_SIZE (1 << 20) /* ldconfig -p: 40 kB on a desktop Debian; what does not fit is skipped */
-#define SEEN_MAX 64
-
-typedef struct {
-    char paths[SEEN_MAX][PYRUNTIME_PATH];
-    int count;
-} Seen;
-
-void pytrail_add(PyTrail *trail, const char *format, ...) {
-    if (trail->length + 8 >= sizeof trail->text) return;
-    va_list args;
-    va_start(args, format);
-    int n = vsnprintf(trail->text + trail->length, sizeof trail->text - trail->length, format, args);
-    va_end(args);
-    if (n < 0) return;
-    trail->length += (size_t)n < sizeof trail->text - trail->length ? (size_t)n : sizeof trail->text - trail->length - 1;
-    if (trail->length + 1 < sizeof trail->text) trail->text[trail->length++] = '\n';
-    trail->text[trail->length] = 0;
-}
-
-static int is_file(const char *path) {
-    struct stat st;
-    return stat(path, &st) == 0 && S_ISREG(st.st_mode);
-}
 
 static void copy(char *dest, size_t size, const char *src) { snprintf(dest, size, "%s", src); }
 
-/* Whether `path` was looked at already; remembers it if not. */
-static int seen_before(Seen *seen, const char *path) {
+/* Whether `path` (resolved) was looked at already; remembers it if not. */
+static int seen_before(PySeen *seen, const char *path) {
     char real[PYRUNTIME_PATH];
-    const char *key = realpath(path, real) ? real : path;
-    for (int k = 0; k < seen->count; k++)
-        if (!strcmp(seen->paths[k], key)) return 1;
-    if (seen->count < SEEN_MAX) copy(seen->paths[seen->count++], PYRUNTIME_PATH, key);
-    return 0;
+    return pyfind_seen(seen, realpath(path, real) ? real : path);
 }
 
 /* The minor version X of a file named libpython3.X.so[...], or -1 (also for 3.Xt and 3.Xd). */
@@ -71,31 +49,6 @@ static int library_minor(const char *path) {
     char *end;
     long minor = strtol(name + 11, &end, 10);
     return end != name + 11 && !strncmp(end, ".so", 3) ? (int)minor : -1;
-}
-
-/* Whether a candidate fits; if not, says why in `trail` (prefixed by its origin); `absent` says
- * why a missing libpython may be missing. */
-static int fits(const PyCandidate *c, PyTrail *trail, const char *absent) {
-    char os_py[PYRUNTIME_PATH + 8];
-    if (c->minor < PYRUNTIME_OLDEST_MINOR) {
-        pytrail_add(trail, "%s: Python 3.%d is older than 3.%d, the oldest the FMU's code and pythonfmu's binary "
-                    "run on", c->origin, c->minor, PYRUNTIME_OLDEST_MINOR);
-        return 0;
-    }
-    if (!is_file(c->libpython)) {
-        pytrail_add(trail, "%s: Python 3.%d, but its shared library %s is not there%s", c->origin, c->minor,
-                    c->libpython, absent);
-        return 0;
-    }
-    snprintf(os_py, sizeof os_py, "%s/os.py", c->stdlib);
-    char encodings[PYRUNTIME_PATH + 32];
-    snprintf(encodings, sizeof encodings, "%s/encodings/__init__.py", c->stdlib);
-    if (!is_file(os_py) || !is_file(encodings)) {
-        pytrail_add(trail, "%s: Python 3.%d (%s), but its standard library is not in %s (no os.py and encodings there)",
-                    c->origin, c->minor, c->libpython, c->stdlib);
-        return 0;
-    }
-    return 1;
 }
 
 /* Runs `argv` and reads its standard output into `out`; returns its exit status, or -1. */
@@ -144,7 +97,7 @@ static const char QUERY[] =
     "for f in site.getsitepackages() + u: w('site=%s\\n' % f)\n";
 
 /* Asks the interpreter `exe` what it is; returns whether it fits (else says why in `trail`). */
-static int ask(const char *exe, const char *origin, PyCandidate *c, PyTrail *trail, Seen *seen) {
+static int ask(const char *exe, const char *origin, PyCandidate *c, PyTrail *trail, PySeen *seen) {
     static char out[OUTPUT_SIZE], libdir[PYRUNTIME_PATH], soname[PYRUNTIME_PATH];
     libdir[0] = soname[0] = 0;
     int major = 0, nogil = 0;
@@ -152,7 +105,7 @@ static int ask(const char *exe, const char *origin, PyCandidate *c, PyTrail *tra
     memset(c, 0, sizeof *c);
     c->minor = -1;
     snprintf(c->origin, sizeof c->origin, "%.4000s (%.4000s)", origin, exe);
-    if (!is_file(exe)) {
+    if (!plat_is_file(exe)) {
         pytrail_add(trail, "%s: no such file", c->origin);
         return 0;
     }
@@ -196,11 +149,11 @@ static int ask(const char *exe, const char *origin, PyCandidate *c, PyTrail *tra
     char absent[128];
     snprintf(absent, sizeof absent, " (an interpreter linked statically needs its libpython package, e.g. apt-get "
              "install libpython3.%d)", c->minor);
-    return fits(c, trail, absent);
+    return pyfind_fits(c, trail, absent);
 }
 
 /* The candidate of a library found alone: its prefix and stdlib by its folder. */
-static int library(const char *path, const char *origin, PyCandidate *c, PyTrail *trail, Seen *seen) {
+static int library(const char *path, const char *origin, PyCandidate *c, PyTrail *trail, PySeen *seen) {
     if (seen_before(seen, path)) return 0;
     memset(c, 0, sizeof *c);
     c->minor = library_minor(path);
@@ -215,11 +168,11 @@ static int library(const char *path, const char *origin, PyCandidate *c, PyTrail
     if (slash && (!strcmp(slash, "/lib") || !strcmp(slash, "/lib64"))) *slash = 0;
     copy(c->home, sizeof c->home, prefix[0] ? prefix : "/");
     snprintf(c->stdlib, sizeof c->stdlib, "%.4000s/lib/python3.%d", c->home, c->minor);
-    return fits(c, trail, "");
+    return pyfind_fits(c, trail, "");
 }
 
 int pyfind_library(const char *path, const char *origin, PyCandidate *found, PyTrail *trail) {
-    static Seen seen;
+    static PySeen seen;
     seen.count = 0;
     return library(path, origin, found, trail, &seen);
 }
@@ -231,19 +184,10 @@ static int on_path(const char *name, char *out, size_t size) {
     while (*path) {
         size_t n = strcspn(path, ":");
         snprintf(out, size, "%.*s/%s", (int)n, path, name);
-        if (n && is_file(out) && access(out, X_OK) == 0) return 0;
+        if (n && plat_is_file(out) && access(out, X_OK) == 0) return 0;
         path += n + (path[n] == ':');
     }
     return -1;
-}
-
-/* The minors to try, the recorded one first, then newest to oldest. */
-static int minors(int recorded, int out[]) {
-    int n = 0;
-    if (recorded >= PYRUNTIME_OLDEST_MINOR) out[n++] = recorded;
-    for (int m = NEWEST_MINOR; m >= PYRUNTIME_OLDEST_MINOR; m--)
-        if (m != recorded) out[n++] = m;
-    return n;
 }
 
 /* The runtime recorded in resources/python.cfg (empty where it is missing), and its minor version. */
@@ -288,17 +232,11 @@ static int named(char *out, size_t size, char *origin, size_t origin_size) {
     if (config && config[0]) snprintf(file, sizeof file, "%s/quadfmu/python", config);
     else if (home && home[0]) snprintf(file, sizeof file, "%s/.config/quadfmu/python", home);
     else return 0;
-    FILE *f = fopen(file, "r");
-    if (!f) return 0;
-    int got = fgets(out, (int)size, f) != NULL;
-    fclose(f);
-    out[strcspn(out, "\r\n")] = 0;
-    snprintf(origin, origin_size, "the override file %s", file);
-    return got && out[0];
+    return pyfind_override(file, out, size, origin, origin_size);
 }
 
 int pyfind(const char *resources, PyCandidate *found, PyTrail *trail) {
-    static Seen seen;
+    static PySeen seen;
     static char path[PYRUNTIME_PATH], origin[PYRUNTIME_PATH + 32], listing[LISTING_SIZE];
     seen.count = 0;
     if (named(path, sizeof path, origin, sizeof origin)) {
@@ -315,12 +253,12 @@ int pyfind(const char *resources, PyCandidate *found, PyTrail *trail) {
     if (found->libpython[0]) {
         snprintf(found->origin, sizeof found->origin, "recorded in python.cfg (%s)", found->libpython);
         seen_before(&seen, found->libpython);
-        if (fits(found, trail, " (the FMU was built on another machine, or that Python has moved)")) return 0;
+        if (pyfind_fits(found, trail, " (the FMU was built on another machine, or that Python has moved)")) return 0;
     } else {
         pytrail_add(trail, "recorded: %s/python.cfg is missing or names no libpython", resources);
     }
 
-    int order[NEWEST_MINOR + 2], count = minors(minor, order);
+    int order[PYFIND_NEWEST_MINOR + 2], count = pyfind_minors(minor, order);
     char missing[1024] = "";
     size_t m = 0;
     for (int k = 0; k <= count + 1; k++) {  /* python3.X for each minor, then python3 and python */
@@ -337,7 +275,7 @@ int pyfind(const char *resources, PyCandidate *found, PyTrail *trail) {
     }
     if (m) pytrail_add(trail, "not on the PATH: %s", missing);
 
-    const char *ldconfig = is_file("/sbin/ldconfig") ? "/sbin/ldconfig" : "/usr/sbin/ldconfig";
+    const char *ldconfig = plat_is_file("/sbin/ldconfig") ? "/sbin/ldconfig" : "/usr/sbin/ldconfig";
     char *argv[] = {(char *)ldconfig, "-p", NULL};
     if (run(argv, listing, sizeof listing) == 0) {
         int listed = 0;
@@ -356,7 +294,7 @@ int pyfind(const char *resources, PyCandidate *found, PyTrail *trail) {
         if (trail->length == before && listed)
             pytrail_add(trail, "ldconfig -p: %d libpython3.X, each tried above", listed);
         else if (!listed)
-            pytrail_add(trail, "ldconfig -p: no libpython3.%d to 3.%d", PYRUNTIME_OLDEST_MINOR, NEWEST_MINOR);
+            pytrail_add(trail, "ldconfig -p: no libpython3.%d to 3.%d", PYRUNTIME_OLDEST_MINOR, PYFIND_NEWEST_MINOR);
     } else {
         pytrail_add(trail, "ldconfig -p: %s did not run", ldconfig);
     }
@@ -367,12 +305,25 @@ int pyfind(const char *resources, PyCandidate *found, PyTrail *trail) {
     for (size_t f = 0; f < sizeof folders / sizeof *folders; f++)
         for (int k = 0; k < count; k++) {
             snprintf(path, sizeof path, "%s/libpython3.%d.so.1.0", folders[f], order[k]);
-            if (!is_file(path)) continue;
+            if (!plat_is_file(path)) continue;
             looked = 1;
             if (library(path, "the usual library folders", found, trail, &seen)) return 0;
         }
     if (!looked)
         pytrail_add(trail, "the usual library folders (/usr/lib/x86_64-linux-gnu, /usr/lib64, /usr/lib, "
-                    "/usr/local/lib, /usr/local/lib64): no libpython3.%d to 3.%d", PYRUNTIME_OLDEST_MINOR, NEWEST_MINOR);
+                    "/usr/local/lib, /usr/local/lib64): no libpython3.%d to 3.%d", PYRUNTIME_OLDEST_MINOR, PYFIND_NEWEST_MINOR);
     return 1;
+}
+
+void *pyfind_running(char *path, size_t size) {
+    void *symbol = dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+    if (!symbol) return NULL;
+    if (plat_module_path(symbol, path, size)) path[0] = 0;
+    return dlopen(NULL, RTLD_NOW); /* the process's global scope: the host's Python or one loaded global */
+}
+
+void *pyfind_load(const PyCandidate *c, char *error, size_t size) {
+    void *lib = dlopen(c->libpython, RTLD_NOW | RTLD_GLOBAL); /* global: pythonfmu's binary and extensions see it */
+    if (!lib) snprintf(error, size, "%s", dlerror());
+    return lib;
 }

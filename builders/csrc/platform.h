@@ -1,0 +1,55 @@
+/* The seam between the FMUs' C code and the operating system: libraries, files, locks, names.
+ *
+ * The FMI logic (the launchers, pystart.c, pyruntime.c, fmi_host.c) is written once against this
+ * interface. Each operating system has one file that implements it: platform_posix.c (Linux, and
+ * later darwin) and platform_windows.c (Windows, built with mingw-w64). How a Python is found is the
+ * other per-system part: pyfind_posix.c and pyfind_windows.c.
+ */
+#ifndef QUADFMU_PLATFORM_H
+#define QUADFMU_PLATFORM_H
+
+#include <stddef.h>
+
+#ifdef _WIN32
+#define PLAT_PYTHONFMU_BINARY "pythonfmu-export.dll" /* pythonfmu's binary, beside the launcher */
+#define PLAT_DRIVE_LETTERS 1 /* file:///C:/a/b names C:/a/b */
+#else
+#define PLAT_PYTHONFMU_BINARY "libpythonfmu-export.so"
+#define PLAT_DRIVE_LETTERS 0
+#endif
+
+/* Loads the shared library at `path` (its symbols visible to libraries loaded later when `global`,
+ * where the system has such a thing); NULL on failure, with plat_error() saying why. */
+void *plat_open(const char *path, int global);
+
+/* The address of `name` in `lib`, or NULL. */
+void *plat_sym(void *lib, const char *name);
+
+/* Unloads a library plat_open() loaded. */
+void plat_close(void *lib);
+
+/* Why the last plat_open() failed, as text. */
+const char *plat_error(void);
+
+/* The full path of the shared library (or program) that holds `symbol`, into `out`; 0 or -1. */
+int plat_module_path(const void *symbol, char *out, size_t size);
+
+/* Whether `path` is a regular file; whether it is a folder. */
+int plat_is_file(const char *path);
+int plat_is_dir(const char *path);
+
+/* The last path separator in `path` ('/' or, on Windows, '\\' too), or NULL. */
+const char *plat_last_separator(const char *path);
+
+/* The lock of this binary's own state (each launcher, the runtime library): a mutex with no set-up. */
+void plat_lock_take(void);
+void plat_lock_give(void);
+
+/* The lock around starting Python that every FMU of the project in this process shares, whichever
+ * copy of the code takes it. On Linux the runtime library is shared by soname, so a lock of its
+ * own is the process's; on Windows each launcher has the runtime linked in, so it is a mutex named
+ * after the process. */
+void plat_process_lock_take(void);
+void plat_process_lock_give(void);
+
+#endif

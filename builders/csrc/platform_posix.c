@@ -1,0 +1,45 @@
+/* platform.h for POSIX systems (Linux; darwin would need only its own pyfind): dlopen, pthread, stat. */
+#define _GNU_SOURCE 1
+#include "platform.h"
+
+#include <dlfcn.h>
+#include <pthread.h>
+#include <string.h>
+#include <sys/stat.h>
+
+void *plat_open(const char *path, int global) { return dlopen(path, RTLD_NOW | (global ? RTLD_GLOBAL : RTLD_LOCAL)); }
+
+void *plat_sym(void *lib, const char *name) { return dlsym(lib, name); }
+
+void plat_close(void *lib) { dlclose(lib); }
+
+const char *plat_error(void) {
+    const char *e = dlerror();
+    return e ? e : "unknown error";
+}
+
+int plat_module_path(const void *symbol, char *out, size_t size) {
+    Dl_info info;
+    if (!dladdr(symbol, &info) || !info.dli_fname || strlen(info.dli_fname) + 1 > size) return -1;
+    memcpy(out, info.dli_fname, strlen(info.dli_fname) + 1);
+    return 0;
+}
+
+int plat_is_file(const char *path) {
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+int plat_is_dir(const char *path) {
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+const char *plat_last_separator(const char *path) { return strrchr(path, '/'); }
+
+static pthread_mutex_t own = PTHREAD_MUTEX_INITIALIZER, process = PTHREAD_MUTEX_INITIALIZER;
+
+void plat_lock_take(void) { pthread_mutex_lock(&own); }
+void plat_lock_give(void) { pthread_mutex_unlock(&own); }
+void plat_process_lock_take(void) { pthread_mutex_lock(&process); }
+void plat_process_lock_give(void) { pthread_mutex_unlock(&process); }
