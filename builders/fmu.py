@@ -20,8 +20,8 @@ and pythonfmu's binary beside it; where mingw-w64 is installed, ``binaries/win64
 in, beside pythonfmu's ``pythonfmu-export.dll``: when the host is not Python it finds a CPython 3.10+ on the
 machine (the one recorded in ``resources/python.cfg`` is one candidate) and starts it, checks
 ``resources/requirements.txt``, then forwards every FMI call to pythonfmu's binary. Without a C
-compiler or Python's headers the build falls back to pythonfmu's binary alone, with a
-:class:`BuildWarning`: such an FMU runs in Python hosts only.
+compiler the Linux binary falls back to pythonfmu's alone, with a :class:`BuildWarning`: such an FMU
+runs in Python hosts only. A Windows binary is built where mingw-w64 is, or refused when asked for.
 
 The archive is written to a temporary file beside the target and renamed into place only after
 validation, so a failed build leaves no FMU behind.

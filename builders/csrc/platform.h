@@ -13,9 +13,14 @@
 #ifdef _WIN32
 #define PLAT_PYTHONFMU_BINARY "pythonfmu-export.dll" /* pythonfmu's binary, beside the launcher */
 #define PLAT_DRIVE_LETTERS 1 /* file:///C:/a/b names C:/a/b */
+/* what pythonfmu's binary imports besides Windows itself, for the message when it does not load */
+#define PLAT_PYTHONFMU_NEEDS                                                                               \
+    " (it imports python3.dll, loaded before it, and pythonfmu 0.7's FMI 2.0 binary also the Microsoft Visual " \
+    "C++ runtime: MSVCP140.dll, VCRUNTIME140.dll and VCRUNTIME140_1.dll, from its redistributable)"
 #else
 #define PLAT_PYTHONFMU_BINARY "libpythonfmu-export.so"
 #define PLAT_DRIVE_LETTERS 0
+#define PLAT_PYTHONFMU_NEEDS ""
 #endif
 
 /* Loads the shared library at `path` (its symbols visible to libraries loaded later when `global`,

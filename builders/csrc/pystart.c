@@ -75,7 +75,7 @@ static void *load(const char *resources, const char *library, pystart_report rep
     }
     void *handle = plat_open(library, 0);
     if (!handle) {
-        fail(report, context, "cannot load pythonfmu's binary %s: %s", library, plat_error());
+        fail(report, context, "cannot load pythonfmu's binary %s: %s%s", library, plat_error(), PLAT_PYTHONFMU_NEEDS);
         return NULL;
     }
     release_state = (void (*)(void))plat_sym(handle, "finalizePythonInterpreter");
