@@ -15,15 +15,26 @@ Python), named by :attr:`builders.platforms.Platform.seam`:
 * ``fmi_host.c``: a minimal FMI 2.0 (and, compiled with ``-DFMI3``, FMI 3.0) co-simulation host with
   no Python in it, used by ``quadfmu check`` and the tests.
 
-The Linux compiler is ``$CC`` or ``cc``/``gcc`` on the PATH; the Windows one is ``$QUADFMU_MINGW_CC`` or
-mingw-w64's ``x86_64-w64-mingw32-gcc`` (Debian: ``apt-get install gcc-mingw-w64-x86-64``), linking
-libgcc statically, so that the DLLs import nothing but Windows' own libraries. No Python headers are
-needed: Python's functions are looked up at run time (``pyapi.h``).
+Where the files come from, per platform (:func:`toolchain`):
+
+1. **prebuilt**: a wheel carries them, compiled when the wheel was built (``builders/prebuild.py``,
+   with zig), and they are used while their sources are the ones in ``csrc/``;
+2. ``$CC`` (Linux) or ``$QUADFMU_MINGW_CC`` (Windows) when set;
+3. ``zig cc`` from PyPI's ``ziglang`` where it is installed (``QUADFMU_TOOLCHAIN=zig`` requires it,
+   ``=system`` leaves it out): one toolchain for both targets, and Linux binaries that need
+   glibc 2.17 at most (``x86_64-linux-gnu.2.17``, the manylinux2014 floor);
+4. ``cc``/``gcc`` on the PATH for Linux; mingw-w64's ``x86_64-w64-mingw32-gcc`` for Windows (Debian:
+   ``apt-get install gcc-mingw-w64-x86-64``), libgcc linked statically.
+
+Either way the DLLs import nothing but Windows' own libraries, and no Python headers are needed:
+Python's functions are looked up at run time (``pyapi.h``). The FMI headers are in ``csrc/fmi``.
 """
 
 from __future__ import annotations
 
 import hashlib
+import importlib.util
+import json
 import os
 import shutil
 import site
@@ -33,49 +44,95 @@ import sysconfig
 from importlib import metadata
 from pathlib import Path
 
-import fmpy
-
 from .errors import NativeBuildError
 from .platforms import LINUX, PLATFORMS, Platform
 
-__all__ = ["CSRC", "FMI_HEADERS", "LAUNCHED_BINARY", "MINGW_HINT", "RUNTIME_BINARY", "NativeBuildError",
+__all__ = ["CSRC", "FMI_HEADERS", "LAUNCHED_BINARY", "MINGW_HINT", "PREBUILT", "RUNTIME_BINARY", "NativeBuildError",
            "buildable_platforms", "compile_host", "compile_launcher", "compile_runtime", "compile_shared", "compiler",
-           "launcher_binaries", "python_runtime", "runtime_config"]
+           "launcher_binaries", "python_runtime", "runtime_config", "sources_digest", "toolchain", "zig"]
 
 CSRC = Path(__file__).resolve().parent / "csrc"
-FMI_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
+FMI_HEADERS = CSRC / "fmi"
+PREBUILT = Path(__file__).resolve().parent / "prebuilt"  # written into a wheel by builders/prebuild.py
 LAUNCHED_BINARY = "libpythonfmu-export.so"  # the name fmi2_launcher.c loads pythonfmu's binary by
 RUNTIME_BINARY = "libquadfmu-python.so.1"  # the soname of the shared runtime (pyruntime.h)
 _FLAGS = ["-O2", "-Wall", "-Wextra", "-Wno-unused-parameter", "-fvisibility=hidden"]
 _SYSTEM_FLAGS = {"linux": ["-fPIC"], "windows": ["-static-libgcc", "-D__USE_MINGW_ANSI_STDIO=1"]}
 _SYSTEM_LIBS = {"linux": ["-ldl", "-lpthread"], "windows": ["-ladvapi32"]}
 MINGW = "x86_64-w64-mingw32-gcc"
-MINGW_HINT = "install mingw-w64 (Debian and Ubuntu: apt-get install gcc-mingw-w64-x86-64), or set QUADFMU_MINGW_CC"
+MINGW_HINT = ("install mingw-w64 (Debian and Ubuntu: apt-get install gcc-mingw-w64-x86-64) or PyPI's ziglang (pip "
+              "install ziglang), or set QUADFMU_MINGW_CC")
+ZIG_TARGETS = {"linux": "x86_64-linux-gnu.2.17", "windows": "x86_64-windows-gnu"}
+_EXPLICIT = {"linux": "CC", "windows": "QUADFMU_MINGW_CC"}
 
 
 def compiler(platform: Platform = LINUX) -> str | None:
-    """The C compiler for ``platform``, or ``None``: for Linux ``$CC`` if set, else ``cc`` or ``gcc`` on the PATH;
-    for Windows ``$QUADFMU_MINGW_CC`` if set, else mingw-w64's ``x86_64-w64-mingw32-gcc``."""
-    if platform.system == "windows":
-        cc = os.environ.get("QUADFMU_MINGW_CC")
-        return shutil.which(cc) if cc else shutil.which(MINGW)
-    cc = os.environ.get("CC")
-    return shutil.which(cc) if cc else (shutil.which("cc") or shutil.which("gcc"))
+    """The system's C compiler for ``platform``, or ``None``: for Linux ``$CC`` if set, else ``cc`` or ``gcc`` on
+    the PATH; for Windows ``$QUADFMU_MINGW_CC`` if set, else mingw-w64's ``x86_64-w64-mingw32-gcc``."""
+    cc = os.environ.get(_EXPLICIT[platform.system])
+    if cc:
+        return shutil.which(cc)
+    return shutil.which(MINGW) if platform.system == "windows" else (shutil.which("cc") or shutil.which("gcc"))
+
+
+def zig(platform: Platform = LINUX) -> list[str] | None:
+    """``zig cc`` for ``platform``'s target, from PyPI's ``ziglang``, or ``None`` where it is not installed."""
+    if importlib.util.find_spec("ziglang") is None:
+        return None
+    return [sys.executable, "-m", "ziglang", "cc", "-target", ZIG_TARGETS[platform.system]]
+
+
+def toolchain(platform: Platform = LINUX) -> list[str] | None:
+    """The command that compiles C for ``platform`` (see the module's docstring), or ``None``."""
+    choice = os.environ.get("QUADFMU_TOOLCHAIN", "")
+    if choice == "zig":
+        command = zig(platform)
+        if command is None:
+            raise NativeBuildError("QUADFMU_TOOLCHAIN=zig, but PyPI's ziglang is not installed (pip install ziglang)")
+        return command
+    if os.environ.get(_EXPLICIT[platform.system]) or choice == "system":
+        cc = compiler(platform)
+        return [cc] if cc else None
+    command = zig(platform)
+    if command:
+        return command
+    cc = compiler(platform)
+    return [cc] if cc else None
+
+
+def _prebuilt(name: str) -> Path | None:
+    """The prebuilt file ``name`` (``<platform>/<what>``) of a wheel, while its sources are the ones here."""
+    manifest = PREBUILT / "manifest.json"
+    if not manifest.is_file():
+        return None
+    recorded = json.loads(manifest.read_text(encoding="utf-8"))
+    path = PREBUILT / recorded["files"].get(name, "-")
+    return path if recorded.get("sources") == sources_digest() and path.is_file() else None
+
+
+def sources_digest() -> str:
+    """A hash of every C source and header in ``csrc/`` (and ``csrc/fmi/``)."""
+    h = hashlib.sha256()
+    for p in sorted(CSRC.rglob("*")):
+        if p.suffix in (".c", ".h"):
+            h.update(p.relative_to(CSRC).as_posix().encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
 
 
 def buildable_platforms() -> tuple[Platform, ...]:
-    """The platforms whose binaries this machine can compile."""
-    return tuple(p for p in PLATFORMS if compiler(p) is not None)
+    """The platforms whose binaries this machine has prebuilt or can compile."""
+    return tuple(p for p in PLATFORMS if _prebuilt(f"{p.fmi2}/fmi2_launcher") or toolchain(p) is not None)
 
 
 def _run(args: list[str], what: str, platform: Platform = LINUX) -> None:
-    cc = compiler(platform)
-    if cc is None:
-        how = MINGW_HINT if platform.system == "windows" else "set CC, or install gcc"
+    command = toolchain(platform)
+    if command is None:
+        how = MINGW_HINT if platform.system == "windows" else "set CC, or install gcc or PyPI's ziglang"
         raise NativeBuildError(f"{what}: no C compiler for {platform.fmi2} ({how})")
-    proc = subprocess.run([cc, *args], capture_output=True, text=True, timeout=300)
+    proc = subprocess.run([*command, *args], capture_output=True, text=True, timeout=300)
     if proc.returncode != 0:
-        raise NativeBuildError(f"{what}: {Path(cc).name} failed: {(proc.stderr or proc.stdout).strip()[-2000:]}")
+        name = "zig cc" if "ziglang" in command else Path(command[0]).name
+        raise NativeBuildError(f"{what}: {name} failed: {(proc.stderr or proc.stdout).strip()[-2000:]}")
 
 
 def compile_shared(sources: list[Path], out: Path, includes: list[Path] = (), libs: list[str] = (),
@@ -104,10 +161,8 @@ def _cached(name: str, key: str, cache: Path | None, make, suffix: str = "") -> 
 
 
 def _sources_key(platform: Platform, *extra: str) -> str:
-    """What a compiled file depends on: the compiler, the platform, ``extra`` and every C source and header."""
-    files = sorted(p for p in CSRC.iterdir() if p.suffix in (".c", ".h"))
-    return f"{compiler(platform)}\0{platform}\0{extra}\0" + "".join(
-        f"{p.name}\0{p.read_text(encoding='utf-8')}\0" for p in files)
+    """What a compiled file depends on: the toolchain, the platform, ``extra`` and every C source and header."""
+    return f"{toolchain(platform)}\0{platform}\0{extra}\0{sources_digest()}"
 
 
 def _runtime_sources(platform: Platform) -> list[Path]:
@@ -116,26 +171,32 @@ def _runtime_sources(platform: Platform) -> list[Path]:
 
 def compile_runtime(cache: Path | None = None) -> Path:
     """``libquadfmu-python.so.1``: the Python runtime that all the project's FMUs in a Linux process share
-    (``pyruntime.c``, ``pyfind_common.c`` and the Linux seam), cached by sources."""
+    (``pyruntime.c``, ``pyfind_common.c`` and the Linux seam): prebuilt, or compiled and cached by sources."""
+    prebuilt = _prebuilt("linux64/runtime")
+    if prebuilt:
+        return prebuilt
     return _cached("libquadfmu-python", _sources_key(LINUX, "runtime"), cache, lambda out: compile_shared(
         _runtime_sources(LINUX), out, [CSRC],
-        [f"-Wl,-soname,{RUNTIME_BINARY}", "-Wl,-z,nodelete", *_SYSTEM_LIBS["linux"]]))
+        [f"-Wl,-soname,{RUNTIME_BINARY}", "-Wl,-z,nodelete", *_SYSTEM_LIBS["linux"]]), ".so")
 
 
 def compile_launcher(cache: Path | None = None, fmi: int = 2, platform: Platform = LINUX) -> Path:
     """The launcher of the pythonfmu FMUs (FMI 2.0) or of the pythonfmu3 FMUs (``fmi=3``) for ``platform``
     (cached by sources). On Linux it is linked against :func:`compile_runtime`'s library, which the FMU
     ships beside it; on Windows the runtime is linked in."""
+    prebuilt = _prebuilt(f"{platform.fmi2}/fmi{fmi}_launcher")
+    if prebuilt:
+        return prebuilt
     main = [CSRC / f"fmi{fmi}_launcher.c", CSRC / "pystart.c"]
     if platform.system == "windows":
         return _cached(f"fmi{fmi}_launcher-{platform.fmi2}", _sources_key(platform, "launcher", fmi), cache,
                        lambda out: compile_shared([*main, *_runtime_sources(platform)], out, [CSRC, FMI_HEADERS],
-                                                  _SYSTEM_LIBS["windows"], platform))
+                                                  _SYSTEM_LIBS["windows"], platform), ".dll")
     runtime = compile_runtime(cache)
     return _cached(f"fmi{fmi}_launcher", _sources_key(LINUX, "launcher", fmi, runtime.name), cache,
                    lambda out: compile_shared([*main, CSRC / LINUX.seam[0]], out, [CSRC, FMI_HEADERS],
                                               [str(runtime), "-Wl,-rpath,$ORIGIN", "-Wl,--enable-new-dtags",
-                                               *_SYSTEM_LIBS["linux"]]))
+                                               *_SYSTEM_LIBS["linux"]]), ".so")
 
 
 def launcher_binaries(fmi: int, platform: Platform, cache: Path | None = None) -> dict[str, Path]:
@@ -150,6 +211,9 @@ def launcher_binaries(fmi: int, platform: Platform, cache: Path | None = None) -
 def compile_host(cache: Path | None = None, fmi: int = 2, platform: Platform = LINUX) -> Path:
     """The plain C host (``fmi_host.c``) for FMI ``fmi`` (2 or 3) and ``platform`` (on Windows an ``.exe``),
     compiled once into ``cache`` (default: a user cache)."""
+    prebuilt = _prebuilt(f"{platform.fmi2}/fmi{fmi}_host")
+    if prebuilt:
+        return prebuilt
     name = f"fmi{fmi}_host" + ("" if platform.system == "linux" else f"-{platform.fmi2}")
     define = ["-DFMI3"] if fmi == 3 else []
     flags = [f for f in _SYSTEM_FLAGS[platform.system] if f != "-fPIC"]

@@ -8,9 +8,11 @@ missing; under CI=true they must run (``.ci/run`` installs both).
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -19,7 +21,7 @@ import pytest
 
 from builders import native
 from builders.platforms import WINDOWS
-from cosim.hosts import clean_environment, run_c_host
+from cosim.hosts import clean_environment, run_c_host, run_fmusim
 from cosim.wine import Wine, find_wine, windows_python
 
 from .conftest import HOVER_RPM
@@ -208,8 +210,6 @@ def test_the_system_fmu_flies_under_wine_as_on_linux(windows_system_fmu, python)
 
 # ------------------------------------------------------------------------------------- the commands
 def test_quadfmu_check_platform_win64(built_fmus, built_fmus3, wine, python, tmp_path):
-    import sys
-
     from builders.c_fmu import build_c_fmu
 
     env = {**os.environ, "QUADFMU_PYTHON": Wine.path(python)}
@@ -225,8 +225,6 @@ def test_quadfmu_check_platform_win64(built_fmus, built_fmus3, wine, python, tmp
 
 
 def test_build_platforms_names_what_to_build_and_refuses_what_cannot_be(wine, tmp_path):
-    import sys
-
     cmd = [sys.executable, "-m", "cosim", "build", "wind", "--out", str(tmp_path)]
     only = subprocess.run([*cmd, "--platforms", "linux64"], capture_output=True, text=True, timeout=300)
     assert only.returncode == 0, only.stderr
@@ -244,3 +242,60 @@ def test_build_platforms_names_what_to_build_and_refuses_what_cannot_be(wine, tm
     plain = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=no_mingw)
     assert plain.returncode == 0, plain.stderr
     assert "the FMUs have no Windows binaries: install mingw-w64" in plain.stdout
+
+
+# --------------------------------------------------------------------------- prebuilt, as in a wheel
+def _installed_copy(folder: Path) -> Path:
+    """The three packages as a wheel installs them, with their binaries prebuilt by this machine's toolchain."""
+    root = Path(__file__).resolve().parents[1]
+    for package in ("builders", "cosim", "fmus"):
+        shutil.copytree(root / package, folder / package, ignore=shutil.ignore_patterns("__pycache__", "prebuilt"))
+    proc = subprocess.run([sys.executable, "-m", "builders.prebuild", str(folder / "builders" / "prebuilt")],
+                          cwd=folder, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    return folder
+
+
+def test_prebuilt_binaries_build_fmus_for_both_platforms_with_no_compiler(wine, python, fmusim, tmp_path):
+    package = _installed_copy(tmp_path / "site")
+    manifest = json.loads((package / "builders" / "prebuilt" / "manifest.json").read_text())
+    assert {f"{p}/fmi{v}_{what}" for p in ("linux64", "win64") for v in (2, 3) for what in ("launcher", "host")} \
+        | {"linux64/runtime"} == set(manifest["files"])
+    no_compiler = {**os.environ, "PYTHONPATH": str(package), "CC": str(tmp_path / "no-cc"),
+                   "QUADFMU_MINGW_CC": str(tmp_path / "no-mingw"), "QUADFMU_TOOLCHAIN": "system",
+                   "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    built = subprocess.run([sys.executable, "-m", "cosim", "build", "plant", "--out", str(tmp_path / "fmus")],
+                           capture_output=True, text=True, timeout=300, env=no_compiler, cwd=tmp_path)
+    assert built.returncode == 0, built.stderr
+    assert "binaries for linux64, win64 in each FMU" in built.stdout and "BuildWarning" not in built.stderr
+    assert not list((tmp_path / "cache").rglob("*launcher*"))  # nothing was compiled
+    fmu = tmp_path / "fmus" / "plant.fmu"
+    start = {w: 0.0 for w in OMEGAS}
+    linux = run_fmusim(fmusim, fmu, 1.0, 0.01, start=start)
+    assert linux.returncode == 0, linux.log
+    host = package / "builders" / "prebuilt" / manifest["files"]["win64/fmi2_host"]
+    windows = run_c_host(fmu, 1.0, 0.01, ["z"], start=start, env=_env(QUADFMU_PYTHON=Wine.path(python)),
+                         platform=WINDOWS, host=host)
+    assert windows.returncode == 0, windows.log
+    assert windows.rows[-1][3] == pytest.approx(-G / 2, abs=1e-9)
+
+    # sources that changed since the binaries were built: the prebuilt ones are passed over, by digest
+    with open(package / "builders" / "csrc" / "pyruntime.c", "a", encoding="utf-8") as f:
+        f.write("/* changed */\n")
+    stale = subprocess.run([sys.executable, "-m", "cosim", "build", "plant", "--out", str(tmp_path / "stale")],
+                           capture_output=True, text=True, timeout=300, env=no_compiler, cwd=tmp_path)
+    assert stale.returncode == 0, stale.stderr
+    assert "runs in Python hosts only" in stale.stderr and "the FMUs have no Windows binaries" in stale.stdout
+
+
+def test_zig_builds_linux_binaries_that_need_glibc_2_17_at_most(tmp_path):
+    """Where PyPI's ziglang is installed (pip install 'quadrotor-fmi[zig]'), as the wheel's build has it."""
+    if native.zig() is None:
+        pytest.skip("PyPI's ziglang is not installed; the wheel's build installs it (_build/backend.py)")
+    root = Path(__file__).resolve().parents[1]
+    proc = subprocess.run([sys.executable, "-m", "builders.prebuild", str(tmp_path / "prebuilt")], cwd=root,
+                          capture_output=True, text=True, timeout=1800, env={**os.environ, "QUADFMU_TOOLCHAIN": "zig"})
+    assert proc.returncode == 0, proc.stderr
+    manifest = json.loads((tmp_path / "prebuilt" / "manifest.json").read_text())
+    for name, floor in manifest["glibc"].items():
+        assert tuple(map(int, floor.removeprefix("GLIBC_").split("."))) <= (2, 17), (name, floor)

@@ -46,6 +46,12 @@ int plat_is_dir(const char *path);
 /* The last path separator in `path` ('/' or, on Windows, '\\' too), or NULL. */
 const char *plat_last_separator(const char *path);
 
+/* Runs `handler` when this binary is unloaded or the process exits, whichever comes first, before the
+ * handlers registered earlier (and the destructors of libraries loaded earlier). On Linux this is
+ * __cxa_atexit with this binary's DSO handle, what gcc's atexit() in a shared library compiles to, and
+ * what zig's glibc stubs do not do for atexit() itself. */
+int plat_at_exit(void (*handler)(void));
+
 /* The lock of this binary's own state (each launcher, the runtime library): a mutex with no set-up. */
 void plat_lock_take(void);
 void plat_lock_give(void);

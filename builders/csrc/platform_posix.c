@@ -37,6 +37,19 @@ int plat_is_dir(const char *path) {
 
 const char *plat_last_separator(const char *path) { return strrchr(path, '/'); }
 
+extern void *__dso_handle;
+extern int __cxa_atexit(void (*handler)(void *), void *argument, void *dso);
+extern void __cxa_finalize(void *dso);
+
+static void call(void *handler) { ((void (*)(void))handler)(); }
+
+int plat_at_exit(void (*handler)(void)) { return __cxa_atexit(call, (void *)handler, &__dso_handle); }
+
+/* Runs this binary's handlers when it is unloaded. gcc's crtbegin.o does so too (a second call finds
+ * nothing left); zig's start files do not, and a handler left behind would be called at exit from
+ * code no longer mapped. */
+__attribute__((destructor)) static void unloaded(void) { __cxa_finalize(&__dso_handle); }
+
 static pthread_mutex_t own = PTHREAD_MUTEX_INITIALIZER, process = PTHREAD_MUTEX_INITIALIZER;
 
 void plat_lock_take(void) { pthread_mutex_lock(&own); }

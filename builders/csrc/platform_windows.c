@@ -7,6 +7,7 @@
 #include "platform.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <windows.h>
 
@@ -63,6 +64,8 @@ const char *plat_last_separator(const char *path) {
     const char *slash = strrchr(path, '/'), *back = strrchr(path, '\\');
     return slash > back ? slash : back;
 }
+
+int plat_at_exit(void (*handler)(void)) { return atexit(handler); } /* a DLL's: run when it is unloaded */
 
 static SRWLOCK own = SRWLOCK_INIT;
 

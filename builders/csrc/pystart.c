@@ -79,7 +79,7 @@ static void *load(const char *resources, const char *library, pystart_report rep
         return NULL;
     }
     release_state = (void (*)(void))plat_sym(handle, "finalizePythonInterpreter");
-    if (release_state) atexit(release_pythonfmu_state);
+    if (release_state) plat_at_exit(release_pythonfmu_state);
     return handle;
 }
 
