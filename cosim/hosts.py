@@ -109,12 +109,13 @@ def run_fmusim(fmusim: Path, fmu: Path, stop: float, step: float, start: dict[st
 
 def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: dict[str, float] | None = None,
                rounds: int = 1, alive: int = 1, timeout: float = 120.0, host: Path | None = None,
-               env: dict[str, str] | None = None, platform: Platform = LINUX) -> HostRun:
+               env: dict[str, str] | None = None, platform: Platform = LINUX, preload: Path | None = None) -> HostRun:
     """Run ``fmu`` in the project's C host (``builders/csrc/fmi_host.c``, of the FMU's FMI version).
 
     ``rounds`` times, ``alive`` instances at once; rows are ``round, instance, time, *outputs``.
     ``env`` replaces :func:`clean_environment`. With ``platform=WINDOWS`` the Windows host runs the FMU's
-    Windows binary under wine (:mod:`cosim.wine`).
+    Windows binary under wine (:mod:`cosim.wine`). ``preload`` is a library the host loads first (a Python
+    library, as a host that embeds Python has).
     """
     md = inspect_fmu(Path(fmu).stem, Path(fmu))
     refs = {v.name: v.valueReference for v in md.modelVariables}
@@ -143,6 +144,8 @@ def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: d
         else:
             resources = str(folder) + "/" if fmi3 else folder.as_uri()
         args = ["-l", "-r", str(rounds), "-a", str(alive)]
+        if preload is not None:
+            args += ["-p", Wine.path(preload) if wine else str(preload)]
         for name, value in (start or {}).items():
             args += ["-s", f"{refs[name]}={value!r}"]
         args += [Wine.path(binary) if wine else str(binary), resources, md.guid, repr(stop), repr(step)]

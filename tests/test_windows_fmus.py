@@ -159,6 +159,10 @@ def test_python_is_found_by_each_rule_and_refused_with_its_reason(built_fmus, wi
 
     on_path = _trajectory(built_fmus, _env(WINEPATH=Wine.path(python)))
     assert on_path.returncode == 0, on_path.log
+    # a host that has Python's library loaded already (as one that embeds Python): that one is used
+    dll = next(python.glob("python3[0-9]*.dll"))
+    in_process = run_c_host(built_fmus["trajectory"], 0.1, 0.05, ["z_d"], env=_env(), platform=WINDOWS, preload=dll)
+    assert in_process.returncode == 0 and len(in_process.rows) == 2, in_process.log
 
     appdata = wine.prefix / "drive_c" / "users" / os.environ.get("USER", "root") / "AppData" / "Roaming" / "quadfmu"
     key = "HKCU\\Software\\Python\\PythonCore"

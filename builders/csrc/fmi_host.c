@@ -2,14 +2,15 @@
  * Compiled as fmi2_host for FMI 2.0 and, with -DFMI3, as fmi3_host for FMI 3.0; for Linux and, with
  * mingw-w64, for Windows (fmi2_host.exe), with platform.h's seam.
  *
- * usage: fmi2_host [-l] [-r ROUNDS] [-a ALIVE] [-s VR=VALUE]... BINARY RESOURCE_URI GUID STOP STEP [VR...]
- *        fmi3_host [-l] [-r ROUNDS] [-a ALIVE] [-s VR=VALUE]... BINARY RESOURCE_PATH TOKEN STOP STEP [VR...]
+ * usage: fmi2_host [-l] [-r ROUNDS] [-a ALIVE] [-p LIBRARY] [-s VR=VALUE]... BINARY RESOURCE_URI GUID STOP STEP [VR...]
+ *        fmi3_host [-l] [-r ROUNDS] [-a ALIVE] [-p LIBRARY] [-s VR=VALUE]... BINARY RESOURCE_PATH TOKEN STOP STEP [VR...]
  *
  * Loads BINARY, then ROUNDS times (default 1): instantiates ALIVE instances (default 1), all alive at
  * once, sets the Reals given with -s before initialisation, initialises them, steps them together
  * from 0 to STOP by STEP, terminates and frees them. After each step it prints one CSV row per
  * instance: round, instance, time, then the Reals with the value references VR. It unloads the
- * binary at the end, as hosts do. -l turns the FMU's logging on; messages go to standard error.
+ * binary at the end, as hosts do. -l turns the FMU's logging on; messages go to standard error. -p loads
+ * LIBRARY first, as a host that embeds Python has its Python library loaded before any FMU.
  * An FMI 3.0 FMU that sets terminateSimulation ends the round after that step.
  * Exit status: 0 when every call returned OK (or warning), 1 when one failed, 2 for bad usage or
  * a binary that does not load.
@@ -75,8 +76,10 @@ int main(int argc, char **argv) {
     int rounds = 1, alive = 1, logging = 0, opt, nset = 0;
     V(ValueReference) set_vr[MAX_VALUES];
     double set_value[MAX_VALUES];
-    while ((opt = getopt(argc, argv, "lr:a:s:")) != -1) {
+    const char *preload = NULL;
+    while ((opt = getopt(argc, argv, "lr:a:p:s:")) != -1) {
         if (opt == 'l') logging = 1;
+        else if (opt == 'p') preload = optarg;
         else if (opt == 'r') rounds = atoi(optarg);
         else if (opt == 'a') alive = atoi(optarg);
         else if (opt == 's' && nset < MAX_VALUES && strchr(optarg, '=')) {
@@ -88,7 +91,7 @@ int main(int argc, char **argv) {
         }
     }
     if (argc - optind < 5 || rounds < 1 || alive < 1 || alive > MAX_ALIVE || argc - optind - 5 > MAX_VALUES) {
-        fprintf(stderr, "usage: " HOST " [-l] [-r ROUNDS] [-a ALIVE] [-s VR=VALUE]... "
+        fprintf(stderr, "usage: " HOST " [-l] [-r ROUNDS] [-a ALIVE] [-p LIBRARY] [-s VR=VALUE]... "
                         "BINARY RESOURCES GUID STOP STEP [VR...]\n");
         return 2;
     }
@@ -102,6 +105,10 @@ int main(int argc, char **argv) {
         return 2;
     }
 
+    if (preload && !plat_open(preload, 1)) {
+        fprintf(stderr, HOST ": cannot load %s: %s\n", preload, plat_error());
+        return 2;
+    }
     void *lib = plat_open(binary, 0);
     if (!lib) {
         fprintf(stderr, HOST ": cannot load %s: %s\n", binary, plat_error());
