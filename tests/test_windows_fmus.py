@@ -186,6 +186,75 @@ def test_python_is_found_by_each_rule_and_refused_with_its_reason(built_fmus, wi
         wine.reg("delete", key, "/f")
 
 
+# ------------------------------------------------------------------------------ fmpy on Windows
+# The Windows Python of the bench, with fmpy: the win_amd64 wheels, unpacked into a copy of the embeddable
+# CPython. numpy is 2.1.0: later releases (2.5.5 measured) call ucrtbase's crealf on import, which wine 8.0
+# has as an aborting stub; fmpy 0.3.32 asks numpy>=2.1.3 but runs the FMUs with 2.1.0.
+FMPY_WHEELS = ("fmpy==0.3.32", "numpy==2.1.0", "lxml", "attrs", "msgpack")
+# Used only by the bench's Python, only under wine: wine 8.0 lacks what platform asks WMI for
+# (propsys.VariantToString), so anything that calls platform.system() would abort; without _wmi it asks the
+# registry instead.
+SITECUSTOMIZE = 'import sys\nsys.modules["_wmi"] = None\n'
+FLY = """
+import json, sys
+from fmpy import simulate_fmu
+plant, controller, trajectory, system = sys.argv[1:5]
+out = {}
+r = simulate_fmu(plant, stop_time=1.0, output_interval=0.01, output=["z"],
+                 start_values={f"omega{i}": 0.0 for i in range(1, 5)})
+out["z"] = float(r["z"][-1])
+r = simulate_fmu(controller, stop_time=0.5, output_interval=0.01, output=["omega1", "omega4"])
+out["omega"] = [float(min(r["omega1"].min(), r["omega4"].min())), float(max(r["omega1"].max(), r["omega4"].max()))]
+r = simulate_fmu(trajectory, stop_time=5.0, output_interval=0.01, output=["z_d"])
+out["z_d"] = float(r["z_d"][-1])
+if system != "-":
+    r = simulate_fmu(system, stop_time=10.0, step_size=0.001, output_interval=0.001,
+                     output=["plant.x", "plant.y", "plant.z"])
+    out["system"] = [[float(v) for v in row] for row in r.tolist()]
+print(json.dumps(out))
+"""
+
+
+@pytest.fixture(scope="module")
+def fmpy_python(python, tmp_path_factory) -> Path:
+    folder = python.parent / f"{python.name}-fmpy"
+    if (folder / "Lib" / "site-packages" / "fmpy").is_dir():
+        return folder
+    work = tmp_path_factory.mktemp("fmpy-python")
+    shutil.copytree(python, work / "python")
+    subprocess.run([sys.executable, "-m", "pip", "download", "--quiet", "--no-deps", "--only-binary=:all:",
+                    "--platform", "win_amd64", "--python-version", "3.13", "-d", str(work / "wheels"),
+                    *FMPY_WHEELS], check=True, timeout=600, capture_output=True)
+    site = work / "python" / "Lib" / "site-packages"
+    for wheel in (work / "wheels").glob("*.whl"):
+        with zipfile.ZipFile(wheel) as zf:
+            zf.extractall(site)
+    (site / "sitecustomize.py").write_text(SITECUSTOMIZE, encoding="utf-8")
+    pth = next((work / "python").glob("python3*._pth"))
+    pth.write_text(pth.read_text(encoding="utf-8").replace("#import site", "Lib\\site-packages\nimport site"),
+                   encoding="utf-8")
+    try:
+        (work / "python").rename(folder)
+    except OSError:  # another worker made it first
+        pass
+    return folder
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_fmpy_in_the_windows_python_flies_each_fmu(request, wine, fmpy_python, fmi, tmp_path):
+    fmus = _fmus(request, fmi)
+    script = tmp_path / "fly.py"
+    script.write_text(FLY, encoding="utf-8")
+    proc = wine.run([str(fmpy_python / "python.exe"), Wine.path(script),
+                     *(Wine.path(fmus[n]) for n in ("plant", "controller", "trajectory")), "-"],
+                    env=clean_environment(), timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert out["z"] == pytest.approx(-G / 2, abs=1e-9)
+    assert out["omega"] == pytest.approx([HOVER_RPM, HOVER_RPM], abs=1e-4)
+    assert out["z_d"] == pytest.approx(2.0, abs=1e-9)
+
+
 # ------------------------------------------------------------------------------ the loop as one FMU
 @pytest.fixture(scope="module")
 def windows_system_fmu(built_fmus, wine, tmp_path_factory) -> Path:
@@ -196,7 +265,8 @@ def windows_system_fmu(built_fmus, wine, tmp_path_factory) -> Path:
     return build_system_fmu(system, tmp_path_factory.mktemp("winsys") / "quadrotor.fmu")
 
 
-def test_the_system_fmu_flies_under_wine_as_on_linux(windows_system_fmu, python):
+def test_the_system_fmu_flies_under_wine_as_on_linux(windows_system_fmu, python, fmpy_python, wine, built_fmus,
+                                                    tmp_path):
     with zipfile.ZipFile(windows_system_fmu) as zf:
         assert "binaries/win64/quadrotor.dll" in zf.namelist()  # the container carries Windows: all parts do
     outputs = ["plant.x", "plant.y", "plant.z"]
@@ -210,6 +280,17 @@ def test_the_system_fmu_flies_under_wine_as_on_linux(windows_system_fmu, python)
     assert b[-1, 5] == pytest.approx(4.0, abs=1e-4)  # the climb's end: 4 m at 10 s
     # Windows' C runtime and glibc may round sin and cos differently in the last bit; measured: 1.1e-13 m
     assert np.abs(a[:, 3:] - b[:, 3:]).max() < 1e-6
+
+    # fmpy inside the Windows Python: the container, and in it the FMUs, in a process that runs Python
+    script = tmp_path / "fly.py"
+    script.write_text(FLY, encoding="utf-8")
+    proc = wine.run([str(fmpy_python / "python.exe"), Wine.path(script),
+                     *(Wine.path(built_fmus[n]) for n in ("plant", "controller", "trajectory")),
+                     Wine.path(windows_system_fmu)], env=clean_environment(), timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    fmpy_rows = np.array(json.loads(proc.stdout.strip().splitlines()[-1])["system"])
+    assert fmpy_rows.shape == (10001, 4)  # fmpy records t = 0 too
+    assert np.abs(fmpy_rows[1:, 1:] - b[:, 3:]).max() < 1e-6
 
 
 # ------------------------------------------------------------------------------------- the commands
