@@ -36,6 +36,7 @@ import shutil
 import sys
 import tempfile
 import warnings
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -338,8 +339,6 @@ def default_platforms() -> tuple[Platform, ...]:
 
 def platforms_of(fmu: Path) -> list[str]:
     """The folders under ``binaries/`` of an FMU file."""
-    import zipfile
-
     with zipfile.ZipFile(fmu) as zf:
         return sorted({n.split("/")[1] for n in zf.namelist() if n.startswith("binaries/") and n.count("/") >= 2})
 

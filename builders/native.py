@@ -54,10 +54,10 @@ __all__ = ["CSRC", "FMI_HEADERS", "LAUNCHED_BINARY", "MINGW_HINT", "PREBUILT", "
 CSRC = Path(__file__).resolve().parent / "csrc"
 FMI_HEADERS = CSRC / "fmi"
 PREBUILT = Path(__file__).resolve().parent / "prebuilt"  # written into a wheel by builders/prebuild.py
-LAUNCHED_BINARY = "libpythonfmu-export.so"  # the name fmi2_launcher.c loads pythonfmu's binary by
+LAUNCHED_BINARY = LINUX.pythonfmu_binary  # the name the Linux launcher loads pythonfmu's binary by (platform.h)
 RUNTIME_BINARY = "libquadfmu-python.so.1"  # the soname of the shared runtime (pyruntime.h)
 _FLAGS = ["-O2", "-Wall", "-Wextra", "-Wno-unused-parameter", "-fvisibility=hidden"]
-_SYSTEM_FLAGS = {"linux": ["-fPIC"], "windows": ["-static-libgcc", "-D__USE_MINGW_ANSI_STDIO=1"]}
+_SYSTEM_FLAGS = {"linux": [], "windows": ["-static-libgcc", "-D__USE_MINGW_ANSI_STDIO=1"]}
 _SYSTEM_LIBS = {"linux": ["-ldl", "-lpthread"], "windows": ["-ladvapi32"]}
 MINGW = "x86_64-w64-mingw32-gcc"
 MINGW_HINT = ("install mingw-w64 (Debian and Ubuntu: apt-get install gcc-mingw-w64-x86-64) or PyPI's ziglang (pip "
@@ -90,12 +90,10 @@ def toolchain(platform: Platform = LINUX) -> list[str] | None:
         if command is None:
             raise NativeBuildError("QUADFMU_TOOLCHAIN=zig, but PyPI's ziglang is not installed (pip install ziglang)")
         return command
-    if os.environ.get(_EXPLICIT[platform.system]) or choice == "system":
-        cc = compiler(platform)
-        return [cc] if cc else None
-    command = zig(platform)
-    if command:
-        return command
+    if not (os.environ.get(_EXPLICIT[platform.system]) or choice == "system"):
+        command = zig(platform)
+        if command:
+            return command
     cc = compiler(platform)
     return [cc] if cc else None
 
@@ -139,7 +137,8 @@ def compile_shared(sources: list[Path], out: Path, includes: list[Path] = (), li
                    platform: Platform = LINUX) -> Path:
     """Compile C ``sources`` into the shared library ``out`` for ``platform`` (stripped); returns ``out``."""
     out.parent.mkdir(parents=True, exist_ok=True)
-    args = ["-shared", *_SYSTEM_FLAGS[platform.system], *_FLAGS, "-s"] + [f"-I{p}" for p in includes]
+    pic = ["-fPIC"] if platform.system == "linux" else []  # a DLL is relocatable as it is
+    args = ["-shared", *pic, *_SYSTEM_FLAGS[platform.system], *_FLAGS, "-s"] + [f"-I{p}" for p in includes]
     _run([*args, "-o", str(out), *map(str, sources), *libs], out.name, platform)
     return out
 
@@ -216,10 +215,9 @@ def compile_host(cache: Path | None = None, fmi: int = 2, platform: Platform = L
         return prebuilt
     name = f"fmi{fmi}_host" + ("" if platform.system == "linux" else f"-{platform.fmi2}")
     define = ["-DFMI3"] if fmi == 3 else []
-    flags = [f for f in _SYSTEM_FLAGS[platform.system] if f != "-fPIC"]
     return _cached(name, _sources_key(platform, "host", fmi), cache, lambda out: _run(
-        [*flags, *_FLAGS, *define, f"-I{CSRC}", f"-I{FMI_HEADERS}", "-o", str(out), str(CSRC / "fmi_host.c"),
-         str(CSRC / platform.seam[0]), *_SYSTEM_LIBS[platform.system]], name, platform),
+        [*_SYSTEM_FLAGS[platform.system], *_FLAGS, *define, f"-I{CSRC}", f"-I{FMI_HEADERS}", "-o", str(out),
+         str(CSRC / "fmi_host.c"), str(CSRC / platform.seam[0]), *_SYSTEM_LIBS[platform.system]], name, platform),
         ".exe" if platform.system == "windows" else "")
 
 

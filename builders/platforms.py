@@ -21,7 +21,7 @@ class Platform:
     fmi2: str
     fmi3: str
     suffix: str
-    system: str  # "linux" or "windows": platform_<system>.c... see SEAMS
+    system: str  # "linux" or "windows": picks the seam's C files and the compiler flags
     pythonfmu_binary: str
 
     def folder(self, fmi: int | str) -> str:

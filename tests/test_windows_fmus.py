@@ -65,7 +65,8 @@ def _fmus(request, fmi: int) -> dict[str, Path]:
 # ------------------------------------------------------------------------------------------ the files
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_every_fmu_carries_a_windows_launcher_that_imports_only_windows(request, wine, fmi, tmp_path):
-    objdump = shutil.which("x86_64-w64-mingw32-objdump")
+    objdump = shutil.which("x86_64-w64-mingw32-objdump")  # mingw-w64's binutils, which the wine fixture needs
+    assert objdump, "x86_64-w64-mingw32-objdump is missing beside mingw-w64"
     for name, fmu in _fmus(request, fmi).items():
         folder = WINDOWS.folder(fmi)
         with zipfile.ZipFile(fmu) as zf:
@@ -74,10 +75,9 @@ def test_every_fmu_carries_a_windows_launcher_that_imports_only_windows(request,
             (tmp_path / cls).write_bytes(zf.read(f"binaries/{folder}/{cls}"))
         assert f"binaries/{folder}/pythonfmu-export.dll" in names, name
         assert cls.endswith(".dll")
-        if objdump:
-            dump = subprocess.run([objdump, "-p", str(tmp_path / cls)], capture_output=True, text=True).stdout
-            imports = {line.split(":")[1].strip() for line in dump.splitlines() if "DLL Name:" in line}
-            assert imports <= SYSTEM_DLLS, (name, imports)  # Python is found and loaded at run time
+        dump = subprocess.run([objdump, "-p", str(tmp_path / cls)], capture_output=True, text=True).stdout
+        imports = {line.split(":")[1].strip() for line in dump.splitlines() if "DLL Name:" in line}
+        assert imports and imports <= SYSTEM_DLLS, (name, imports)  # Python is found and loaded at run time
 
 
 # ------------------------------------------------------------------------------ each FMU in the host
@@ -353,6 +353,7 @@ def test_prebuilt_binaries_build_fmus_for_both_platforms_with_no_compiler(wine, 
                            capture_output=True, text=True, timeout=300, env=no_compiler, cwd=tmp_path)
     assert built.returncode == 0, built.stderr
     assert "binaries for linux64, win64 in each FMU" in built.stdout and "BuildWarning" not in built.stderr
+    assert "no Windows binaries" not in built.stdout
     assert not list((tmp_path / "cache").rglob("*launcher*"))  # nothing was compiled
     fmu = tmp_path / "fmus" / "plant.fmu"
     start = {w: 0.0 for w in OMEGAS}

@@ -39,8 +39,8 @@ typedef void (*pyruntime_report)(void *context, const char *message);
  * host's own when the host is Python, else one found by pyfind() for the FMU whose resources
  * folder is `resources`. Sets *started_here to whether this library started it. Returns 0, or
  * -1 after passing one message (what was tried and found, and how to fix it) to `report`. */
-PYRUNTIME_API int quadfmu_python_start(const char *resources, pyruntime_report report,
-                                                                void *context, int *started_here);
+PYRUNTIME_API int quadfmu_python_start(const char *resources, pyruntime_report report, void *context,
+                                       int *started_here);
 
 /* A Python that may run the FMU, as pyfind() found it. */
 typedef struct {
@@ -88,8 +88,7 @@ void *pyfind_load(const PyCandidate *c, char *error, size_t size);
 /* Runs Python `code` (file input) in fresh globals under the GIL of the running interpreter. When
  * `answer_name` is given, copies that global's str value into `answer`. Returns 0, or -1 after
  * Python printed the error on standard error. */
-PYRUNTIME_API int quadfmu_python_exec(const char *code, const char *answer_name,
-                                                               char *answer, size_t size);
+PYRUNTIME_API int quadfmu_python_exec(const char *code, const char *answer_name, char *answer, size_t size);
 
 /* Appends one formatted line to `trail`. */
 void pytrail_add(PyTrail *trail, const char *format, ...) __attribute__((format(printf, 2, 3)));

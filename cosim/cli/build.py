@@ -70,8 +70,9 @@ def _platforms(text: str | None):
         raise UsageError(f"--platforms: {exc}") from None
     if not chosen:
         raise UsageError("--platforms: name at least one platform (linux64, win64)")
+    buildable = native.buildable_platforms()
     for p in chosen:
-        if p is not LINUX and native.compiler(p) is None:
+        if p is not LINUX and p not in buildable:
             raise UsageError(f"--platforms {p.fmi2}: no C compiler for it here; {native.MINGW_HINT}")
     return chosen
 
@@ -99,7 +100,7 @@ def _run_components(args: argparse.Namespace) -> int:
         print(path)
     carried = sorted({f for p in paths for f in platforms_of(p)})
     print(f"binaries for {', '.join(carried)} in each FMU")
-    if platforms is None and native.compiler(WINDOWS) is None:
+    if platforms is None and WINDOWS.folder(args.fmi) not in carried:
         print(f"the FMUs have no Windows binaries: {native.MINGW_HINT}, then build again")
     print(runtime_needs(args.names))
     return EXIT_OK
