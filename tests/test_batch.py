@@ -1,6 +1,6 @@
 """The batch engine: the core's kernels compiled as they are, and runs equal to the FMU route's, row by row.
 
-Compiling takes about a minute the first time on a machine (cached after: ``~/.cache/quadrotor-fmi``);
+Compiling takes about 15 s the first time on a machine (cached after: ``~/.cache/quadrotor-fmi``);
 the tests of this file run in one process (``--dist loadfile``), so it is paid once.
 """
 
@@ -55,7 +55,7 @@ def table(path):
 def kernels():
     from cosim.batch.compiled import compiled_kernels
 
-    return compiled_kernels()
+    return compiled_kernels(callable_from_python=True)
 
 
 def _twin(record):
@@ -222,3 +222,41 @@ def test_hovering_in_a_breeze_the_monte_carlo_meets_the_linear_prediction():
     print(f"Monte Carlo over linear, x and y: {ratio[0]:.3f}, {ratio[1]:.3f}")
     assert all(0.85 <= r <= 1.2 for r in ratio)
     assert linear["z"] < 1e-9 * linear["x"]  # at hover the wind has no linear path to the height
+
+
+def test_the_threads_take_every_vehicle_once_and_the_count_changes_no_bit():
+    """The spans of the shared loop cover 0..n-1 once each, on any number of threads; 1 and 3 threads fly the same
+    rows to the bit."""
+    from cosim.batch.engine import GRAB, _shared, fly_vehicles
+
+    for n, threads in ((0, 2), (1, 3), (GRAB * 5 + 1, 3), (37, 1)):
+        seen = np.zeros(n, dtype=int)
+
+        def mark(lo, hi, out):
+            out[lo:hi] += 1
+
+        _shared(mark, n, threads, seen)
+        assert (seen == 1).all(), (n, threads, seen)
+    vehicles = [{"plant.m": str(0.6 + 0.05 * i), "wind.turbulence_W20": "7.7", "wind.seed": str(i)} for i in range(9)]
+    one = fly_vehicles(vehicles, 0.0, 1e-3, 500, threads=1)
+    three = fly_vehicles(vehicles, 0.0, 1e-3, 500, threads=3)
+    assert one == three and {r["status"] for r in one} == {"completed"}
+
+
+def test_a_compile_is_announced_once_per_version_with_the_last_compiles_time(tmp_path, monkeypatch):
+    from cosim.batch.compiled import cache_folder, compiling
+
+    monkeypatch.setenv("QUADFMU_CACHE", str(tmp_path))
+    notes = []
+    with compiling(notes.append):
+        pass
+    assert notes == ["compiling the batch engine's kernels, once for this version (about 15 s on a 2-core machine)"]
+    assert json.loads((cache_folder() / "compiled.json").read_text())["seconds"] >= 0.0
+    with compiling(notes.append):  # compiled: no word
+        pass
+    assert len(notes) == 1
+    (tmp_path / "batch-compile.json").write_text(json.dumps({"seconds": 14.6}))
+    (cache_folder() / "compiled.json").unlink()  # as a new version of the kernels finds it
+    with compiling(notes.append):
+        pass
+    assert notes[-1].endswith("(the last compile on this machine took 15 s)")

@@ -7,19 +7,27 @@ its module's globals; the compiled one is given a copy of those globals in which
 compiled version and every record class (:func:`fmus.core.records.record`) its named-tuple twin, so
 the code object, and with it every operation in its order, is the core's.
 
+Each kernel is its own numba function, inlined by LLVM into its callers (``forceinline``, :data:`INNER`),
+not by numba: numba's own inlining copies a callee's IR into every call site before typing, and took 80 s
+to compile the flight loop where LLVM takes a few. The kernels have no Python wrappers, which cost as much
+again to compile; :func:`compiled_kernels` gives them for tests that call a kernel from Python.
+
 Compiled code is cached on disk (numba's ``cache=True``) in a folder named after the core's sources
 and the numba version (:func:`cache_folder`): an edit of any core module compiles afresh, as the
-cache of a caller would otherwise keep a callee's old code. Floating point follows IEEE 754 without
-fast-math contraction, so the compiled kernels return the same bits as the Python ones
-(tests/test_batch.py).
+cache of a caller would otherwise keep a callee's old code; an upgrade that leaves them alone keeps it.
+Floating point follows IEEE 754 without fast-math contraction, so the compiled kernels return the same
+bits as the Python ones (tests/test_batch.py).
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import os
+import time
 import types
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -29,10 +37,14 @@ from fmus.core import controller, layout, mixer, plant, records, rotation, traje
 
 from ..quadrotor import mission_kernel
 
-__all__ = ["JIT", "cache_folder", "compiled_kernels"]
+__all__ = ["INNER", "JIT", "cache_folder", "compiled_kernels", "compiling"]
 
 JIT: dict[str, Any] = {"cache": True, "error_model": "numpy", "fastmath": False}
 """numba's options for every compiled function of the batch engine: IEEE arithmetic, NaN for 0/0."""
+
+INNER: dict[str, Any] = {**JIT, "forceinline": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+"""The options of a function that only compiled code calls: inlined by LLVM wherever it is called, and
+no wrappers for Python or C (which the entry points alone need)."""
 
 _SOURCES = (layout, records, rotation, mixer, plant, controller, trajectory, wind, mission_kernel)
 
@@ -44,11 +56,45 @@ def cache_folder() -> Path:
     here = Path(__file__).resolve().parent
     for path in [Path(m.__file__) for m in _SOURCES] + [here / "compiled.py", here / "kernel.py"]:
         digest.update(path.read_bytes())
-    root = Path(os.environ.get("QUADFMU_CACHE") or Path.home() / ".cache" / "quadrotor-fmi")
-    return root / f"numba-{digest.hexdigest()[:16]}"
+    return _root() / f"numba-{digest.hexdigest()[:16]}"
 
 
-def _compile(func: Callable, done: dict[Callable, Any]) -> Any:
+def _root() -> Path:
+    return Path(os.environ.get("QUADFMU_CACHE") or Path.home() / ".cache" / "quadrotor-fmi")
+
+
+_LAST = "batch-compile.json"
+"""The file, in the cache's root, that keeps how long the last compile took on this machine."""
+
+
+@contextmanager
+def compiling(notify: Callable[[str], object] | None) -> Iterator[None]:
+    """Around the entry points' first calls: when this version's kernels are not in the cache yet, say so
+    through ``notify`` with how long the last compile took on this machine, and keep how long this one takes.
+
+    A version is marked compiled once its entry points have compiled (``compiled.json`` in its folder)."""
+    folder = cache_folder()
+    mark = folder / "compiled.json"
+    if mark.is_file():
+        yield
+        return
+    if notify is not None:
+        try:
+            last = json.loads((_root() / _LAST).read_text())["seconds"]
+            took = f"the last compile on this machine took {last:.0f} s"
+        except (OSError, ValueError, KeyError, TypeError):
+            took = "about 15 s on a 2-core machine"
+        notify(f"compiling the batch engine's kernels, once for this version ({took})")
+    started = time.perf_counter()
+    yield
+    record = {"seconds": round(time.perf_counter() - started, 2), "numba": numba.__version__,
+              "folder": folder.name, "when": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+    folder.mkdir(parents=True, exist_ok=True)
+    for path in (mark, _root() / _LAST):
+        path.write_text(json.dumps(record) + "\n", encoding="utf-8")
+
+
+def _compile(func: Callable, done: dict[Callable, Any], options: dict[str, Any]) -> Any:
     """``func`` compiled, each global it calls that is a kernel compiled already (a key of ``done``, by
     identity) replaced by its compiled version, and each record class it builds by the record's twin."""
     scope = dict(func.__globals__)
@@ -60,12 +106,27 @@ def _compile(func: Callable, done: dict[Callable, Any]) -> Any:
             scope[name] = done[callee]
     clone = types.FunctionType(func.__code__, scope, func.__name__, func.__defaults__, func.__closure__)
     clone.__module__, clone.__qualname__, clone.__doc__ = func.__module__, func.__qualname__, func.__doc__
-    return numba.njit(inline="always", **JIT)(clone)
+    return numba.njit(**options)(clone)
 
 
-def compiled_kernels() -> types.SimpleNamespace:
-    """Every kernel of the core, compiled, by ``<module>_<name>`` (``plant_rates``, ``controller_hold``...)."""
-    numba.config.CACHE_DIR = str(cache_folder())
+def compiled_kernels(callable_from_python: bool = False) -> types.SimpleNamespace:
+    """Every kernel of the core, compiled, by ``<module>_<name>`` (``plant_rates``, ``controller_hold``...).
+
+    The flight loop's kernels (:data:`INNER`) can be called from compiled code only. With
+    ``callable_from_python`` they are compiled apart, with wrappers, into their own cache folder, for tests.
+    """
+    folder = cache_folder()
+    if callable_from_python:
+        folder, previous = folder / "python", numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = str(folder)
+    try:
+        return _compiled(JIT if callable_from_python else INNER)
+    finally:
+        if callable_from_python:
+            numba.config.CACHE_DIR = previous
+
+
+def _compiled(options: dict[str, Any]) -> types.SimpleNamespace:
     done: dict[Callable, Any] = {}  # the core's function -> its compiled version; callees come first
     out: dict[str, Any] = {}
     chains = (("rotation", (rotation.trig, rotation.matrix, rotation.rotation, rotation.body_velocity,
@@ -75,5 +136,5 @@ def compiled_kernels() -> types.SimpleNamespace:
               ("mission", mission_kernel.KERNELS))
     for module, kernels in chains:
         for func in kernels:
-            done[func] = out[f"{module}_{func.__name__}"] = _compile(func, done)
+            done[func] = out[f"{module}_{func.__name__}"] = _compile(func, done, options)
     return types.SimpleNamespace(**out)

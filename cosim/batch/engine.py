@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import threading
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -20,6 +22,37 @@ __all__ = ["GRAB", "TABLE_BYTES", "fly_vehicles", "refusals", "unsupported"]
 GRAB = 4
 """Vehicles a thread takes at a time from the chunk in flight: a thread that finishes its vehicles, or
 that the machine runs faster, takes more (a fixed split would wait for the slowest thread)."""
+
+
+def default_threads() -> int:
+    """The threads a batch runs on unless told: numba's ``NUMBA_NUM_THREADS`` (the cores this process may use,
+    unless the variable says fewer)."""
+    import numba
+
+    return max(1, numba.config.NUMBA_NUM_THREADS)
+
+
+def _shared(kernel: Callable, n: int, threads: int, *args: Any) -> None:
+    """``kernel(lo, hi, *args)`` over ``0 <= lo < hi <= n`` in spans of :data:`GRAB`, on ``threads`` threads
+    that take the next span when they finish one. The kernels release the GIL, so the threads run at once."""
+    spans = iter(range(0, n, GRAB))
+    lock = threading.Lock()
+
+    def work() -> None:
+        while True:
+            with lock:
+                lo = next(spans, None)
+            if lo is None:
+                return
+            kernel(lo, min(lo + GRAB, n), *args)
+
+    count = max(1, min(threads, -(-n // GRAB)))
+    if count == 1:
+        work()
+        return
+    with ThreadPoolExecutor(count, thread_name_prefix="quadfmu-batch") as pool:
+        for done in [pool.submit(work) for _ in range(count)]:
+            done.result()
 
 TABLE_BYTES = 256 * 2**20
 """The largest table of reference signals shared by the vehicles [bytes]: the reference of each distinct
@@ -70,7 +103,8 @@ def refusals(system: System, mds: Mapping[str, Any], names: Sequence[str],
 
 
 def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: float, steps: int,
-                 max_tilt_deg: float = MAX_TILT_DEG, box: float = BOX) -> list[dict]:
+                 max_tilt_deg: float = MAX_TILT_DEG, box: float = BOX, threads: int | None = None,
+                 notify: Callable[[str], object] | None = None) -> list[dict]:
     """Fly ``vehicles`` from ``start`` over ``steps`` communication steps of ``step`` [s]; their summaries.
 
     Parameters
@@ -83,14 +117,17 @@ def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: f
         Number of steps.
     max_tilt_deg, box : float
         The mission's guards: the tilt [deg] and the half-width of the box [m] beyond which a run diverges.
+    threads : int, optional
+        Threads to fly on (default :func:`default_threads`).
+    notify : callable, optional
+        Told when the kernels compile before they fly (the first run of a version; :func:`compiling`).
 
     Raises
     ------
     ValueError
         A vehicle whose values the parameter classes refuse.
     """
-    import numba
-
+    from .compiled import compiling
     from .fleet import summaries
     from .kernel import DETAIL, METRICS, N_REF, ROW, fly, reference_tables
 
@@ -99,18 +136,26 @@ def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: f
     status, kend = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
     detail, metrics, rows = np.zeros((n, len(DETAIL))), np.zeros((n, len(METRICS))), np.zeros((n, ROW))
     if n:
+        threads = default_threads() if threads is None else threads
         bound = tilt_bound(max_tilt_deg)
         f = fleet
         missions, tix = f.missions()
-        if len(missions) * (steps + 1) * 12 * 8 <= TABLE_BYTES:
-            m = [a[missions] for a in (f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al)]
-            table = reference_tables(*m, float(start), float(step), int(steps))
+        fits = len(missions) * (steps + 1) * N_REF * 8 <= TABLE_BYTES
+        m = [a[missions] for a in (f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al)]
+        table = np.empty((len(missions), steps + 1, N_REF) if fits else (0, 1, N_REF))
+        grid = (float(start), float(step))
+
+        def loop(table: np.ndarray) -> tuple:
+            return (f.pc, f.cc, f.wc, f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al, table, tix, f.xp0, f.xc0, f.nsp,
+                    f.nsc, *grid, int(steps), bound, float(max_tilt_deg), float(box), status, kend, detail, metrics,
+                    rows)
+
+        with compiling(notify):  # an empty span compiles each entry point for these types, and flies nothing
+            reference_tables(0, 0, *m, *grid, table)
+            fly(0, 0, *loop(table))
+        if fits:
+            _shared(reference_tables, len(missions), threads, *m, *grid, table)
             if not np.isfinite(table).all():  # the loop computes it and finds where
                 table = np.empty((0, 1, N_REF))
-        else:
-            table = np.empty((0, 1, N_REF))
-        with numba.parallel_chunksize(GRAB):
-            fly(f.pc, f.cc, f.wc, f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al, table, tix, f.xp0, f.xc0, f.nsp, f.nsc,
-                float(start), float(step), int(steps), bound, float(max_tilt_deg), float(box), status, kend, detail,
-                metrics, rows)
+        _shared(fly, n, threads, *loop(table))
     return summaries(status, kend, detail, metrics, rows, start, step, max_tilt_deg, box)

@@ -1,8 +1,9 @@
 """The batch engine's flight loop: every vehicle of a chunk through the FMU route's scheme, compiled.
 
-:func:`fly` takes the vehicles in parallel (numba's ``prange``, one thread per core); each vehicle
-runs its whole flight in a loop of plain floats, with nothing allocated per step. The scheme is
-:class:`cosim.engine.gauss_seidel.GaussSeidel`'s, as ``quadfmu simulate`` runs it with the three FMUs
+:func:`fly` flies a span of the vehicles without the GIL, so that threads share them (one per core,
+:func:`cosim.batch.engine.fly_vehicles`); each vehicle runs its whole flight in a loop of plain floats,
+with nothing allocated per step. The scheme is :class:`cosim.engine.gauss_seidel.GaussSeidel`'s, as
+``quadfmu simulate`` runs it with the three FMUs
 in the default system's dependency order (``t_k = t0 + k*h``):
 
 1. the trajectory publishes its reference at ``t_k + h``, the wind advances its filters over the
@@ -27,7 +28,6 @@ import itertools
 import math
 
 import numba
-import numpy as np
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 from numba.np.unsafe.ndarray import to_fixed_tuple
@@ -39,7 +39,7 @@ from fmus.core.trajectory import MissionGeometry
 from fmus.core.wind import WindConstants
 
 from ..quadrotor.mission_kernel import BOX_CODE, TILT_CODE, MissionTally
-from .compiled import JIT, compiled_kernels
+from .compiled import INNER, JIT, compiled_kernels
 
 __all__ = ["METRICS", "ROW", "ROW_PARTS", "ROW_SLICES", "STATUS", "fly", "reference_tables"]
 
@@ -115,7 +115,7 @@ _plant_constants, _controller_constants, _geometry, _wind_constants = (
     _as_record(r) for r in (PlantConstants, ControllerConstants, MissionGeometry, WindConstants))
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INNER)
 def _load(values, out):
     for j in range(out.size):
         out[j] = values[j]
@@ -192,7 +192,7 @@ def _combine(typingctx, x, a, b, c, d, h6):
     return x(x, a, b, c, d, types.float64), codegen
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INNER)
 def _plant_step(c, hd, x, h, n, R):
     """``n`` RK4 steps of the plant over ``h`` (``fmus.core.integrators.rk4``) from ``x``, at whose
     attitude ``R`` is the rotation matrix: the state at the end."""
@@ -207,7 +207,7 @@ def _plant_step(c, hd, x, h, n, R):
     return x
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INNER)
 def _controller_step(c, hd, x, h, n):
     """As :func:`_plant_step` for the controller: ``(code, value, x)``, a singular law stopping it."""
     dt = h / n if n > 1 else h
@@ -229,7 +229,7 @@ def _controller_step(c, hd, x, h, n):
     return 0, 0.0, x
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INNER)
 def _finite(values) -> bool:
     for v in values:
         if not math.isfinite(v):
@@ -237,7 +237,7 @@ def _finite(values) -> bool:
     return True
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INNER)
 def _outputs(c, hd, xc):
     """The controller's outputs and derivatives as its FMU gives them: NaN where the law is singular."""
     code, _, U1, dxc = controller_rates(c, hd, xc)
@@ -246,7 +246,7 @@ def _outputs(c, hd, xc):
     return controller_outputs(c, hd, xc, U1), dxc
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INNER)
 def _extent(xp):
     """The largest absolute world coordinate [m], as ``max(map(abs, (x, y, z)))``."""
     extent = abs(xp[_X])
@@ -256,7 +256,7 @@ def _extent(xp):
     return extent
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INNER)
 def _reference(k, t, table, ix, g, cb, ccf, cl, ab, acf, al):
     """The trajectory's outputs after ``k`` steps: from the table row, or computed at ``t``."""
     if table.shape[0]:
@@ -264,22 +264,19 @@ def _reference(k, t, table, ix, g, cb, ccf, cl, ab, acf, al):
     return mission_reference(t, g, cb, ccf, cl, ab, acf, al)
 
 
-@numba.njit(parallel=True, **JIT)
-def reference_tables(geo, cb, ccf, cl, ab, acf, al, t0, h, nsteps):
-    """The trajectory's outputs of each mission (one per row of the arguments) at the grid's points.
-
-    Row ``k + 1`` is the reference at ``(t0 + k*h) + h``, the time its FMU is given at the end of step ``k``.
-    """
-    out = np.empty((geo.shape[0], nsteps + 1, N_REF))
-    for m in numba.prange(geo.shape[0]):
+@numba.njit(nogil=True, **JIT)
+def reference_tables(lo, hi, geo, cb, ccf, cl, ab, acf, al, t0, h, out):
+    """The trajectory's outputs of missions ``lo`` to ``hi - 1`` (rows of the arguments) at the grid's points,
+    into ``out[m]``: row ``k + 1`` is the reference at ``(t0 + k*h) + h``, the time its FMU is given at the end
+    of step ``k``. Runs without the GIL, so that threads may share the missions."""
+    for m in range(lo, hi):
         g = _geometry(to_fixed_tuple(geo[m], N_GEOMETRY))
-        for k in range(nsteps + 1):
+        for k in range(out.shape[1]):
             t = t0 if k == 0 else (t0 + (k - 1) * h) + h
             _load(mission_reference(t, g, cb[m], ccf[m], cl[m], ab[m], acf[m], al[m]), out[m, k])
-    return out
 
 
-@numba.njit(**JIT)
+@numba.njit(**INNER)
 def _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
              tilt_limit, box, status, kend, detail, metrics, rows):
     # the constants as records, which the kernels read for free (an array row would be loaded whole at each call)
@@ -361,7 +358,7 @@ def _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0,
     _load(tally, metrics[i])
 
 
-@numba.njit(**JIT)
+@numba.njit(**INNER)
 def _row(row, ref, wv, xp, dg, der, y, dxc):
     """The watched outputs of a sample in their order (:data:`ROW_PARTS`)."""
     _load(ref, row[_REF0:_WV0])
@@ -373,10 +370,10 @@ def _row(row, ref, wv, xp, dg, der, y, dxc):
     _load(dxc, row[_DXC0:_END])
 
 
-@numba.njit(parallel=True, **JIT)
-def fly(pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound, tilt_limit,
-        box, status, kend, detail, metrics, rows):
-    """Fly every vehicle of the arrays (one per row) from ``t0`` over ``nsteps`` steps of ``h`` [s].
+@numba.njit(nogil=True, **JIT)
+def fly(lo, hi, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
+        tilt_limit, box, status, kend, detail, metrics, rows):
+    """Fly vehicles ``lo`` to ``hi - 1`` of the arrays (one per row) from ``t0`` over ``nsteps`` steps of ``h`` [s].
 
     Parameters are per vehicle: the plant's, the controller's and the wind's constants (``pc``, ``cc``, ``wc``), the
     mission's geometry and splines (``geo``; climb and angle breaks, coefficients and last
@@ -387,7 +384,8 @@ def fly(pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, ns
     Written per vehicle: ``status`` (:data:`STATUS`), ``kend`` (grid points passed), ``detail``
     (the tilt [deg], the extent [m] or the vanishing divisor; the singular code), ``metrics`` (the
     mission's tally, :data:`METRICS`) and ``rows`` (the last sample's watched outputs).
+    Runs without the GIL, so that threads may share the vehicles (:func:`cosim.batch.engine.fly_vehicles`).
     """
-    for i in numba.prange(pc.shape[0]):
+    for i in range(lo, hi):
         _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
                  tilt_limit, box, status, kend, detail, metrics, rows)

@@ -5,6 +5,7 @@ Both are redrawn sparsely, to stay off the hot path.
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Sequence
 
 from tqdm import tqdm
@@ -82,6 +83,10 @@ class RunProgress:
             self.failed += 1
             self._bar.set_postfix(failed=self.failed, refresh=False)
         self._bar.update(1)
+
+    def note(self, message: str) -> None:
+        """A line on standard error above the bar (shown when the bar is not)."""
+        tqdm.write(message, file=sys.stderr)
 
     def __enter__(self) -> RunProgress:
         return self

@@ -133,8 +133,11 @@ def _chunks(items: list, size: int) -> list[list]:
 
 
 def run_batch(batch: BatchSweep, jobs: Sequence[Job], on_row: Callable[[Job, dict], None], *,
-              workers: int | None = None, scheduler: str | None = None, dask_local: bool = False) -> int:
+              workers: int | None = None, scheduler: str | None = None, dask_local: bool = False,
+              notify: Callable[[str], object] | None = None) -> int:
     """Fly ``jobs`` on the batch engine, calling ``on_row(job, summary)`` for each; the number of chunks.
+
+    ``notify`` is told when the kernels compile here (on Dask, each worker compiles by itself).
 
     Raises
     ------
@@ -148,16 +151,12 @@ def run_batch(batch: BatchSweep, jobs: Sequence[Job], on_row: Callable[[Job, dic
             on_row(job, refused[job.index])
     if scheduler or dask_local:
         return _on_dask(flown, start, step, steps, guards, on_row, scheduler, workers)
-    import numba
-
     from ..batch.engine import fly_vehicles
 
-    if workers:
-        numba.set_num_threads(min(workers, numba.config.NUMBA_NUM_THREADS))
     chunks = _chunks(flown, CHUNK)
     for chunk in chunks:
-        for (job, _), summary in zip(chunk, fly_vehicles([v for _, v in chunk], start, step, steps, *guards),
-                                     strict=True):
+        for (job, _), summary in zip(chunk, fly_vehicles([v for _, v in chunk], start, step, steps, *guards,
+                                                         threads=workers or None, notify=notify), strict=True):
             on_row(job, summary)
     return len(chunks)
 
@@ -165,15 +164,13 @@ def run_batch(batch: BatchSweep, jobs: Sequence[Job], on_row: Callable[[Job, dic
 def _fly_chunk(vehicles: list[dict], start: float, step: float, steps: int,
                guards: tuple[float, float]) -> list[dict]:
     """On a Dask worker: its chunk, on as many threads as the worker has."""
-    import numba
     from distributed import get_worker
 
     from ..batch.engine import fly_vehicles
 
     worker = get_worker()
     threads = getattr(getattr(worker, "state", worker), "nthreads", 1) or 1
-    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
-    return fly_vehicles(vehicles, start, step, steps, *guards)
+    return fly_vehicles(vehicles, start, step, steps, *guards, threads=max(1, threads))
 
 
 def _on_dask(flown: list[tuple[Job, dict]], start: float, step: float, steps: int, guards: tuple[float, float],

@@ -169,7 +169,8 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
             if batch is not None:
                 from .batch import run_batch
 
-                chunks = run_batch(batch, jobs, on_row, workers=workers, scheduler=scheduler, dask_local=dask_local)
+                chunks = run_batch(batch, jobs, on_row, workers=workers, scheduler=scheduler, dask_local=dask_local,
+                                   notify=bar.note)
             elif execution == "pool":
                 from .pool import run_local
 
