@@ -8,7 +8,7 @@ Usage::
 Measures, in this order and in one session (the machine is shared: compare within a session):
 
 1. the compilation: a one-vehicle ``quadfmu sweep --engine batch`` with an empty cache (a fresh
-   ``QUADFMU_CACHE``) against the same command with the cache warm;
+   ``QUADFMU_CACHE``) against the same command again, with the cache it filled;
 2. for each size, ``quadfmu sweep --engine batch`` of that many vehicles over ``--stop`` seconds at
    1 ms, the whole command (start to exit) with the cache warm, and its peak memory; the 4,000
    vehicles ``--repeat`` times, interleaved with the FMU route's stepping loop (the median is quoted);
@@ -56,15 +56,17 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--fmu-runs", type=int, default=8)
     ap.add_argument("--no-compile", dest="compile", action="store_false",
-                    help="skip the compilation's measurement (an empty cache compiles for about a minute)")
+                    help="skip the compilation's measurement (an empty cache compiles for about 15 s)")
     args = ap.parse_args()
     sizes = [int(s) for s in args.sizes.split(",")]
     fmus = default_fmus(None, report=lambda m: None)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         if args.compile:
-            cold, _ = sweep(1, 0.01, tmp / "cold", env=dict(os.environ, QUADFMU_CACHE=str(tmp / "cache")))
-        warm, _ = sweep(1, 0.01, tmp / "warm")  # also fills the cache if it was empty
+            fresh = dict(os.environ, QUADFMU_CACHE=str(tmp / "cache"))
+            cold, _ = sweep(1, 0.01, tmp / "cold", env=fresh)
+            warm, _ = sweep(1, 0.01, tmp / "warm", env=fresh)  # the cache the cold run filled
+        sweep(1, 0.01, tmp / "fill")  # the user's cache, which the sizes below use, filled if empty
         if args.compile:
             print(f"compilation: {cold:.1f} s for a one-vehicle sweep with an empty cache, {warm:.1f} s warm: "
                   f"{cold - warm:.1f} s to compile")

@@ -10,9 +10,10 @@ only ratios within one session mean much):
 1. the stepping loop of one ``--stop`` mission in a loaded session (the runs' own cost);
 2. the per-run overhead of a loaded session besides the loop, renewing the instances by
    ``fmi2Reset`` and by a new ``fmi2Instantiate``;
-3. ``quadfmu sweep`` of ``--runs`` runs on 1 and on 2 workers, wall time from command to exit
-   (alternating), against the target ``1.2 x (runs x loop / 2)`` and a speed-up of at least 1.9,
-   and the speed-up that two independent processes get on this machine (the ceiling);
+3. ``quadfmu sweep`` of ``--runs`` runs on 1 and on 2 workers, with plots and with ``--no-plots``, wall
+   time from command to exit (alternating), against the target ``1.2 x (runs x loop / 2)`` and the
+   speed-up of 2 workers over 1, and the speed-up that two independent processes get on this
+   machine (the ceiling);
 4. runs per hour per core for the 70 s mission at 1 ms (``--long-runs`` runs on 2 workers).
 
 Not a test: CI does not time anything.
@@ -93,10 +94,11 @@ def overhead(fmus: dict, runs: int = 30) -> dict[str, float]:
     return {p: statistics.median(v) for p, v in out.items()}
 
 
-def sweep_wall(fmu_dir: Path, runs: int, stop: float, workers: int, out: Path) -> float:
-    """Wall time [s] of ``quadfmu sweep`` from command to exit."""
+def sweep_wall(fmu_dir: Path, runs: int, stop: float, workers: int, out: Path, plots: bool = True) -> float:
+    """Wall time [s] of ``quadfmu sweep`` from command to exit (``plots=False``: with ``--no-plots``)."""
     args = [sys.executable, "-m", "cosim", "sweep", "--param", f"plant.m=0.7:0.9:{runs}", "--stop", repr(stop),
-            "--workers", str(workers), "--quiet", "--fmu-dir", str(fmu_dir), "--out", str(out)]
+            "--workers", str(workers), "--quiet", "--fmu-dir", str(fmu_dir), "--out", str(out),
+            *([] if plots else ["--no-plots"])]
     begun = time.perf_counter()
     proc = subprocess.run(args, capture_output=True, text=True)
     wall = time.perf_counter() - begun
@@ -119,20 +121,25 @@ def main() -> None:
     print(f"stepping loop of one {args.stop:g} s mission: {loop:.3f} s", flush=True)
     for policy, t in overhead(fmus).items():
         print(f"per-run overhead besides the loop, {policy}: {1e3 * t:.1f} ms", flush=True)
-    walls: dict[int, list[float]] = {1: [], 2: []}
+    walls: dict[tuple[int, bool], list[float]] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for rep in range(args.repeat):
-            for workers in (1, 2):
-                out = Path(tmp) / f"{rep}-{workers}"
-                walls[workers].append(sweep_wall(fmu_dir, args.runs, args.stop, workers, out))
-                print(f"  {args.runs} runs on {workers} worker(s): {walls[workers][-1]:.1f} s", flush=True)
-        one, two = statistics.median(walls[1]), statistics.median(walls[2])
+            for plots in (True, False):
+                for workers in (1, 2):
+                    out = Path(tmp) / f"{rep}-{workers}-{plots}"
+                    walls.setdefault((workers, plots), []).append(
+                        sweep_wall(fmu_dir, args.runs, args.stop, workers, out, plots))
+                    print(f"  {args.runs} runs on {workers} worker(s){'' if plots else ', --no-plots'}: "
+                          f"{walls[workers, plots][-1]:.1f} s", flush=True)
         ideal = args.runs * loop / 2
-        print(f"{args.runs} runs of {args.stop:g} s, medians: 1 worker {one:.1f} s, 2 workers {two:.1f} s")
-        print(f"2 workers against the runs' own time ({args.runs} x {loop:.3f} s / 2 = {ideal:.1f} s): "
-              f"{two / ideal:.2f} x (target <= 1.2)")
-        print(f"speed-up of 2 workers over 1: {one / two:.2f} (target >= 1.9); two independent processes "
-              f"on this machine: {ceiling(fmu_dir, args.stop):.2f}")
+        for plots in (True, False):
+            one, two = statistics.median(walls[1, plots]), statistics.median(walls[2, plots])
+            how = "with plots" if plots else "--no-plots"
+            print(f"{args.runs} runs of {args.stop:g} s, {how}, medians: 1 worker {one:.1f} s, 2 workers {two:.1f} s")
+            print(f"  2 workers against the runs' own time ({args.runs} x {loop:.3f} s / 2 = {ideal:.1f} s): "
+                  f"{two / ideal:.2f} x (target <= 1.2); speed-up of 2 workers over 1: {one / two:.2f}")
+        print(f"two independent processes on this machine (the ceiling of any speed-up): "
+              f"{ceiling(fmu_dir, args.stop):.2f}")
         long_wall = sweep_wall(fmu_dir, args.long_runs, 70.0, 2, Path(tmp) / "long")
         per_core = args.long_runs / long_wall * 3600.0 / 2
         print(f"70 s mission at 1 ms: {args.long_runs} runs on 2 workers in {long_wall:.1f} s, "

@@ -82,8 +82,12 @@ def test_failed_runs_are_recorded_and_do_not_stop_the_sweep(built_fmus, tmp_path
     assert strict.returncode == 1 and "2 of 3 runs failed (refused 2); --strict exits 1" in strict.stderr, strict.stderr
     assert table(tmp_path / "strict" / "runs.csv") == rows
     ok = quadfmu("sweep", "--param", "plant.m=0.8,0.9", "--stop", "0.1", "--workers", "2", "--quiet", "--strict",
-                 "--fmu-dir", str(built_fmus["plant"].parent), "--out", str(tmp_path / "ok"))
+                 "--no-plots", "--fmu-dir", str(built_fmus["plant"].parent), "--out", str(tmp_path / "ok"))
     assert ok.returncode == 0, ok.stderr
+    assert "plot:" not in ok.stdout and not list((tmp_path / "ok").glob("*.png"))
+    # the two workers were started before the system was checked, and both ran
+    summary = json.loads((tmp_path / "ok" / "sweep.json").read_text())
+    assert (summary["worker_processes"], summary["answering_processes"]) == (2, 2), summary
 
 
 def test_a_hung_run_is_bounded_by_the_timeout(built_fmus, c_fmus, tmp_path):

@@ -8,11 +8,11 @@ from pathlib import Path
 
 from fmus.core.closed_loop import ClosedLoop
 from fmus.core.fields import with_changes
+from fmus.core.integrators import IVP_METHODS
 from fmus.core.params import COMPONENT_PARAMETERS, ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission, WaypointTrajectory
 
 from ..errors import CosimError, UsageError
-from ..quadrotor.reference import IVP_METHODS, run_reference
 from ..system.settings import group_settings
 from .common import exit_code, report, run_output_arguments
 
@@ -65,6 +65,8 @@ def build_loop(settings: Sequence[str], waypoints: Path | None) -> ClosedLoop:
 def run(args: argparse.Namespace) -> int:
     loop = build_loop(args.set, args.waypoints)
     try:
+        from ..quadrotor.reference import run_reference
+
         summary = run_reference(loop, args.out, method=args.method, step=args.step, stop=args.stop,
                                 output_interval=args.output_interval or 0.01, progress=not args.quiet)
     except ValueError as exc:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -38,6 +39,7 @@ def add(sub: argparse._SubParsersAction) -> None:
                     help="fmu (default): every run co-simulates the system's FMUs; batch: the default system's "
                          "equations compiled (numba), thousands of vehicles at once, the same table")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
     sw.add_argument("--strict", action="store_true",
                     help="exit 1 when a run did not complete (diverged, failed, refused, ...), after writing the "
                          "table; without it a sweep that ran to its end exits 0 whatever its runs did")
@@ -57,7 +59,35 @@ def _plan(args: argparse.Namespace) -> tuple[list[dict[str, str]], list[str]]:
     return plan(grid, samples, args.runs, args.seed), [n for n, _, _ in samples]
 
 
+def _runs_at_most(args: argparse.Namespace) -> int:
+    """How many runs the sweep plans, read from the arguments' text alone (a malformed one counts as many)."""
+    count = args.runs if args.sample else 1
+    for spec in args.param:
+        values = spec.partition("=")[2]
+        try:
+            count *= int(values.split(":")[2]) if ":" in values else len([v for v in values.split(",") if v.strip()])
+        except (ValueError, IndexError):
+            return 1 << 30
+    return max(count, 1)
+
+
 def run(args: argparse.Namespace) -> int:
+    from ..sweeps.pool import started_workers
+
+    local = args.engine == "fmu" and not (args.scheduler or args.dask_local)
+    count = min(args.workers or os.cpu_count() or 1, _runs_at_most(args)) if local else 0
+    # the local pool's processes import the engine while the sweep is planned and its system loaded and checked
+    with started_workers(max(count, 0)) as started:
+        try:
+            settings, sampled = _plan(args)
+        except UsageError:
+            raise
+        except CosimError as exc:
+            raise UsageError(str(exc)) from None
+        return _run(args, settings, sampled, started)
+
+
+def _run(args: argparse.Namespace, settings: list[dict[str, str]], sampled: list[str], started: list) -> int:
     from ..fmi.loader import inspect_fmu
     from ..quadrotor.checks import PARAMETER_BOUNDS
     from ..quadrotor.mission import MISSION
@@ -66,7 +96,6 @@ def run(args: argparse.Namespace) -> int:
     from ..system.ssp import write_ssp
 
     try:
-        settings, sampled = _plan(args)
         if args.engine == "batch":
             given = [flag for flag, value in (("a system file", args.system), ("--fmu", args.fmu),
                                               ("--rate", args.rate), ("--keep-results", args.keep_results))
@@ -92,7 +121,8 @@ def run(args: argparse.Namespace) -> int:
                            timeout=args.timeout, workers=args.workers, scheduler=args.scheduler,
                            dask_local=args.dask_local, keep_results=args.keep_results,
                            progress=not args.quiet and sys.stderr.isatty(), sampled=sampled, resume=args.resume,
-                           engine=args.engine, observers=(MISSION,), checks=(PARAMETER_BOUNDS,))
+                           engine=args.engine, observers=(MISSION,), checks=(PARAMETER_BOUNDS,),
+                           plots=not args.no_plots, pool=started)
     except UsageError:
         raise
     except (CosimError, OSError) as exc:

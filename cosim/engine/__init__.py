@@ -13,7 +13,10 @@ The engine names no signal of any model: what a model adds comes as observers
 (:mod:`cosim.observe`).
 """
 
-from .options import ALGORITHMS, GENERIC_FIELDS, RunOptions
-from .session import POLICIES, Session, simulate
+from .._lazy import exports
 
-__all__ = ["ALGORITHMS", "GENERIC_FIELDS", "POLICIES", "RunOptions", "Session", "simulate"]
+_EXPORTS = {"ALGORITHMS": "options", "GENERIC_FIELDS": "options", "RunOptions": "options", "POLICIES": "session",
+            "Session": "session", "simulate": "session"}
+__all__ = sorted(_EXPORTS)  # imported on first use: the command line's parser needs none of them
+
+__getattr__, __dir__ = exports(__name__, _EXPORTS)

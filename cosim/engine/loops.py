@@ -30,8 +30,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from ..errors import LoopNotConverged, OptionsError, Outcome, RunEnded
 from ..system.graph import Loop
 
@@ -108,6 +106,8 @@ def solve(g: Callable[[list[float]], list[float]], x0: Sequence[float], settings
 
 def _newton(g: Callable[[list[float]], list[float]], x: list[float], r: list[float],
             settings: LoopSettings) -> tuple[list[float], int, float]:
+    import numpy as np  # here: the command line's parser imports this module for METHODS
+
     n = len(x)
     residual = _norm(r, x)
     for k in range(1, settings.iterations + 1):

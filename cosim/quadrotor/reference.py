@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from fmus.core.closed_loop import ClosedLoop
-from fmus.core.integrators import rk4_kernel
+from fmus.core.integrators import IVP_METHODS, rk4_kernel
 
 from ..engine.grid import time_grid
 from ..errors import COMPLETED, OptionsError, Outcome, RunEnded
@@ -29,8 +29,6 @@ from .mission import MissionObserver
 from .mission_kernel import MAX_TILT_DEG
 
 __all__ = ["IVP_METHODS", "run_reference"]
-
-IVP_METHODS = ("DOP853", "RK45", "Radau", "BDF", "LSODA")
 
 
 def _rk4(loop: ClosedLoop, z: list[float], n: int, h: float) -> Iterator[tuple[int, list[float], tuple]]:

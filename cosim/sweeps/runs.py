@@ -31,7 +31,7 @@ from ..errors import MissingExtra, SweepError
 from ..observe.progress import RunProgress
 from ..observe.protocol import ObserverSpec, metrics_of
 from .table import RunsTable, write_atomic
-from .workers import Job
+from .workers import Job, WorkerProcess
 
 __all__ = ["COLUMNS", "ENGINES", "SweepResult", "columns", "result_values", "sweep"]
 
@@ -100,8 +100,9 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
           algorithm: str = DEFAULT_ALGORITHM, timeout: float = 3600.0, workers: int | None = None,
           scheduler: str | None = None, dask_local: bool = False, keep_results: bool = False,
           progress: bool = False, sampled: Iterable[str] = (), resume: bool = False,
-          engine: str = "fmu", observers: Sequence[ObserverSpec] = (), checks: Sequence = ()) -> SweepResult:
-    """Run the sweep and write ``runs.csv``, ``sweep.json`` and the plots into ``out_dir``.
+          engine: str = "fmu", observers: Sequence[ObserverSpec] = (), checks: Sequence = (), plots: bool = True,
+          pool: Sequence[WorkerProcess] = ()) -> SweepResult:
+    """Run the sweep and write ``runs.csv``, ``sweep.json`` and, unless ``plots`` is false, the plots into ``out_dir``.
 
     ``observers`` watch every run (as :attr:`~cosim.engine.options.RunOptions.observers`); the metrics
     they declare are the table's columns after the run's status, message and end, and are plotted
@@ -109,7 +110,8 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
     (:attr:`~cosim.engine.options.RunOptions.checks`). For the quadrotor, ``quadfmu sweep`` passes the
     mission's observer and its parameter classes' bounds.
 
-    ``engine`` is ``fmu`` (every run a co-simulation of the system's FMUs in a worker process) or
+    ``engine`` is ``fmu`` (every run a co-simulation of the system's FMUs in a worker process, on the processes
+    ``pool`` already started where given: :func:`~cosim.sweeps.pool.started_workers`) or
     ``batch`` (the default system's equations compiled, many vehicles at once: :mod:`cosim.sweeps.batch`);
     both write the same table.
 
@@ -174,7 +176,7 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
             elif execution == "pool":
                 from .pool import run_local
 
-                processes = run_local(jobs, workers, timeout, on_row)
+                processes = run_local(jobs, workers, timeout, on_row, list(pool))
             else:
                 _on_dask(jobs, data, timeout, on_row, scheduler, workers)
         except KeyboardInterrupt:
@@ -193,10 +195,12 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
     if engine == "batch":
         summary["chunks"] = chunks  # the vehicles flown together, in one call of the compiled loop
     _write_json(state, summary)
+    if not plots:
+        return SweepResult(table.path, summary, [])
     from .plots import plot_sweep
 
-    plots = plot_sweep(rows, names, set(sampled), out_dir, [m for spec in observers for m in metrics_of(spec)])
-    return SweepResult(table.path, summary, plots)
+    drawn = plot_sweep(rows, names, set(sampled), out_dir, [m for spec in observers for m in metrics_of(spec)])
+    return SweepResult(table.path, summary, drawn)
 
 
 def _on_dask(jobs: list[Job], data: bytes, timeout: float, on_row, scheduler: str | None, workers: int) -> None:

@@ -35,7 +35,7 @@ from pathlib import Path
 
 from ..engine.schemes import DEFAULT_ALGORITHM
 
-__all__ = ["Job", "WorkerProcess", "serve"]
+__all__ = ["Job", "WorkerProcess", "close_all", "serve"]
 
 
 @dataclass(frozen=True)
@@ -160,19 +160,31 @@ class WorkerProcess:
             shutil.rmtree(self._dir, ignore_errors=True)
             self._dir = None
 
+    def ask_to_exit(self) -> None:
+        """Tell the child to exit when its current job ends, without waiting (:meth:`close` waits)."""
+        if self._proc is not None and self._to is not None:
+            with contextlib.suppress(OSError):
+                self._to.send(("exit", None))
+
     def close(self) -> None:
         """Ask the child to exit (it frees its instances), or kill it if it does not within 10 s."""
-        if self._proc is not None and self._to is not None:
-            try:
-                self._to.send(("exit", None))
+        self.ask_to_exit()
+        if self._proc is not None:
+            with contextlib.suppress(subprocess.TimeoutExpired):
                 self._proc.wait(timeout=10.0)
-            except (OSError, subprocess.TimeoutExpired):
-                pass
         self._stop(kill=self._proc is not None and self._proc.poll() is None)
 
     def kill(self) -> None:
         """Stop the child at once (an interrupted sweep)."""
         self._stop(kill=True)
+
+
+def close_all(procs: list[WorkerProcess]) -> None:
+    """Close every worker, the children exiting at once rather than one after the other."""
+    for p in procs:
+        p.ask_to_exit()
+    for p in procs:
+        p.close()
 
 
 # -------------------------------------------------------------------------------- child side
@@ -236,8 +248,10 @@ def _main(argv: list[str]) -> int:
     outbox = Connection(int(argv[1]), readable=False)
     import cosim.engine.session  # noqa: F401  (the engine's imports, before the first job)
 
-    serve(inbox, outbox)
-    return 0
+    serve(inbox, outbox)  # frees every instance and removes the child's files
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)  # nothing is left to finalise: the parent waits for this exit alone
 
 
 if __name__ == "__main__":

@@ -8,8 +8,10 @@
 * :mod:`~cosim.system.settings`: ``comp.param=value`` as the command line writes it.
 """
 
-from .checks import check_system
-from .model import Component, Connection, System
-from .ssp import read_ssp, write_ssp
+from .._lazy import exports
 
-__all__ = ["Component", "Connection", "System", "check_system", "read_ssp", "write_ssp"]
+_EXPORTS = {"check_system": "checks", "Component": "model", "Connection": "model", "System": "model",
+            "read_ssp": "ssp", "write_ssp": "ssp"}
+__all__ = sorted(_EXPORTS)  # imported on first use
+
+__getattr__, __dir__ = exports(__name__, _EXPORTS)

@@ -14,7 +14,11 @@ import math
 from collections.abc import Callable, Sequence
 from functools import cache
 
-__all__ = ["MAX_STEP", "not_finite_after_step", "rk4", "rk4_kernel", "rk4_step", "step_failed", "substeps"]
+__all__ = ["IVP_METHODS", "MAX_STEP", "not_finite_after_step", "rk4", "rk4_kernel", "rk4_step", "step_failed",
+           "substeps"]
+
+IVP_METHODS = ("DOP853", "RK45", "Radau", "BDF", "LSODA")
+"""The variable-step methods of scipy's ``solve_ivp`` that the reference run offers besides fixed-step RK4."""
 
 MAX_STEP = 1e-3
 """The FMUs' largest internal RK4 step by default [s] (their ``max_step`` parameter)."""
