@@ -17,11 +17,15 @@ from ..quadrotor.system import COMPONENTS, default_system
 from ..system.model import System
 from .fleet import Fleet, supports
 
-__all__ = ["GRAB", "TABLE_BYTES", "fly_vehicles", "refusals", "unsupported"]
+__all__ = ["GRAB", "TABLE_BYTES", "default_threads", "fly_vehicles", "refusals", "unsupported"]
 
 GRAB = 4
 """Vehicles a thread takes at a time from the chunk in flight: a thread that finishes its vehicles, or
 that the machine runs faster, takes more (a fixed split would wait for the slowest thread)."""
+
+TABLE_BYTES = 256 * 2**20
+"""The largest table of reference signals shared by the vehicles [bytes]: the reference of each distinct
+mission at every grid point is computed once when it fits, else in each vehicle's loop."""
 
 
 def default_threads() -> int:
@@ -53,10 +57,6 @@ def _shared(kernel: Callable, n: int, threads: int, *args: Any) -> None:
     with ThreadPoolExecutor(count, thread_name_prefix="quadfmu-batch") as pool:
         for done in [pool.submit(work) for _ in range(count)]:
             done.result()
-
-TABLE_BYTES = 256 * 2**20
-"""The largest table of reference signals shared by the vehicles [bytes]: the reference of each distinct
-mission at every grid point is computed once when it fits, else in each vehicle's loop."""
 
 
 def unsupported(names: Sequence[str]) -> list[str]:
