@@ -58,8 +58,9 @@ with tempfile.TemporaryDirectory() as tmp, Session(default_system(fmus)) as s:
 """
 
 
-def ceiling(fmu_dir: Path, stop: float) -> float:
-    """The speed-up two independent processes get on this machine: 2 x (loop alone) / (loop beside another).
+def ceiling(fmu_dir: Path, stop: float, repeat: int = 3) -> float:
+    """The speed-up two independent processes get on this machine: 2 x (loop alone) / (loop beside another),
+    the median of ``repeat`` measurements, alone and together alternating.
 
     No sweep can scale better than this; on a machine whose two cores share resources it is under 2.
     """
@@ -69,9 +70,11 @@ def ceiling(fmu_dir: Path, stop: float) -> float:
         procs = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True) for _ in range(n)]
         return [float(p.communicate()[0].split()[-1]) for p in procs]
 
-    alone = loops(1)[0]
-    together = statistics.mean(loops(2))
-    return 2.0 * alone / together
+    ratios = []
+    for _ in range(repeat):
+        alone = loops(1)[0]
+        ratios.append(2.0 * alone / statistics.mean(loops(2)))
+    return statistics.median(ratios)
 
 
 def overhead(fmus: dict, runs: int = 30) -> dict[str, float]:
@@ -138,8 +141,8 @@ def main() -> None:
             print(f"{args.runs} runs of {args.stop:g} s, {how}, medians: 1 worker {one:.1f} s, 2 workers {two:.1f} s")
             print(f"  2 workers against the runs' own time ({args.runs} x {loop:.3f} s / 2 = {ideal:.1f} s): "
                   f"{two / ideal:.2f} x (target <= 1.2); speed-up of 2 workers over 1: {one / two:.2f}")
-        print(f"two independent processes on this machine (the ceiling of any speed-up): "
-              f"{ceiling(fmu_dir, args.stop):.2f}")
+        print(f"two independent processes on this machine (the ceiling of any speed-up, median of "
+              f"{args.repeat}): {ceiling(fmu_dir, args.stop, args.repeat):.2f}")
         long_wall = sweep_wall(fmu_dir, args.long_runs, 70.0, 2, Path(tmp) / "long")
         per_core = args.long_runs / long_wall * 3600.0 / 2
         print(f"70 s mission at 1 ms: {args.long_runs} runs on 2 workers in {long_wall:.1f} s, "
