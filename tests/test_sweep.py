@@ -85,7 +85,7 @@ def test_failed_runs_are_recorded_and_do_not_stop_the_sweep(built_fmus, tmp_path
                  "--no-plots", "--fmu-dir", str(built_fmus["plant"].parent), "--out", str(tmp_path / "ok"))
     assert ok.returncode == 0, ok.stderr
     assert "plot:" not in ok.stdout and not list((tmp_path / "ok").glob("*.png"))
-    # the two workers were started before the system was checked, and both ran
+    # both workers ran a run
     summary = json.loads((tmp_path / "ok" / "sweep.json").read_text())
     assert (summary["worker_processes"], summary["answering_processes"]) == (2, 2), summary
 

@@ -15,6 +15,7 @@ import pytest
 from cosim import RunOptions, Session, write_ssp
 from cosim.quadrotor import MISSION, default_system
 from cosim.quadrotor.checks import PARAMETER_BOUNDS
+from cosim.sweeps.pool import run_local, started_workers
 from cosim.sweeps.workers import Job, WorkerProcess
 from cosim.system import Component, Connection
 
@@ -135,3 +136,19 @@ def test_two_hundred_alternating_fatal_and_good_runs_under_a_memory_checker(buil
     assert "statuses completed=100 error=100" in proc.stdout
     for bad in ("corrupted", "Fatal Python error", "double free", "malloc()", "free()"):
         assert bad not in proc.stderr
+
+
+def test_the_workers_started_before_the_plan_are_the_ones_that_run_it(built_fmus, tmp_path):
+    """run_local takes the processes started_workers started (as quadfmu sweep starts them before its plan), and
+    started_workers closes them all when its block ends."""
+    ssp = write_ssp(default_system(built_fmus), tmp_path / "system.ssp")
+    digest = hashlib.sha256(ssp.read_bytes()).hexdigest()
+    jobs = [Job(i, str(ssp), digest, {"plant.m": str(0.8 + 0.01 * i)}, 0.05, 1e-3) for i in range(4)]
+    answered = []
+    with started_workers(2) as procs:
+        pids = {p.pid for p in procs}
+        assert len(pids) == 2 and None not in pids
+        count = run_local(jobs, 2, 120.0, lambda job, summary: answered.append(summary["worker"]["pid"]), procs)
+        assert count == 2 and set(answered) == pids, (pids, answered)
+        assert all(p.pid is None for p in procs)  # run_local closed them; the block's end closes them again
+    assert len(answered) == 4

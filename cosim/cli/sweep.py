@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     local = args.engine == "fmu" and not (args.scheduler or args.dask_local)
     count = min(args.workers or os.cpu_count() or 1, _runs_at_most(args)) if local else 0
     # the local pool's processes import the engine while the sweep is planned and its system loaded and checked
-    with started_workers(max(count, 0)) as started:
+    with started_workers(count) as started:
         try:
             settings, sampled = _plan(args)
         except UsageError:

@@ -161,10 +161,13 @@ class WorkerProcess:
             self._dir = None
 
     def ask_to_exit(self) -> None:
-        """Tell the child to exit when its current job ends, without waiting (:meth:`close` waits)."""
+        """Tell the child to exit when its current job ends, without waiting (:meth:`close` waits); the pipe to
+        the child is closed after, so that it is told once."""
         if self._proc is not None and self._to is not None:
             with contextlib.suppress(OSError):
                 self._to.send(("exit", None))
+                self._to.close()
+            self._to = None
 
     def close(self) -> None:
         """Ask the child to exit (it frees its instances), or kill it if it does not within 10 s."""
