@@ -159,7 +159,7 @@ def test_bad_parameters_and_bad_calls_are_refused_by_name(built_fmus3, tmp_path)
     system = System("w", {"t": Component("t", built_fmus3["trajectory"], {"waypoints": table})}, [], 0.0, 0.1, 0.01)
     s = simulate(system, tmp_path / "percent", RunOptions())
     assert s["status"] == "error"
-    assert "waypoint table line 2: expected 5 values t x y z psi, got '1 2 3 %s %d 100%'" in s["message"]
+    assert "waypoint table row 2 (line 2): expected 5 values t x y z psi, got '1 2 3 %s %d 100%'" in s["message"]
 
 
 def test_a_wrong_communication_point_is_a_discard_and_the_instance_lives(built_fmus3):

@@ -201,7 +201,7 @@ def test_percent_in_a_message_does_not_break_the_default_logger(built_fmus, tmp_
             "             start_values={'waypoints': '0 0 0 0 0\\n1 2 3 %s %d 100%'})\n")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 1, proc.returncode  # a Python error, not a crash
-    assert "waypoint table line 2: expected 5 values t x y z psi, got '1 2 3 %s %d 100%'" in proc.stdout
+    assert "waypoint table row 2 (line 2): expected 5 values t x y z psi, got '1 2 3 %s %d 100%'" in proc.stdout
 
 
 def test_many_instances_in_one_process(built_fmus):

@@ -153,7 +153,7 @@ def test_do_step_before_initialisation_is_refused():
     (QuadPlant, "flap_omega", "fast", "PlantParams.flap_omega = 'fast' is invalid: expected one of rms"),
     (QuadController, "filter_wn", -1.0, "parameter filter_wn = -1.0 rad/s is invalid"),
     (QuadTrajectory, "climb_ramp", 6.0, "MissionParams.climb_ramp = 6.0 s is invalid"),
-    (QuadTrajectory, "waypoints", "0 0 0 0 0\n1 2 3\n", "waypoint table line 2: expected 5 values"),
+    (QuadTrajectory, "waypoints", "0 0 0 0 0\n1 2 3\n", "waypoint table row 2 (line 2): expected 5 values"),
 ])
 def test_invalid_parameters_fail_initialisation_with_their_name(cls, name, value, expect):
     with pytest.raises(ValueError):

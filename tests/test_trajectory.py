@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -121,7 +122,35 @@ def test_waypoint_table_and_bad_input():
         WaypointTrajectory([0, 1, 2], [0] * 3, [0] * 2, [0] * 3, [0] * 3)
     with pytest.raises(ValueError, match="z has a non-finite value"):
         WaypointTrajectory([0, 1], [0, 0], [0, 0], [0, math.nan], [0, 0])
-    with pytest.raises(ValueError, match="line 2: expected 5 values"):
+    with pytest.raises(ValueError, match=r"\(line 2\): expected 5 values"):
         WaypointTrajectory.from_table("0 0 0 0 0\n1 2 3\n")
     with pytest.raises(ValueError, match="at least 2"):
         WaypointTrajectory.from_table("0 0 0 0 0\n")
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("# t x y z psi\n0 0 0 0 0\n\n5 1 1 1 0\n5 2 2 2 0\n", "row 3 (line 5): t = 5.0 s is not after the previous "
+                                                               "row's 5.0 s; times must increase strictly"),
+    ("0 0 0 0 0; 1 0 0 0 0; 0.5 0 0 0 0", "row 3 (line 1): t = 0.5 s is not after the previous row's 1.0 s"),
+    ("0 0 0 0 0\n1 0 nan 0 0\n", "row 2 (line 2): y = nan is not a finite number"),
+    ("0 0 0 0 0\n1 0 0 0 inf\n", "row 2 (line 2): psi = inf is not a finite number"),
+    ("0 0 0 0 0\n1 0 0 zero 0\n", "row 2 (line 2): not a number in '1 0 0 zero 0'"),
+    ("# only a comment\n", "waypoint table has 0 rows; it needs at least 2"),
+    ("0 0 0 0 0 # one row\n", "waypoint table has 1 row; it needs at least 2"),
+])
+def test_a_bad_table_is_refused_naming_its_row(text, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        WaypointTrajectory.from_table(text)
+
+
+def test_rows_on_one_line_between_semicolons_are_the_same_table():
+    lines = WaypointTrajectory.from_table("0 0 0 1 0\n4 1 2 1 0.5\n9 0 0 1 0\n")
+    one = WaypointTrajectory.from_table("0 0 0 1 0; 4, 1, 2, 1, 0.5;9 0 0 1 0;")
+    assert [one.reference(t) for t in (0.0, 2.5, 6.0, 9.0)] == [lines.reference(t) for t in (0.0, 2.5, 6.0, 9.0)]
+
+
+def test_the_compact_table_reads_back_as_the_same_trajectory():
+    w = WaypointTrajectory.from_table("# t x y z psi\n0 -0.0 0 0 0\n2.5 0.1 -3e-9 1 0.25\n7 1e3 2 1 0.5\n")
+    assert w.table() == "0,0,0,0,0;2.5,0.1,-3e-09,1,0.25;7,1000,2,1,0.5"
+    again = WaypointTrajectory.from_table(w.table())
+    assert again.rows == w.rows and again.reference(3.3) == w.reference(3.3)

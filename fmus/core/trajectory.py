@@ -17,7 +17,7 @@ from .params import MissionParams
 from .records import record
 
 __all__ = ["KERNELS", "Mission", "MissionGeometry", "PiecewiseCubic", "WaypointTrajectory", "clamped_spline",
-           "cubic_at", "mission_reference", "s_curve"]
+           "cubic_at", "mission_reference", "s_curve", "waypoint_reference"]
 
 
 MissionGeometry = record("MissionGeometry", ("t1", "t2", "x0", "y0", "z0", "z_top", "psi", "radius", "x_centre",
@@ -79,7 +79,21 @@ def mission_reference(t: float, geo: MissionGeometry, climb_breaks: Sequence[flo
     return (x0, 0.0, 0.0, y0, 0.0, 0.0, ztop, 0.0, 0.0, psi, 0.0, 0.0)
 
 
-KERNELS = (polynomial, cubic_at, mission_reference)
+def waypoint_reference(t: float, breaks: Sequence[float], coeffs: Sequence[Sequence[Sequence[float]]],
+                       last: int) -> tuple[float, ...]:
+    """The 12 reference signals of a waypoint trajectory at ``t`` [s] (see :meth:`WaypointTrajectory.reference`).
+
+    The four axes x, y, z and yaw are splines on the same ``breaks``, with ``last + 1`` intervals as for
+    :func:`cubic_at`; ``coeffs[a]`` holds axis ``a``'s coefficients.
+    """
+    x = cubic_at(breaks, coeffs[0], last, t)
+    y = cubic_at(breaks, coeffs[1], last, t)
+    z = cubic_at(breaks, coeffs[2], last, t)
+    p = cubic_at(breaks, coeffs[3], last, t)
+    return (x[0], x[1], x[2], y[0], y[1], y[2], z[0], z[1], z[2], p[0], p[1], p[2])
+
+
+KERNELS = (polynomial, cubic_at, mission_reference, waypoint_reference)
 """The trajectory's kernels, callees before callers (what a compiler of the core takes)."""
 
 
@@ -207,8 +221,22 @@ def _floats(values: Sequence[float]) -> list[float]:
     return [float(v) for v in values]
 
 
+def _number(v: float) -> str:
+    """The shortest text that reads back as ``v``: ``repr``, without a trailing ``.0``."""
+    text = repr(v + 0.0)  # -0.0 as 0
+    return text[:-2] if text.endswith(".0") else text
+
+
+_TABLE_COLUMNS = ("t", "x", "y", "z", "psi")
+
+
 class WaypointTrajectory:
     """Reference through user waypoints, at rest (zero velocity and acceleration) at both ends.
+
+    Each axis (x, y, z and yaw) is a C2 cubic spline through its waypoints with two extra knots, in
+    the first and the last interval, whose values make the acceleration vanish at both ends
+    (docs/model.md, "Waypoints"). Before the first time and after the last the reference rests at
+    the first and the last waypoint.
 
     Parameters
     ----------
@@ -228,41 +256,72 @@ class WaypointTrajectory:
         if not all(map(math.isfinite, t)) or any(b <= a for a, b in pairwise(t)):
             raise ValueError(f"WaypointTrajectory: times must be finite and strictly increasing, got {t}")
         axes = {"x": x, "y": y, "z": z, "psi": psi}
-        self._axes = []
+        splines = []
         for name, vals in axes.items():
             v = _floats(vals)
             if len(v) != len(t):
                 raise ValueError(f"WaypointTrajectory: {name} has {len(v)} values, times has {len(t)}")
             if not all(map(math.isfinite, v)):
                 raise ValueError(f"WaypointTrajectory: {name} has a non-finite value: {v}")
-            self._axes.append(_rest_to_rest(t, v))
+            splines.append(_rest_to_rest(t, v))
         self.times = t
-        self.knots = sorted(set(self._axes[0].breaks))
+        self.rows = [tuple(r) for r in zip(t, *(_floats(v) for v in axes.values()), strict=True)]
+        """The waypoints ``(t, x, y, z, psi)``."""
+        self.breaks = splines[0].breaks
+        """The splines' breakpoints [s], shared by the four axes (they depend on the times alone)."""
+        self.coeffs = [s.coeffs for s in splines]
+        """Per axis x, y, z, yaw: the ``(c3, c2, c1, c0)`` of each interval."""
+        self.last = splines[0].last
+        """The index of the splines' last interval."""
+        self.knots = sorted(set(self.breaks))
         self.duration = t[-1]
 
     @classmethod
     def from_table(cls, text: str) -> WaypointTrajectory:
-        """Read a waypoint table: one row ``t x y z psi`` per line (commas or spaces; ``#`` comments)."""
-        rows = []
+        """Read a waypoint table: one row ``t x y z psi`` [s, m, m, m, rad] per line or between semicolons,
+        the numbers separated by spaces or commas; ``#`` starts a comment to the end of its line.
+
+        Raises
+        ------
+        ValueError
+            A row that is not five finite numbers, times that do not increase strictly, or fewer than two
+            rows; the message names the row (counted from 1 among the rows) and its line.
+        """
+        rows: list[list[float]] = []
         for n, line in enumerate(text.splitlines(), start=1):
-            line = line.split("#", 1)[0].strip()
-            if not line:
-                continue
-            parts = line.replace(",", " ").split()
-            if len(parts) != 5:
-                raise ValueError(f"waypoint table line {n}: expected 5 values t x y z psi, got {line!r}")
-            try:
-                rows.append([float(v) for v in parts])
-            except ValueError:
-                raise ValueError(f"waypoint table line {n}: not a number in {line!r}") from None
-        if not rows:
-            raise ValueError("waypoint table is empty")
-        cols = list(zip(*rows, strict=True))
-        return cls(*cols)
+            for part in line.split("#", 1)[0].split(";"):
+                part = part.strip()
+                if not part:
+                    continue
+                at = f"waypoint table row {len(rows) + 1} (line {n})"
+                values = part.replace(",", " ").split()
+                if len(values) != len(_TABLE_COLUMNS):
+                    raise ValueError(f"{at}: expected 5 values t x y z psi, got {part!r}")
+                try:
+                    row = [float(v) for v in values]
+                except ValueError:
+                    raise ValueError(f"{at}: not a number in {part!r}") from None
+                for name, v in zip(_TABLE_COLUMNS, row, strict=True):
+                    if not math.isfinite(v):
+                        raise ValueError(f"{at}: {name} = {v!r} is not a finite number")
+                if rows and not row[0] > rows[-1][0]:
+                    raise ValueError(f"{at}: t = {row[0]!r} s is not after the previous row's {rows[-1][0]!r} s; "
+                                     "times must increase strictly")
+                rows.append(row)
+        if len(rows) < 2:
+            raise ValueError(f"waypoint table has {len(rows)} row{'' if len(rows) == 1 else 's'}; "
+                             "it needs at least 2 (t x y z psi)")
+        return cls(*zip(*rows, strict=True))
+
+    def table(self) -> str:
+        """The waypoints as a table in its compact form, ``t,x,y,z,psi;t,x,y,z,psi...``: one line without
+        spaces, the numbers exact (read back by :meth:`from_table` to the same trajectory), which any
+        host's text field, command line or configuration file carries as it is."""
+        return ";".join(",".join(_number(v) for v in row) for row in self.rows)
 
     def reference(self, t: float) -> tuple[float, ...]:
         """The 12 reference signals at time ``t`` [s] (see :data:`~fmus.core.layout.REFERENCE`)."""
-        return self._axes[0](t) + self._axes[1](t) + self._axes[2](t) + self._axes[3](t)
+        return waypoint_reference(t, self.breaks, self.coeffs, self.last)
 
 
 class Mission:
