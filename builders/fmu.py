@@ -31,17 +31,21 @@ from __future__ import annotations
 
 import hashlib
 import importlib
+import json
 import os
 import shutil
 import sys
 import tempfile
 import warnings
 import zipfile
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 import pythonfmu
 import pythonfmu3
+
+from fmus.variables import BAKED_STARTS
 
 from . import native
 from .errors import BuildError, BuildWarning
@@ -255,7 +259,7 @@ def _load_slave_class(component: Component, resources: Path, entry: str, digest:
 
 
 def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bool = True, fmi: int = 2,
-          platforms: tuple[Platform, ...] | None = None) -> Path:
+          platforms: tuple[Platform, ...] | None = None, starts: Mapping[str, object] | None = None) -> Path:
     """Build one component into ``out_dir/<name>.fmu`` and return its path.
 
     Parameters
@@ -273,6 +277,10 @@ def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bo
     platforms : tuple of Platform, optional
         The platforms to carry binaries for (default :func:`default_platforms`: Linux, and Windows where
         mingw-w64 is installed).
+    starts : mapping, optional
+        Start values to bake in, by parameter name (``{"waypoints": table}``): written to
+        ``resources/starts.json``, which the FMU reads when an instance is made (:data:`fmus.slave.BAKED_STARTS`),
+        and stated in the model description.
 
     Raises
     ------
@@ -300,12 +308,15 @@ def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bo
             resources = Path(tmp) / "resources"
             resources.mkdir()
             entry = _stage(component, package, digest, resources, fmi)
+            if starts:
+                (resources / BAKED_STARTS).write_text(json.dumps(dict(starts), indent=1) + "\n", encoding="utf-8")
             entry_cls = _load_slave_class(component, resources, entry, digest, fmi)
             cls = entry_cls if fmi == 2 else entry_cls.component  # the definition the adapter wraps
+            where = {"instance_name": "build", "resources": str(resources)}
             try:
-                entry_cls(instance_name="build")
-                slave = cls(instance_name="build")
-                outputs, initial = measure(lambda: cls(instance_name="build"))
+                entry_cls(**where)
+                slave = cls(**where)
+                outputs, initial = measure(lambda: cls(**where))
             except Exception as exc:
                 raise BuildError(f"{name}: the slave fails in-process: {type(exc).__name__}: {exc}") from exc
             chosen = default_platforms() if platforms is None else tuple(platforms)
@@ -343,10 +354,12 @@ def platforms_of(fmu: Path) -> list[str]:
         return sorted({n.split("/")[1] for n in zf.namelist() if n.startswith("binaries/") and n.count("/") >= 2})
 
 
-def build_all(names: list[str] | None, out_dir: Path, **kwargs) -> list[Path]:
-    """Build several components (default all); checks every name before building any."""
+def build_all(names: list[str] | None, out_dir: Path, starts: Mapping[str, Mapping[str, object]] | None = None,
+              **kwargs) -> list[Path]:
+    """Build several components (default all), with the start values ``starts[name]`` baked into each
+    (see :func:`build`); checks every name before building any."""
     names = list(names) if names else list(COMPONENTS)
     unknown = [n for n in names if n not in COMPONENTS]
     if unknown:
         raise BuildError(f"unknown component {unknown[0]!r}; known: {', '.join(COMPONENTS)}")
-    return [build(n, out_dir, **kwargs) for n in names]
+    return [build(n, out_dir, starts=(starts or {}).get(n), **kwargs) for n in names]

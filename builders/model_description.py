@@ -141,7 +141,9 @@ def model_description(slave: ComponentSlave, model_identifier: str, digest: str,
     cats = SubElement(root, "LogCategories")
     for name, text in slave.log_categories.items():
         SubElement(cats, "Category", {"name": name, "description": text})
-    SubElement(root, "DefaultExperiment", DEFAULT_EXPERIMENT)
+    stop = slave.experiment_stop()
+    SubElement(root, "DefaultExperiment", DEFAULT_EXPERIMENT if stop is None else
+               {**DEFAULT_EXPERIMENT, "stopTime": _fmt(float(stop))})
     variables = SubElement(root, "ModelVariables")
     for vr, s in enumerate(slave.specs):
         variables.append((_variable if fmi == 2 else _variable3)(vr, s))

@@ -16,7 +16,7 @@ What pythonfmu3 0.3.4's binary needs, besides:
 * messages with the ``debug`` attribute it reads (pythonfmu3's, not pythonfmu's), as they are: FMI
   3.0's logger is no printf format, so ``%`` is not escaped;
 * the references the binary releases when a call raises, taken before (as for pythonfmu 0.7,
-  :func:`fmus.slave.survive_raise`), here of the adapter, the object the binary holds.
+  :func:`fmus.refcounts.survive_raise`), here of the adapter, the object the binary holds.
 """
 
 from __future__ import annotations
@@ -27,7 +27,8 @@ from pythonfmu3 import Fmi3Slave
 from pythonfmu3.enums import Fmi3Status
 from pythonfmu3.fmi3slave import Fmi3StepResult
 
-from .slave import ComponentSlave, survive_raise
+from .refcounts import survive_raise
+from .slave import ComponentSlave
 
 __all__ = ["TIME_VR", "Fmi3Adapter"]
 

@@ -18,22 +18,21 @@ base does the FMI bookkeeping:
   result is finite, and turns any exception into a logged error and a refused step;
 * FMU state: the values *and* the hidden state (plant state, controller integrals, filters,
   estimates, time) are saved, restored and serialised (JSON, float round trip is exact);
-* log messages are escaped for hosts that treat them as printf formats.
+* log messages are escaped for hosts that treat them as printf formats;
+* start values baked in at build time (``quadfmu build --waypoints``) are read from the FMU's own
+  ``resources/starts.json`` when an instance is made (:func:`fmus.variables.with_baked_starts`).
 
 Status mapping (a property of pythonfmu 0.7's C layer, which offers nothing else to Python code):
 a refused or failed step returns ``fmi2Discard`` with an ``fmi2Error`` log message and the
 instance stays usable; an exception (invalid parameter at initialisation, bad ``set_*`` call)
 ends the call with ``fmi2Fatal`` after the message is logged.
 
-That C layer also releases the Python instance, its class and its log queue once when a call
-raises and once more when the instance is freed. Before raising, the slave takes one extra
-reference to each (:func:`survive_raise`), so a host that still calls ``fmi2Terminate`` and
-``fmi2FreeInstance`` afterwards works on live objects instead of crashing.
+Before a call raises, the slave takes the references that C layer releases
+(:func:`fmus.refcounts.survive_raise`).
 """
 
 from __future__ import annotations
 
-import ctypes
 import math
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -43,9 +42,10 @@ from pythonfmu.enums import Fmi2Status
 
 from .core.fields import check_range
 from .core.integrators import not_finite_after_step, rk4, step_failed, substeps
-from .variables import VarSpec
+from .refcounts import survive_raise
+from .variables import VarSpec, with_baked_starts
 
-__all__ = ["ComponentSlave", "non_finite", "survive_raise"]
+__all__ = ["ComponentSlave", "non_finite"]
 
 _PY = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
 _TIME_TOL = 1e-9  # relative tolerance on the communication point
@@ -79,7 +79,7 @@ class ComponentSlave(Fmi2Slave):
 
     # ----------------------------------------------------------------------------- variables
     def _register(self, specs: Sequence[VarSpec]) -> None:
-        self.specs = list(specs)
+        self.specs = with_baked_starts(list(specs), getattr(self, "resources", None), self.instance_name)
         self._values = [s.start if s.start is not None else (0.0 if s.kind == "Real" else 0)
                         for s in self.specs]
         self.vr = {s.name: i for i, s in enumerate(self.specs)}
@@ -108,6 +108,11 @@ class ComponentSlave(Fmi2Slave):
         if any(self.specs[i].kind != "Real" for i in self.outputs):
             raise ValueError(f"{type(self).__name__}: the outputs must all be Real")
         self._lazy: frozenset[int] = frozenset()  # outputs that _refresh recomputes from the current inputs
+
+    def experiment_stop(self) -> float | None:
+        """The stop time [s] its start values call for, which the model description's ``DefaultExperiment``
+        states (``None``: the mission's)."""
+        return None
 
     def lazy_outputs(self, names: Sequence[str]) -> None:
         """Declare the outputs that depend directly on the inputs: :meth:`_refresh` recomputes them."""
@@ -422,13 +427,6 @@ class ComponentSlave(Fmi2Slave):
     def substeps(h: float, max_step: float) -> tuple[int, float]:
         """The internal RK4 steps that cover a communication step ``h`` (:func:`~fmus.core.integrators.substeps`)."""
         return substeps(h, max_step)
-
-
-def survive_raise(slave: Any) -> None:
-    """Take the references that pythonfmu 0.7 (and pythonfmu3 0.3) release when a call raises: the
-    instance the binary holds, its class and its log queue (see the module docstring)."""
-    for obj in (slave, type(slave), slave.log_queue):
-        ctypes.pythonapi.Py_IncRef(ctypes.py_object(obj))
 
 
 def _contiguous(vrs: Sequence[int]) -> tuple[int | None, int]:

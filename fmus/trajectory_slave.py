@@ -24,9 +24,14 @@ class QuadTrajectory(ComponentSlave):
             + parameter_specs(MissionParams, "mission")
             + [VarSpec("waypoints", "String", "parameter",
                        "waypoint table replacing the mission when not empty: one 't x y z psi' row per line "
-                       "(s, m, m, m, rad), rest at both ends", start="", group="option")]
+                       "or between semicolons (s, m, m, m, rad), rest at both ends", start="", group="option")]
         )
         self._o = self.span("output")
+
+    def experiment_stop(self) -> float | None:
+        """The waypoint table's last time [s] when it has one (a table baked in at build time)."""
+        table = str(self.value("waypoints"))
+        return WaypointTrajectory.from_table(table).duration if table.strip() else None
 
     def _configure(self) -> None:
         table = str(self.value("waypoints"))

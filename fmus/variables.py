@@ -4,15 +4,22 @@ core's layouts and parameter dataclasses become them (signals, parameters, ``der
 
 from __future__ import annotations
 
+import dataclasses
+import json
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from .core.fields import describe
 from .core.integrators import MAX_STEP
 from .core.layout import Layout
 
-__all__ = ["VarSpec", "derivative_specs", "max_step_spec", "parameter_specs", "signal_specs", "start_specs"]
+__all__ = ["BAKED_STARTS", "VarSpec", "derivative_specs", "max_step_spec", "parameter_specs", "signal_specs",
+           "start_specs", "with_baked_starts"]
+
+BAKED_STARTS = "starts.json"
+"""The file in an FMU's ``resources`` folder that holds the start values it was built with, by variable name."""
 
 _KINDS = {float: "Real", int: "Integer", bool: "Boolean", str: "String"}
 
@@ -102,3 +109,25 @@ def max_step_spec(default: float = MAX_STEP) -> VarSpec:
     return VarSpec("max_step", "Real", "parameter",
                    "largest internal integration step; a communication step is split into equal RK4 steps (> 0)",
                    start=default, unit="s", min=0.0, gt=True, group="option")
+
+
+def with_baked_starts(specs: list[VarSpec], resources: str | None, instance: str) -> list[VarSpec]:
+    """``specs`` with the start values of :data:`BAKED_STARTS` in the FMU's ``resources`` folder, if it has one.
+
+    Raises
+    ------
+    ValueError
+        The file names a variable that is not a parameter of the value's type (``instance`` is named).
+    """
+    where = Path(resources) / BAKED_STARTS if resources else None
+    if where is None or not where.is_file():
+        return specs
+    index = {s.name: i for i, s in enumerate(specs)}
+    for name, value in json.loads(where.read_text(encoding="utf-8")).items():
+        i = index.get(name)
+        kind = {str: "String", float: "Real", int: "Integer", bool: "Boolean"}.get(type(value))
+        if i is None or specs[i].causality != "parameter" or specs[i].kind != kind:
+            raise ValueError(f"{instance}: resources/{BAKED_STARTS} sets {name} = {value!r}, which is not a "
+                             "parameter of that type")
+        specs[i] = dataclasses.replace(specs[i], start=value)
+    return specs
