@@ -89,7 +89,7 @@ def _read_rows(text: str, header: bool) -> tuple[list[str], list[list[float]]]:
     return columns, [[float(v) for v in line] for line in lines[1 if header else 0:] if line]
 
 
-def run_fmusim(fmusim: Path, fmu: Path, stop: float, step: float, start: dict[str, float] | None = None,
+def run_fmusim(fmusim: Path, fmu: Path, stop: float, step: float, start: dict[str, float | str] | None = None,
                timeout: float = 120.0, env: dict[str, str] | None = None, wrapper: tuple[str, ...] = ()) -> HostRun:
     """Simulate ``fmu`` (co-simulation) in fmusim from 0 to ``stop``, output every ``step``.
 
@@ -101,13 +101,13 @@ def run_fmusim(fmusim: Path, fmu: Path, stop: float, step: float, start: dict[st
         args = [str(fmusim), "--interface-type", "cs", "--logging-on", "--stop-time", repr(stop),
                 "--output-interval", repr(step), "--output-file", str(out)]
         for name, value in (start or {}).items():
-            args += ["--start-value", name, repr(value)]
+            args += ["--start-value", name, value if isinstance(value, str) else repr(value)]
         proc = _run([*wrapper, *args, str(fmu)], timeout, env)
         columns, rows = _read_rows(out.read_text(encoding="utf-8"), True) if out.is_file() else ([], [])
     return HostRun(f"fmusim ({fmusim})", proc.returncode, proc.stdout + proc.stderr, columns, rows)
 
 
-def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: dict[str, float] | None = None,
+def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: dict[str, float | str] | None = None,
                rounds: int = 1, alive: int = 1, timeout: float = 120.0, host: Path | None = None,
                env: dict[str, str] | None = None, platform: Platform = LINUX, preload: Path | None = None) -> HostRun:
     """Run ``fmu`` in the project's C host (``builders/csrc/fmi_host.c``, of the FMU's FMI version).

@@ -10,6 +10,7 @@ from pathlib import Path
 from ..errors import CosimError, UsageError
 from .arguments import input_file, output_file, output_folder
 from .common import EXIT_OK, EXIT_RUN_FAILED, RATE_HELP, fmi_argument, loaded_system
+from .waypoints import TRAJECTORY, read_waypoints, waypoint_argument
 
 __all__ = ["add", "run"]
 
@@ -29,6 +30,7 @@ def add(sub: argparse._SubParsersAction) -> None:
     build.add_argument("--platforms", default=None, metavar="P,P",
                        help="the platforms to carry binaries for, by FMI 2.0 or 3.0 name: linux64, win64 (default: "
                             "linux64, and win64 where mingw-w64 is installed)")
+    waypoint_argument(build, "the trajectory FMU flies (baked in as its default), or the system FMU flies,")
     build.add_argument("--out", type=Path, default=None,
                        help="output folder (default build/fmus); with --system the FMU file (default "
                             "build/<system>.fmu)")
@@ -89,10 +91,17 @@ def _run_components(args: argparse.Namespace) -> int:
     unknown = [n for n in args.names if n not in COMPONENTS]
     if unknown:
         raise UsageError(f"unknown component {unknown[0]!r}; known: {', '.join(COMPONENTS)}")
+    starts = {}
+    if args.waypoints is not None:
+        if args.names and TRAJECTORY not in args.names:
+            raise UsageError(f"--waypoints is baked into the {TRAJECTORY} FMU; the components named "
+                             f"({' '.join(args.names)}) do not take one")
+        table = read_waypoints(input_file(args.waypoints, "--waypoints"))
+        starts[TRAJECTORY] = {"waypoints": table.text}
     platforms = _platforms(args.platforms)
     out = output_folder(args.out or Path("build/fmus"), "--out")
     try:
-        paths = build_all(args.names, out, fmi=args.fmi, platforms=platforms)
+        paths = build_all(args.names, out, starts=starts, fmi=args.fmi, platforms=platforms)
     except BuildError as exc:
         print(f"quadfmu build: error: {exc}", file=sys.stderr)
         return EXIT_RUN_FAILED
@@ -102,6 +111,10 @@ def _run_components(args: argparse.Namespace) -> int:
     print(f"binaries for {', '.join(carried)} in each FMU")
     if platforms is None and WINDOWS.folder(args.fmi) not in carried:
         print(f"the FMUs have no Windows binaries: {native.MINGW_HINT}, then build again")
+    if starts:
+        t = table.trajectory
+        print(f"the {TRAJECTORY} FMU flies the table of {args.waypoints} ({len(t.times)} waypoints, t = {t.times[0]:g} "
+              f"to {t.duration:g} s, its default experiment's stop time) unless its waypoints parameter is set")
     print(runtime_needs(args.names))
     return EXIT_OK
 
@@ -112,6 +125,8 @@ def _run_system(args: argparse.Namespace) -> int:
     if args.names:
         raise UsageError(f"--system builds a whole system; leave out the component names ({' '.join(args.names)})")
     args.system = None if args.system == _MISSION else input_file(Path(args.system), "SYSTEM")
+    if args.waypoints is not None:
+        input_file(args.waypoints, "--waypoints")
     with loaded_system(args) as system:
         out = output_file(args.out or Path("build") / f"{system.name}.fmu", "--out")
         if out.suffix != ".fmu":

@@ -13,6 +13,7 @@ from ..engine.schemes import ALGORITHMS, DEFAULT_ALGORITHM
 from ..errors import CosimError, UsageError
 from ..system.model import System
 from ..system.settings import group_settings
+from .waypoints import fly_waypoints, read_waypoints, waypoint_argument
 
 __all__ = ["EXIT_INTERRUPTED", "EXIT_OK", "EXIT_RUN_FAILED", "EXIT_USAGE", "RATE_HELP", "SYSTEM_PATHS", "apply_rates",
            "exit_code", "fmi_argument", "loaded_system", "report", "run_output_arguments", "system_arguments",
@@ -23,7 +24,7 @@ EXIT_OK, EXIT_RUN_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 RATE_HELP = ("the communication step of one component, a whole multiple of the base step that divides the run "
              "(repeatable; default: the system's, else the base step)")
 
-SYSTEM_PATHS = {"system": ("in", "SYSTEM"), "fmu_dir": ("folder", "--fmu-dir")}
+SYSTEM_PATHS = {"system": ("in", "SYSTEM"), "fmu_dir": ("folder", "--fmu-dir"), "waypoints": ("in", "--waypoints")}
 """The path arguments of :func:`system_arguments`, checked by :func:`cosim.cli.arguments.check_paths`."""
 
 
@@ -66,6 +67,7 @@ def system_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rate", action="append", default=[], metavar="COMP=SECONDS", help=RATE_HELP)
     p.add_argument("--fmu-dir", type=Path, default=None,
                    help="where the project's FMUs are built and cached (default: a user cache folder)")
+    waypoint_argument(p)
     fmi_argument(p)
 
 
@@ -84,8 +86,8 @@ def apply_rates(system: System, items: Sequence[str]) -> None:
 
 @contextmanager
 def loaded_system(args: argparse.Namespace) -> Iterator[System]:
-    """The system of :func:`system_arguments`: the mission's or an SSP's, with ``--fmu``, ``--rate`` and
-    ``--set`` applied; an archive's extracted folder is removed when the block ends.
+    """The system of :func:`system_arguments`: the mission's or an SSP's, with ``--fmu``, ``--rate``,
+    ``--waypoints`` and ``--set`` applied; an archive's extracted folder is removed when the block ends.
 
     Raises
     ------
@@ -97,6 +99,7 @@ def loaded_system(args: argparse.Namespace) -> Iterator[System]:
     from ..system.ssp import read_ssp
 
     extracted = None
+    table = read_waypoints(args.waypoints) if getattr(args, "waypoints", None) is not None else None
     try:
         if args.system is None:
             system = quadrotor_system(default_fmus(args.fmu_dir, report=lambda m: print(m, file=sys.stderr),
@@ -109,6 +112,8 @@ def loaded_system(args: argparse.Namespace) -> Iterator[System]:
                 raise UsageError(f"--fmu {item!r}: expected component=PATH.fmu")
             system = system.with_fmu(comp.strip(), Path(path.strip()))
         apply_rates(system, args.rate)
+        if table is not None:
+            fly_waypoints(system, table, args.set, getattr(args, "stop", None) is not None)
         for comp, values in group_settings(args.set, system.components).items():
             system.components[comp].parameters.update(values)
     except (CosimError, ValueError) as exc:

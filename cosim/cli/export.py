@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ..errors import OptionsError, UsageError
 from .common import EXIT_OK, RATE_HELP, apply_rates, fmi_argument
+from .waypoints import fly_waypoints, read_waypoints, waypoint_argument
 
 __all__ = ["add", "run"]
 
@@ -19,7 +20,9 @@ def add(sub: argparse._SubParsersAction) -> None:
     fmi_argument(exp)
     exp.add_argument("--rate", action="append", default=[], metavar="COMP=SECONDS",
                      help=RATE_HELP + "; written as libcosim's osp:StepSizeHint")
-    exp.set_defaults(func=run, paths={"out": ("file", "OUT"), "fmu_dir": ("folder", "--fmu-dir")})
+    waypoint_argument(exp, "the system flies")
+    exp.set_defaults(func=run, paths={"out": ("file", "OUT"), "fmu_dir": ("folder", "--fmu-dir"),
+                                      "waypoints": ("in", "--waypoints")})
 
 
 def run(args: argparse.Namespace) -> int:
@@ -29,8 +32,11 @@ def run(args: argparse.Namespace) -> int:
     from ..quadrotor.system import quadrotor_system
     from ..system.ssp import write_ssp
 
+    table = read_waypoints(args.waypoints) if args.waypoints is not None else None
     system = quadrotor_system(default_fmus(args.fmu_dir, report=lambda m: print(m, file=sys.stderr), fmi=args.fmi))
     apply_rates(system, args.rate)
+    if table is not None:
+        fly_waypoints(system, table, (), stop_given=False)
     try:
         grid_of(system, RunOptions())  # rates that cannot run are refused before the file is written
     except OptionsError as exc:

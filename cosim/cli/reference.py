@@ -10,11 +10,12 @@ from fmus.core.closed_loop import ClosedLoop
 from fmus.core.fields import with_changes
 from fmus.core.integrators import IVP_METHODS
 from fmus.core.params import COMPONENT_PARAMETERS, ControllerParams, MissionParams, PlantParams
-from fmus.core.trajectory import Mission, WaypointTrajectory
+from fmus.core.trajectory import Mission
 
 from ..errors import CosimError, UsageError
 from ..system.settings import group_settings
 from .common import exit_code, report, run_output_arguments
+from .waypoints import read_waypoints, waypoint_argument
 
 __all__ = ["add", "build_loop", "run"]
 
@@ -29,8 +30,7 @@ def add(sub: argparse._SubParsersAction) -> None:
     ref.add_argument("--stop", type=float, default=None, help="end time [s] (default: the mission's)")
     ref.add_argument("--set", action="append", default=[], metavar="COMP.PARAM=VALUE",
                      help="set a parameter of plant, controller or trajectory (repeatable)")
-    ref.add_argument("--waypoints", type=Path, default=None,
-                     help="fly through a waypoint table (rows: t x y z psi) instead of the mission")
+    waypoint_argument(ref)
     run_output_arguments(ref, Path("results/reference"))
     ref.set_defaults(func=run, paths={"out": ("folder", "--out"), "waypoints": ("in", "--waypoints")})
 
@@ -51,11 +51,7 @@ def build_loop(settings: Sequence[str], waypoints: Path | None) -> ClosedLoop:
             return ClosedLoop(plant, ctrl, Mission(with_changes(MissionParams(), groups["trajectory"])))
         if groups["trajectory"]:
             raise UsageError("--waypoints replaces the mission: trajectory.* settings do not apply")
-        try:
-            text = Path(waypoints).read_text(encoding="utf-8")
-        except OSError as exc:
-            raise UsageError(f"--waypoints {waypoints}: cannot read the file ({exc.strerror})") from None
-        return ClosedLoop(plant, ctrl, WaypointTrajectory.from_table(text))
+        return ClosedLoop(plant, ctrl, read_waypoints(waypoints).trajectory)
     except UsageError:
         raise
     except (CosimError, KeyError, ValueError) as exc:

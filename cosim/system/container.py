@@ -11,7 +11,9 @@ line break).
 
 What it refuses, with the reason: a system with an algebraic loop (the container does not iterate),
 component rates (it steps every FMU at its own step), connections that convert units or carry a
-linear transformation (it copies values unchanged), and any problem :func:`check_system` finds.
+linear transformation (it copies values unchanged), String start values with spaces or line breaks (its
+configuration holds one value per line, and it counts an array's elements by the spaces), and any
+problem :func:`check_system` finds.
 """
 
 from __future__ import annotations
@@ -113,6 +115,11 @@ def container_plan(system: System, step: float | None = None, outputs: Sequence[
         if scale is not None and not scale.identity:
             raise ContainerError(f"connection {c} converts its value ({scale.text}): the container copies values "
                                  "unchanged; connect variables of the same unit")
+    for name, par, value in _changed_parameters(system, mds):
+        if isinstance(value, str) and any(c.isspace() for c in value):
+            raise ContainerError(f"{name}.{par} = {value[:60]!r}{'...' if len(value) > 60 else ''}: the container "
+                                 "carries String start values without spaces or line breaks only (a waypoint table "
+                                 "can be written t,x,y,z,psi;t,x,y,z,psi...)")
     return ContainerPlan(mds, step_order(system, mds), _outputs(system, mds, outputs), float(h))
 
 
