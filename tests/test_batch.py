@@ -12,6 +12,7 @@ import math
 import random
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,10 +24,14 @@ from cosim.quadrotor.checks import PARAMETER_BOUNDS
 from cosim.sweeps.runs import columns, sweep
 from fmus.core import controller, plant, rotation, wind
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
-from fmus.core.trajectory import Mission
+from fmus.core.trajectory import Mission, WaypointTrajectory
 
 pytest.importorskip("numba")
 
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+FIGURE_EIGHT = (EXAMPLES / "waypoints" / "figure_eight.txt").read_text(encoding="utf-8")
+TWO_ROWS = (EXAMPLES / "waypoints" / "two_rows.txt").read_text(encoding="utf-8")
 VEHICLES = [
     {},
     {"plant.m": "0.2"},  # diverges: tilt beyond 80 deg at 11.84 s
@@ -39,6 +44,9 @@ VEHICLES = [
     {"wind.turbulence_W20": "7.72", "wind.seed": "3", "wind.airspeed": "5"},  # light turbulence
     {"wind.mean_x": "2", "wind.gust_start": "4", "wind.gust_length": "2", "wind.gust_y": "-3", "wind.mean_z": "0.5",
      "wind.turbulence_W20": "15.4", "wind.seed": "11", "controller.Gamma1": "0"},  # wind, gust, moderate turbulence
+    {"trajectory.waypoints": FIGURE_EIGHT},  # the first 12 s of it: the climb, a third of the eight
+    {"trajectory.waypoints": TWO_ROWS, "trajectory.climb_height": "9", "plant.m": "1.2", "wind.turbulence_W20": "7.72",
+     "wind.seed": "5"},  # the table, not the mission's parameters, flies; in turbulence
 ]
 
 
@@ -66,6 +74,7 @@ def _twin(record):
 def test_the_compiled_kernels_return_the_cores_bits(kernels):
     """Each compiled kernel against the Python function it was compiled from, on random valid inputs."""
     rng = random.Random(3)
+    eight = WaypointTrajectory.from_table(FIGURE_EIGHT)
     for mode in ("rms", "mean", "per_rotor"):
         pp = PlantParams(m=rng.uniform(0.5, 1.5), A1c=rng.uniform(0, 3), flap_omega=mode, flap_on=mode != "mean")
         cp = ControllerParams(c1=rng.uniform(1, 5), K_ux=rng.uniform(0.2, 2), Ixx=rng.uniform(1e-3, 3e-3))
@@ -86,6 +95,8 @@ def test_the_compiled_kernels_return_the_cores_bits(kernels):
             assert kernels.trajectory_mission_reference(
                 t, _twin(mission.geometry), np.array(c.breaks), np.array(c.coeffs), c.last, np.array(a.breaks),
                 np.array(a.coeffs), a.last) == ref
+            assert kernels.trajectory_waypoint_reference(t, np.array(eight.breaks), np.array(eight.coeffs),
+                                                         eight.last) == eight.reference(t)
             code, value, held = controller.hold(cc, list(x), ref)
             compiled_hold = kernels.controller_hold(cc_, x, np.array(ref))
             assert compiled_hold[:2] == (code, value) and tuple(compiled_hold[2]) == held.values()
@@ -139,7 +150,8 @@ def test_each_vehicle_equals_its_fmu_route_run(built_fmus, tmp_path):
         results[engine] = table(res.runs)
     statuses = [r["status"] for r in results["fmu"]]
     assert statuses == ["completed", "diverged", "discarded", "completed", "completed", "refused", "completed",
-                        "diverged", "completed", "completed"], [r["message"] for r in results["fmu"]]
+                        "diverged", "completed", "completed", "completed", "completed"], [
+        r["message"] for r in results["fmu"]]
     worst = 0.0
     for a, b in zip(results["fmu"], results["batch"], strict=True):
         assert (a["status"], a["message"]) == (b["status"], b["message"])
@@ -161,7 +173,7 @@ def test_the_command_line_refuses_what_the_batch_engine_cannot_fly(built_fmus, t
         ("--fmu", f"plant={built_fmus['plant']}"): "without --fmu: use --engine fmu",
         ("--rate", "controller=0.002"): "without --rate: use --engine fmu",
         ("--algorithm", "jacobi"): "runs gauss-seidel only, not jacobi: use --engine fmu",
-        ("--set", "trajectory.waypoints=0 0 0 0 0"): "cannot set trajectory.waypoints: use --engine fmu",
+        ("--set", "plant.omega1=100"): "cannot set plant.omega1: use --engine fmu",
         ("--keep-results",): "without --keep-results: use --engine fmu",
         ("--stop", "0.1005"): "not a whole number of steps",
     }

@@ -141,14 +141,14 @@ def fly_vehicles(vehicles: Sequence[Mapping[str, object]], start: float, step: f
         f = fleet
         missions, tix = f.missions()
         fits = len(missions) * (steps + 1) * N_REF * 8 <= TABLE_BYTES
-        m = [a[missions] for a in (f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al)]
+        m = [a[missions] for a in (f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al, f.wb, f.wcf, f.wl)]
         table = np.empty((len(missions), steps + 1, N_REF) if fits else (0, 1, N_REF))
         grid = (float(start), float(step))
 
         def loop(table: np.ndarray) -> tuple:
-            return (f.pc, f.cc, f.wc, f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al, table, tix, f.xp0, f.xc0, f.nsp,
-                    f.nsc, *grid, int(steps), bound, float(max_tilt_deg), float(box), status, kend, detail, metrics,
-                    rows)
+            return (f.pc, f.cc, f.wc, f.geo, f.cb, f.ccf, f.cl, f.ab, f.acf, f.al, f.wb, f.wcf, f.wl, table, tix,
+                    f.xp0, f.xc0, f.nsp, f.nsc, *grid, int(steps), bound, float(max_tilt_deg), float(box), status, kend,
+                    detail, metrics, rows)
 
         with compiling(notify):  # an empty span compiles each entry point for these types, and flies nothing
             reference_tables(0, 0, *m, *grid, table)

@@ -4,7 +4,8 @@ A vehicle is a mapping ``{"comp.param": value}`` over the four components of the
 ``plant``, ``controller``, ``trajectory`` and ``wind``, with the values as the FMUs take them (text or
 numbers). :func:`supports` tells what the batch engine can vary: every field of the four
 parameter classes, each component's ``max_step`` and the ``<state>_start`` values of the plant and
-the controller; not the trajectory's ``waypoints``.
+the controller, and the trajectory's ``waypoints`` table (a vehicle flies it instead of the mission,
+as the FMU does).
 
 :class:`Fleet` holds the arrays :func:`cosim.batch.kernel.fly` reads, one row per vehicle, built
 from the same parameter classes and the same ``constants`` functions as the FMUs
@@ -26,7 +27,7 @@ from fmus.core.fields import field_names, with_changes
 from fmus.core.integrators import MAX_STEP, not_finite_after_step, step_failed, substeps
 from fmus.core.layout import CONTROLLER_STATE, PLANT_OUTPUTS, PLANT_STATE
 from fmus.core.params import ControllerParams, MissionParams, PlantParams
-from fmus.core.trajectory import Mission
+from fmus.core.trajectory import Mission, WaypointTrajectory
 from fmus.core.wind import WindParams
 
 from ..errors import FMI_STATUS, FmiError
@@ -48,12 +49,15 @@ from .kernel import (
     VALUE,
 )
 
-__all__ = ["COLUMNS", "Fleet", "summaries", "supports"]
+__all__ = ["COLUMNS", "NO_WAYPOINTS", "Fleet", "summaries", "supports"]
 
 _CLASSES = {"plant": PlantParams, "controller": ControllerParams, "trajectory": MissionParams, "wind": WindParams}
 _STATES = {"plant": PLANT_STATE, "controller": CONTROLLER_STATE}
 _INTERVALS = 5  # of an s-curve spline, at most
 _DEFAULTS = {c: cls() for c, cls in _CLASSES.items()}
+_WAYPOINTS = "waypoints"  # the trajectory's table: a vehicle with one flies it, not the mission
+NO_WAYPOINTS = -1
+"""``wl`` of a vehicle that flies the mission."""
 
 COLUMNS = tuple(prefix + n for prefix, layout in ROW_PARTS.values() for n in layout.names)
 """The watched outputs of the default system in the order of a run's sample (the rows of ``rows``)."""
@@ -65,7 +69,7 @@ def supports(name: str) -> bool:
     comp, _, par = name.partition(".")
     if comp not in _CLASSES:
         return False
-    if par in field_names(_CLASSES[comp]):
+    if par in field_names(_CLASSES[comp]) or (comp, par) == ("trajectory", _WAYPOINTS):
         return True
     return comp in _STATES and (par == "max_step" or (par.endswith("_start")
                                                        and par.removesuffix("_start") in _STATES[comp].names))
@@ -83,7 +87,8 @@ def _component(comp: str, values: Mapping[str, object], made: dict[tuple, dict],
     cls = _CLASSES[comp]
     fields = field_names(cls)
     changes = {k: (str(v).lower() if isinstance(v, bool) else str(v)) for k, v in values.items() if k in fields}
-    key = (comp, tuple(sorted(changes.items())))
+    table = str(values.get(_WAYPOINTS, "")) if comp == "trajectory" else ""
+    key = (comp, tuple(sorted(changes.items())), table)
     part = made.get(key)
     if part is None:
         params = with_changes(_DEFAULTS[comp], changes)
@@ -94,13 +99,38 @@ def _component(comp: str, values: Mapping[str, object], made: dict[tuple, dict],
         elif comp == "wind":
             part = {"wc": wind.constants(params, h).values()}
         else:
-            mission = Mission(params)
-            part = {"geo": mission.geometry.values()}
-            for prefix, spline in (("c", mission.climb_spline), ("a", mission.angle_spline)):
-                b, c, last = _spline_rows(spline, _INTERVALS)
-                part.update({f"{prefix}b": b, f"{prefix}cf": c, f"{prefix}l": last})
+            part = _trajectory(params, table)
         made[key] = part
     return part
+
+
+def _trajectory(params: MissionParams, table: str) -> dict[str, object]:
+    """The trajectory's part of a vehicle's rows: the mission's splines, and the waypoint table's when it has one
+    (the mission's rows are then the default's, unread)."""
+    waypoints = WaypointTrajectory.from_table(table) if table.strip() else None
+    mission = Mission(params if waypoints is None else _DEFAULTS["trajectory"])
+    part: dict[str, object] = {"geo": mission.geometry.values()}
+    for prefix, spline in (("c", mission.climb_spline), ("a", mission.angle_spline)):
+        b, c, last = _spline_rows(spline, _INTERVALS)
+        part.update({f"{prefix}b": b, f"{prefix}cf": c, f"{prefix}l": last})
+    if waypoints is None:
+        part.update(wb=[], wcf=[], wl=NO_WAYPOINTS)
+    else:
+        part.update(wb=waypoints.breaks, wcf=waypoints.coeffs, wl=waypoints.last)
+    return part
+
+
+def _padded(breaks: list[list[float]], coeffs: list[list[list[tuple]]]) -> tuple[np.ndarray, np.ndarray]:
+    """The waypoint splines of every vehicle in arrays of one width: breaks repeated at the end, zero
+    coefficients beyond the last interval (never read: :func:`~fmus.core.trajectory.cubic_at` stops at it)."""
+    width = max([len(b) - 1 for b in breaks] + [1])
+    wb = np.array([b + [b[-1] if b else 0.0] * (width + 1 - len(b)) for b in breaks], dtype=np.float64)
+    wcf = np.zeros((len(coeffs), 4, width, 4))
+    for i, axes in enumerate(coeffs):
+        for a, rows in enumerate(axes):
+            if rows:
+                wcf[i, a, :len(rows)] = rows
+    return wb.reshape(len(breaks), width + 1), wcf
 
 
 @dataclass
@@ -117,6 +147,9 @@ class Fleet:
     ab: np.ndarray
     acf: np.ndarray
     al: np.ndarray
+    wb: np.ndarray
+    wcf: np.ndarray
+    wl: np.ndarray
     xp0: np.ndarray
     xc0: np.ndarray
     nsp: np.ndarray
@@ -149,15 +182,18 @@ class Fleet:
                 rows[key].append([float(split[comp].get(f"{s}_start", 0.0)) for s in _STATES[comp].names])
             for comp, key in (("plant", "nsp"), ("controller", "nsc")):
                 rows[key].append(substeps(h, float(split[comp].get("max_step", MAX_STEP)))[0])
-        ints = {"cl", "al", "nsp", "nsc"}
-        return cls(**{k: np.asarray(v, dtype=np.int64 if k in ints else np.float64) for k, v in rows.items()})
+        ints = {"cl", "al", "wl", "nsp", "nsc"}
+        wb, wcf = _padded(rows.pop("wb"), rows.pop("wcf"))
+        return cls(wb=wb, wcf=wcf, **{k: np.asarray(v, dtype=np.int64 if k in ints else np.float64)
+                                      for k, v in rows.items()})
 
 
     def missions(self) -> tuple[np.ndarray, np.ndarray]:
         """The first vehicle of each distinct mission, and each vehicle's index among those."""
         n = self.geo.shape[0]
         keys = np.concatenate([a.reshape(n, -1).astype(np.float64) for a in
-                               (self.geo, self.cb, self.ccf, self.cl, self.ab, self.acf, self.al)], axis=1)
+                               (self.geo, self.cb, self.ccf, self.cl, self.ab, self.acf, self.al, self.wb,
+                                self.wcf, self.wl)], axis=1)
         _, first, index = np.unique(keys, axis=0, return_index=True, return_inverse=True)
         return first, index.reshape(n).astype(np.int64)
 

@@ -49,7 +49,7 @@ plant_hold, plant_rates, plant_rates_at, plant_diagnostics_at = (_K.plant_hold, 
                                                                  _K.plant_diagnostics_at)
 controller_hold_at, controller_hold_from = _K.controller_hold_at, _K.controller_hold_from
 controller_rates, controller_outputs = _K.controller_law_rates, _K.controller_law_outputs
-mission_reference = _K.trajectory_mission_reference
+mission_reference, waypoint_reference = _K.trajectory_mission_reference, _K.trajectory_waypoint_reference
 mission_sample, extremes, initial_tally = _K.mission_mission_sample, _K.mission_extremes, _K.mission_initial_tally
 wind_initial, wind_advance, wind_velocity = _K.wind_initial_state, _K.wind_advance, _K.wind_velocity
 
@@ -257,15 +257,23 @@ def _extent(xp):
 
 
 @numba.njit(**INNER)
-def _reference(k, t, table, ix, g, cb, ccf, cl, ab, acf, al):
-    """The trajectory's outputs after ``k`` steps: from the table row, or computed at ``t``."""
-    if table.shape[0]:
-        return _table_row(table, ix, k)
+def _trajectory(t, g, cb, ccf, cl, ab, acf, al, wb, wcf, wl):
+    """The trajectory's outputs at ``t``: of the waypoint table when it has one (``wl >= 0``), else of the mission."""
+    if wl >= 0:
+        return waypoint_reference(t, wb, wcf, wl)
     return mission_reference(t, g, cb, ccf, cl, ab, acf, al)
 
 
+@numba.njit(**INNER)
+def _reference(k, t, table, ix, g, cb, ccf, cl, ab, acf, al, wb, wcf, wl):
+    """The trajectory's outputs after ``k`` steps: from the table row, or computed at ``t``."""
+    if table.shape[0]:
+        return _table_row(table, ix, k)
+    return _trajectory(t, g, cb, ccf, cl, ab, acf, al, wb, wcf, wl)
+
+
 @numba.njit(nogil=True, **JIT)
-def reference_tables(lo, hi, geo, cb, ccf, cl, ab, acf, al, t0, h, out):
+def reference_tables(lo, hi, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, t0, h, out):
     """The trajectory's outputs of missions ``lo`` to ``hi - 1`` (rows of the arguments) at the grid's points,
     into ``out[m]``: row ``k + 1`` is the reference at ``(t0 + k*h) + h``, the time its FMU is given at the end
     of step ``k``. Runs without the GIL, so that threads may share the missions."""
@@ -273,21 +281,21 @@ def reference_tables(lo, hi, geo, cb, ccf, cl, ab, acf, al, t0, h, out):
         g = _geometry(to_fixed_tuple(geo[m], N_GEOMETRY))
         for k in range(out.shape[1]):
             t = t0 if k == 0 else (t0 + (k - 1) * h) + h
-            _load(mission_reference(t, g, cb[m], ccf[m], cl[m], ab[m], acf[m], al[m]), out[m, k])
+            _load(_trajectory(t, g, cb[m], ccf[m], cl[m], ab[m], acf[m], al[m], wb[m], wcf[m], wl[m]), out[m, k])
 
 
 @numba.njit(**INNER)
-def _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
-             tilt_limit, box, status, kend, detail, metrics, rows):
+def _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, table, tix, xp0, xc0, nsp, nsc, t0, h,
+             nsteps, cos_bound, tilt_limit, box, status, kend, detail, metrics, rows):
     # the constants as records, which the kernels read for free (an array row would be loaded whole at each call)
     cp_ = _plant_constants(to_fixed_tuple(pc[i], N_PLANT))
     cc_ = _controller_constants(to_fixed_tuple(cc[i], N_CONTROLLER))
     wc_ = _wind_constants(to_fixed_tuple(wc[i], N_WIND))
     g, ix = _geometry(to_fixed_tuple(geo[i], N_GEOMETRY)), tix[i]
-    cb_, ccf_, cl_, ab_, acf_, al_ = cb[i], ccf[i], cl[i], ab[i], acf[i], al[i]
+    cb_, ccf_, cl_, ab_, acf_, al_, wb_, wcf_, wl_ = cb[i], ccf[i], cl[i], ab[i], acf[i], al[i], wb[i], wcf[i], wl[i]
     xp, xc = to_fixed_tuple(xp0[i], N_PSTATE), to_fixed_tuple(xc0[i], N_CSTATE)
     tally = initial_tally()
-    ref = _reference(0, t0, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_)
+    ref = _reference(0, t0, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_, wb_, wcf_, wl_)
     ws = wind_initial(wc_)
     wv = wind_velocity(wc_, t0, ws)
     s = trig(xp[_PHI], xp[_THETA], xp[_PSI])  # the attitude's sines and cosines, shared by all evaluated at xp
@@ -324,7 +332,7 @@ def _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0,
         if k == nsteps:
             break
         # the macro step from t: trajectory, wind, plant, controller
-        ref = _reference(k + 1, t + h, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_)
+        ref = _reference(k + 1, t + h, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_, wb_, wcf_, wl_)
         ws = wind_advance(wc_, ws, k + 1)
         wv = wind_velocity(wc_, t + h, ws)
         w1, w2, w3, w4 = y[_W1], y[_W2], y[_W3], y[_W4]
@@ -371,13 +379,15 @@ def _row(row, ref, wv, xp, dg, der, y, dxc):
 
 
 @numba.njit(nogil=True, **JIT)
-def fly(lo, hi, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
-        tilt_limit, box, status, kend, detail, metrics, rows):
+def fly(lo, hi, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps,
+        cos_bound, tilt_limit, box, status, kend, detail, metrics, rows):
     """Fly vehicles ``lo`` to ``hi - 1`` of the arrays (one per row) from ``t0`` over ``nsteps`` steps of ``h`` [s].
 
     Parameters are per vehicle: the plant's, the controller's and the wind's constants (``pc``, ``cc``, ``wc``), the
     mission's geometry and splines (``geo``; climb and angle breaks, coefficients and last
-    interval), the initial states and the RK4 sub-steps per communication step of each component.
+    interval), the waypoint splines (``wb`` breaks, ``wcf`` coefficients per axis, ``wl`` last interval, -1
+    for a vehicle that flies the mission), the initial states and the RK4 sub-steps per communication step of
+    each component.
     ``table`` holds the reference of each distinct mission at every grid point (:func:`reference_tables`)
     and ``tix`` each vehicle's row of it; an empty table has the reference computed in the loop.
     ``cos_bound`` and ``tilt_limit`` [deg] are the tilt guard's, ``box`` [m] the box guard's.
@@ -387,5 +397,5 @@ def fly(lo, hi, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0,
     Runs without the GIL, so that threads may share the vehicles (:func:`cosim.batch.engine.fly_vehicles`).
     """
     for i in range(lo, hi):
-        _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps, cos_bound,
-                 tilt_limit, box, status, kend, detail, metrics, rows)
+        _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, table, tix, xp0, xc0, nsp, nsc, t0, h,
+                 nsteps, cos_bound, tilt_limit, box, status, kend, detail, metrics, rows)

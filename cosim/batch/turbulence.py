@@ -19,11 +19,9 @@ __all__ = ["hover_monte_carlo", "hover_vehicle"]
 
 
 def hover_vehicle(height: float = 4.0, duration: float = 300.0) -> dict[str, object]:
-    """The batch engine's values of a vehicle that hovers at ``height`` [m] for ``duration`` [s]: the mission
-    reduced to its hover (a climb and a circle of a nanometre, the plant started there)."""
-    return {"plant.z_start": height, "trajectory.z0": height, "trajectory.climb_height": 1e-9,
-            "trajectory.climb_time": 1.0, "trajectory.climb_ramp": 0.5, "trajectory.circle_radius": 1e-9,
-            "trajectory.circle_time": 1.0, "trajectory.circle_ramp": 0.5, "trajectory.hover_time": duration - 2.0}
+    """The batch engine's values of a vehicle that hovers at ``height`` [m] for ``duration`` [s]: a waypoint table
+    of two rows at that height, the plant started there."""
+    return {"plant.z_start": height, "trajectory.waypoints": f"0 0 0 {height!r} 0; {duration!r} 0 0 {height!r} 0"}
 
 
 def hover_monte_carlo(p: WindParams, seeds: Sequence[int], duration: float = 300.0, step: float = 1e-3,
