@@ -160,7 +160,9 @@ def test_each_vehicle_equals_its_fmu_route_run(built_fmus, tmp_path):
             assert (va == "") == (vb == ""), (k, va, vb)
             if va:
                 x, y = float(va), float(vb)
-                assert abs(x - y) <= 1e-9 * max(abs(x), abs(y)), (a["index"], k, x, y)
+                # relative, and absolute for the yaw error, which rounding alone makes (1e-18 rad): in turbulence
+                # the wind FMU's filters are those of each step passed, which differ from h in the last bits
+                assert abs(x - y) <= 1e-9 * max(abs(x), abs(y)) + 1e-15, (a["index"], k, x, y)
                 worst = max(worst, abs(x - y) / max(abs(x), abs(y), 1e-300))
     print(f"largest relative difference from the FMU route: {worst:.3g}")
 

@@ -88,6 +88,18 @@ def test_each_algorithm_delays_a_direct_feedthrough_by_exactly_its_own_delay(tmp
     assert [t for t, _ in comps["src"].steps()] == [k * 0.1 for k in range(5)]  # t0 + k*h, never accumulated
 
 
+def test_each_step_ends_exactly_on_the_next_grid_point(tmp_path):
+    """The step passed is ``t_{k+1} - t_k`` of the grid ``t_k = t0 + k*h``, so that ``t + h`` is the next point to
+    the bit, as fmusim steps: an FMU that compares ``t + h`` with its own clock (Reference-FMUs' Roberts does, to
+    1e-5 s, against internal steps of 1e-6 s) then takes the internal steps fmusim's run takes. With the nominal
+    step, 0.1, ``t + h`` misses the next point in about a third of the steps."""
+    comps = instantiated(counter(), follower())
+    execute(comps, LINK, tmp_path, 3.0, 0.1, output_interval=0.1)
+    steps = comps["src"].steps()
+    assert [t + h for t, h in steps] == [(k + 1) * 0.1 for k in range(30)]
+    assert sum(h != 0.1 for _, h in steps) > 0 and sum(t + 0.1 != (k + 1) * 0.1 for k, (t, _) in enumerate(steps)) > 5
+
+
 @pytest.mark.parametrize(("algorithm", "z", "sampled"), [
     # the slow follower samples its input when it steps (k = 0, 3, 6) and holds its output until its step ends
     ("gauss-seidel", [0, 0, 0, 1, 1, 1, 4, 4, 4, 7], [1, 4, 7]),
@@ -406,7 +418,7 @@ def test_a_discard_at_the_smallest_step_stays_an_error(tmp_path):
     assert s["message"] == "p: fakeDoStep returned discard at t = 0 s: cannot step at all"
 
 
-def test_an_array_sized_by_a_structural_parameter_is_noted_and_refused_where_it_is_named(tmp_path):
+def test_an_array_whose_structural_parameter_has_no_value_is_noted_and_refused_where_it_is_named(tmp_path):
     from types import SimpleNamespace
 
     sized = Var("ys", "output", "Float64", None, dimensions=[SimpleNamespace(start=None, valueReference=7)])
@@ -414,7 +426,7 @@ def test_an_array_sized_by_a_structural_parameter_is_noted_and_refused_where_it_
     system = System("s", {"c": Component("c", comp.path)}, [], 0.0, 1.0, 0.1)
     notes = [str(p) for p in check_system(system, {"c": comp.md}) if p.level == "note"]
     assert notes == ["note: c.ys: not recorded: it is an FMI 3.0 array whose dimensions ((value reference 7)) are "
-                     "set by a structural parameter; only arrays of fixed dimensions are supported"]
+                     "set by a structural parameter without a usable value"]
     comps = instantiated(comp)
     wiring = Wiring.of(system, {"c": comp.md})
     assert Plan(system, comps, None, wiring.scales).recorded_columns == ["c.y"]  # left out by default

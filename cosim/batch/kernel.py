@@ -7,7 +7,9 @@ with nothing allocated per step. The scheme is :class:`cosim.engine.gauss_seidel
 in the default system's dependency order (``t_k = t0 + k*h``):
 
 1. the trajectory publishes its reference at ``t_k + h``, the wind advances its filters over the
-   step and gives the wind at ``t_k + h``;
+   step and gives the wind at ``t_k + h``; the plant and the controller step over ``t_{k+1} - t_k``,
+   as the FMU route passes the step (the wind's filters keep the constants of ``h``, which the wind
+   FMU's differ from in the last bits at most);
 2. the plant integrates over ``[t_k, t_k + h]`` with the rotor speeds of the controller's last
    outputs and that wind held (its RK4 sub-steps), then gives its state and diagnostics;
 3. the controller takes that state and the new reference, integrates its own state over the same
@@ -275,12 +277,13 @@ def _reference(k, t, table, ix, g, cb, ccf, cl, ab, acf, al, wb, wcf, wl):
 @numba.njit(nogil=True, **JIT)
 def reference_tables(lo, hi, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, t0, h, out):
     """The trajectory's outputs of missions ``lo`` to ``hi - 1`` (rows of the arguments) at the grid's points,
-    into ``out[m]``: row ``k + 1`` is the reference at ``(t0 + k*h) + h``, the time its FMU is given at the end
-    of step ``k``. Runs without the GIL, so that threads may share the missions."""
+    into ``out[m]``: row ``k`` is the reference at ``t0 + k*h``, the time its FMU reaches at the end of step
+    ``k - 1`` (``t + h`` with the step the FMU route passes, :func:`cosim.engine.schedule.span`). Runs without
+    the GIL, so that threads may share the missions."""
     for m in range(lo, hi):
         g = _geometry(to_fixed_tuple(geo[m], N_GEOMETRY))
         for k in range(out.shape[1]):
-            t = t0 if k == 0 else (t0 + (k - 1) * h) + h
+            t = t0 + k * h
             _load(_trajectory(t, g, cb[m], ccf[m], cl[m], ab[m], acf[m], al[m], wb[m], wcf[m], wl[m]), out[m, k])
 
 
@@ -331,14 +334,17 @@ def _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, table, t
             break
         if k == nsteps:
             break
-        # the macro step from t: trajectory, wind, plant, controller
-        ref = _reference(k + 1, t + h, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_, wb_, wcf_, wl_)
+        # the macro step from t: trajectory, wind, plant, controller, over the grid points' difference as the
+        # FMU route passes it (cosim.engine.schedule.span)
+        tn = t0 + (k + 1) * h
+        hk = tn - t  # t + hk is tn to the bit
+        ref = _reference(k + 1, tn, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_, wb_, wcf_, wl_)
         ws = wind_advance(wc_, ws, k + 1)
-        wv = wind_velocity(wc_, t + h, ws)
+        wv = wind_velocity(wc_, tn, ws)
         w1, w2, w3, w4 = y[_W1], y[_W2], y[_W3], y[_W4]
         wx, wy, wz = wv
         hdp = plant_hold(cp_, w1, w2, w3, w4, wx, wy, wz)
-        xp = _plant_step(cp_, hdp, xp, h, nsp[i], R)
+        xp = _plant_step(cp_, hdp, xp, hk, nsp[i], R)
         s = trig(xp[_PHI], xp[_THETA], xp[_PSI])
         R = matrix(s)
         dg = plant_diagnostics_at(cp_, xp, w1, w2, w3, w4, wx, wy, wz, R)
@@ -351,7 +357,7 @@ def _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, table, t
         else:  # the plant's is of the apparent velocity; the controller measures the ground velocity
             code, value, hd = controller_hold_at(cc_, xp, ref, s)
         if code == 0:
-            code, value, xc = _controller_step(cc_, hd, xc, h, nsc[i])
+            code, value, xc = _controller_step(cc_, hd, xc, hk, nsc[i])
         if code:
             end = SINGULAR
             detail[i, SINGULAR_CODE] = code

@@ -27,7 +27,7 @@ from typing import Any, Protocol
 
 from ..errors import FmiError, OptionsError
 from .grid import Grid
-from .schedule import Entry, Scheme
+from .schedule import Entry, Scheme, span
 from .stepcontrol import StepControl, StepStats, error_norm
 
 __all__ = ["Algorithm", "FixedStep", "Outputs", "Stateful", "StepDoubling", "algorithm_for", "refusals",
@@ -158,12 +158,13 @@ class StepDoubling:
         try:
             while True:
                 try:
-                    step(t, m * q)
+                    g = self.grid
+                    step(t, span(g.start, q, j, m))
                     full = self._outputs.connected()
                     self._roll_back(saved, outputs)
                     half = m // 2
-                    step(t, half * q)
-                    step(self.grid.start + (j + half) * q, (m - half) * q)
+                    step(t, span(g.start, q, j, half))
+                    step(g.time(j + half), span(g.start, q, j + half, m - half))
                 except FmiError as exc:  # an FMU could not complete the step: try it shorter, down to the least
                     if exc.status != "discard" or m <= c.n_min:
                         raise
@@ -209,4 +210,4 @@ def algorithm_for(grid: Grid, scheme: Scheme, entries: list[Entry], components: 
     """The algorithm that steps ``entries`` (in ``scheme``'s calling order) over ``grid``."""
     if grid.control is not None:
         return StepDoubling(grid, scheme.single_rate(entries), components, outputs)
-    return FixedStep(grid, scheme.macro_step(entries, grid.step))
+    return FixedStep(grid, scheme.macro_step(entries, grid.step, grid.start))

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from .schedule import Entry, MacroStep, Scheme, SingleStep
+from .schedule import Entry, MacroStep, Scheme, SingleStep, span
 
 __all__ = ["GaussSeidel"]
 
@@ -48,15 +48,15 @@ class GaussSeidel(Scheme):
 
         return step
 
-    def multi_rate(self, entries: list[Entry], h: float) -> MacroStep:
-        rated = [(e.pull, e.advance, e.get, e.every, e.every * h, e.settle) for e in entries]
-        slow = [(get, m) for _, _, get, m, _, _ in rated if m > 1]
+    def multi_rate(self, entries: list[Entry], h: float, start: float) -> MacroStep:
+        rated = [(e.pull, e.advance, e.get, e.every, e.settle) for e in entries]
+        slow = [(get, m) for _, _, get, m, _ in rated if m > 1]
 
         def step(k: int, t: float) -> None:
-            for pull, advance, get, m, hm, settle in rated:
+            for pull, advance, get, m, settle in rated:
                 if k % m == 0:
                     pull()
-                    advance(t, hm)
+                    advance(t, span(start, h, k, m))
                     if m == 1:
                         get()
                         if settle is not None:

@@ -7,7 +7,7 @@ them. Each connection carries a delay of one step, which breaks an algebraic loo
 
 from __future__ import annotations
 
-from .schedule import Entry, MacroStep, Scheme, SingleStep
+from .schedule import Entry, MacroStep, Scheme, SingleStep, span
 
 __all__ = ["Jacobi"]
 
@@ -31,16 +31,16 @@ class Jacobi(Scheme):
 
         return step
 
-    def multi_rate(self, entries: list[Entry], h: float) -> MacroStep:
-        rated = [(e.pull, e.advance, e.get, e.every, e.every * h) for e in entries]
-        gets = [(get, m) for _, _, get, m, _ in rated]
+    def multi_rate(self, entries: list[Entry], h: float, start: float) -> MacroStep:
+        rated = [(e.pull, e.advance, e.get, e.every) for e in entries]
+        gets = [(get, m) for _, _, get, m in rated]
 
         def step(k: int, t: float) -> None:
             due = [e for e in rated if k % e[3] == 0]
             for e in due:
                 e[0]()
             for e in due:
-                e[1](t, e[4])
+                e[1](t, span(start, h, k, e[3]))
             for get, m in gets:  # every output at the end of its component's step
                 if (k + 1) % m == 0:
                     get()

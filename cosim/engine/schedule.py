@@ -12,6 +12,10 @@ macro step from the entries. The algorithms are one module each (:mod:`cosim.eng
 * **Multi-rate**: a component steps at the base steps ``k`` that ``every`` divides, over
   ``every * h``, taking its inputs then (sample); its outputs are read when its step ends and stay
   as they are until its next step ends (hold), never ahead of time.
+* **Step sizes** are the differences of the grid's points, ``t_{k+m} - t_k`` with ``t_k = t0 + k*h``
+  (:func:`span`), not ``m*h``: an FMU that computes its next communication point as ``t + h`` then
+  lands on the grid's point as closely as floating point allows, and takes the internal steps it would
+  take in fmusim, which steps the same way.
 """
 
 from __future__ import annotations
@@ -19,10 +23,15 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, ClassVar, NamedTuple
 
-__all__ = ["Entry", "MacroStep", "Scheme", "SingleStep"]
+__all__ = ["Entry", "MacroStep", "Scheme", "SingleStep", "span"]
 
 SingleStep = Callable[[float, float], None]  # step(t, h): every component over h from t [s]
 MacroStep = Callable[[int, float], None]  # step(k, t): every component over base step k from t [s], at its rate
+
+
+def span(start: float, h: float, k: int, m: int = 1) -> float:
+    """The step from grid point ``k`` to ``k + m`` of the grid ``start + k*h`` [s], as the points' difference."""
+    return (start + (k + m) * h) - (start + k * h)
 
 
 class Entry(NamedTuple):
@@ -62,14 +71,15 @@ class Scheme:
         """``step(t, h)``: every component over one step ``h`` from ``t`` [s], in calling order."""
         raise NotImplementedError
 
-    def multi_rate(self, entries: list[Entry], h: float) -> MacroStep:
-        """``step(k, t)``: every component over the base step ``k`` from ``t`` [s], each at its rate."""
+    def multi_rate(self, entries: list[Entry], h: float, start: float) -> MacroStep:
+        """``step(k, t)``: every component over the base step ``k`` from ``t`` [s], each at its rate, on the grid
+        ``start + k*h`` (its steps the :func:`span` of its points)."""
         raise NotImplementedError
 
-    def macro_step(self, entries: list[Entry], h: float) -> MacroStep:
-        """``step(k, t)`` over base steps of ``h`` [s]: :meth:`single_rate` when every component steps at
-        the base rate, else :meth:`multi_rate`."""
+    def macro_step(self, entries: list[Entry], h: float, start: float = 0.0) -> MacroStep:
+        """``step(k, t)`` over base steps of ``h`` [s] from ``start``: :meth:`single_rate` when every component
+        steps at the base rate, else :meth:`multi_rate`."""
         if all(e.every == 1 for e in entries):
             single = self.single_rate(entries)
-            return lambda k, t: single(t, h)
-        return self.multi_rate(entries, h)
+            return lambda k, t: single(t, span(start, h, k))
+        return self.multi_rate(entries, h, start)
