@@ -120,7 +120,8 @@ def _rewrite(src: Path, dst: Path, edit) -> Path:
     (lambda n, d: d.replace(b'fmiVersion="2.0"', b'fmiVersion="1.0"') if n == "modelDescription.xml" else d,
      "FMI 1.0 is not supported; only FMI 2.0 and 3.0 co-simulation FMUs are"),
     (lambda n, d: d.replace(b"<CoSimulation", b"<ModelExchange") if n == "modelDescription.xml" else d,
-     "a model-exchange FMU; only co-simulation FMUs are supported"),
+     "has no Co-Simulation interface (its model description declares Model Exchange); the master runs "
+     "Co-Simulation FMUs only"),
     (lambda n, d: None if n.startswith("binaries/") else d,
      "no binary for this platform (binaries/linux64/QuadPlant.so is missing)"),
     (lambda n, d: None if n == "modelDescription.xml" else d, "not an FMU (no modelDescription.xml in the archive)"),

@@ -56,7 +56,8 @@ def run_output_arguments(p: argparse.ArgumentParser, out: Path) -> None:
 
 def system_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments that choose and change a system (shared by simulate and sweep)."""
-    p.add_argument("system", nargs="?", type=Path, help="an .ssp archive or .ssd file (default: the mission)")
+    p.add_argument("system", nargs="?", type=Path,
+                   help="an .ssp archive, an .ssd file or one .fmu alone (default: the mission)")
     p.add_argument("--stop", type=float, default=None, help="end time [s] (default: the system's)")
     p.add_argument("--step", type=float, default=None, help="communication step [s] (default: the system's)")
     p.add_argument("--algorithm", default=DEFAULT_ALGORITHM, choices=tuple(ALGORITHMS))
@@ -96,7 +97,7 @@ def loaded_system(args: argparse.Namespace) -> Iterator[System]:
     """
     from ..quadrotor.build import default_fmus
     from ..quadrotor.system import quadrotor_system
-    from ..system.ssp import read_ssp
+    from ..system.lone import read_system
 
     extracted = None
     table = read_waypoints(args.waypoints) if getattr(args, "waypoints", None) is not None else None
@@ -105,7 +106,7 @@ def loaded_system(args: argparse.Namespace) -> Iterator[System]:
             system = quadrotor_system(default_fmus(args.fmu_dir, report=lambda m: print(m, file=sys.stderr),
                                                    fmi=args.fmi), with_parameters=False)
         else:
-            system, extracted = read_ssp(args.system)
+            system, extracted = read_system(args.system)
         for item in args.fmu:
             comp, sep, path = item.partition("=")
             if not sep or not comp or not path:

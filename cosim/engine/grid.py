@@ -91,7 +91,9 @@ def grid_of(system: System, options: RunOptions) -> Grid:
     stop = options.stop if options.stop is not None else system.stop
     step = options.step if options.step is not None else system.step
     if stop is None or step is None:
-        raise OptionsError("the system gives no stop time or step; pass them")
+        missing = [(what, flag) for what, flag, v in (("stop time", "stop", stop), ("step", "step", step)) if v is None]
+        raise OptionsError(f"system {system.name!r} gives no {' or '.join(w for w, _ in missing)}; pass "
+                           + " and ".join(f"--{f} (RunOptions.{f})" for _, f in missing))
     if options.tolerance is not None:
         return _controlled_grid(system, options, stop, step)
     n, every = time_grid(system.start, stop, step, output_interval(system, options, step))

@@ -21,7 +21,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import FmiError, OptionsError, SessionError, SystemCheckError
-from ..fmi import FmuComponent, LogRouter, open_fmu
+from ..fmi import FmuComponent, LogRouter, inspect_fmu, open_fmu
+from ..fmi.structural import resolve, structural_values
 from ..system.checks import parameter_problems, structure_problems
 from ..system.model import System
 from .algorithms import refusals
@@ -65,9 +66,10 @@ class Session:
         except BaseException:
             self.close()
             raise
-        self.mds = {name: c.md for name, c in self.comps.items()}
-        self._structure = structure_problems(system, self.mds)  # the same for every run
-        self._wiring: Wiring | None = None
+        self._raw = {name: c.md for name, c in self.comps.items()}  # as read: arrays may be sized by parameters
+        self._sized: dict[str, Any] | None = None  # the structural values the components' dimensions follow
+        self._sizing_problems: list = []
+        self._size(system)
         self.runs = 0
         self._live = False  # the instances of the last run are still there, to be reset
         self._usable = True
@@ -76,6 +78,23 @@ class Session:
     def usable(self) -> bool:
         """Whether another run may follow (see the module docstring)."""
         return self._usable
+
+    def _size(self, system: System) -> None:
+        """Fix the dimensions of the arrays that structural parameters size from ``system``'s values
+        (:func:`~cosim.fmi.structural.resolve`); the checks and the wiring follow them. Nothing changes
+        when the values are those of the last call."""
+        sized = {name: structural_values(self.comps[name].variables, system.components[name].parameters)
+                 for name in self._raw}
+        if sized == self._sized:
+            return
+        self._sized, self._sizing_problems = sized, []
+        for name, comp in self.comps.items():
+            md, problems = resolve(self._raw[name], system.components[name].parameters, name)
+            comp.adopt(md)
+            self._sizing_problems += problems
+        self.mds = {name: c.md for name, c in self.comps.items()}
+        self._structure = structure_problems(system, self.mds)  # the same for every run of these dimensions
+        self._wiring: Wiring | None = None
 
     def with_parameters(self, settings: Mapping[str, Any]) -> System:
         """The session's system with ``{"comp.param": value}`` set on top of its own parameters.
@@ -106,6 +125,7 @@ class Session:
                                "again (a fatal status or a hung step); load the system again")
         options = options or RunOptions()
         system = self.with_parameters(settings or {})
+        self._size(system)
         grid = grid_of(system, options.check())
         if self._wiring is None:
             self._wiring = Wiring.of(self.system, self.mds)
@@ -113,7 +133,7 @@ class Session:
         refused = refusals(scheme_of(options.algorithm), grid, self.comps)  # what the algorithm needs of the FMUs
         if refused:
             raise OptionsError("; ".join(refused))
-        problems = self._structure + parameter_problems(system, self.mds)
+        problems = self._sizing_problems + self._structure + parameter_problems(system, self.mds)
         for check in options.checks:  # a model's own rules, e.g. its parameter classes' bounds
             problems += check(system, self.mds)
         errors = [p for p in problems if p.level == "error"]
@@ -189,6 +209,8 @@ def simulate(system: System, out_dir: Path, options: RunOptions | None = None) -
         A step or stop time that does not fit.
     """
     options = options or RunOptions()
+    for name, comp in system.components.items():  # an FMU that cannot be used, before a word on the options
+        inspect_fmu(name, comp.source)
     grid_of(system, options.check())  # bad options are refused before any FMU is loaded
     with Session(system, policy="instantiate") as session:
         return session.run(out_dir, options)

@@ -12,6 +12,7 @@ from typing import Any
 
 from ..errors import LoopNotConverged, OptionsError, RunEnded
 from ..fmi.kinds import transfer_type
+from ..fmi.structural import structural_values
 from ..system.checks import coerce_value, real_scale
 from ..system.graph import Loop, init_order, loops, step_order
 from ..system.model import Connection, System
@@ -66,9 +67,13 @@ def initialise(system: System, comps: dict[str, Any], wiring: Wiring, start: flo
     RunEnded
         A loop that did not converge (status ``failed``).
     """
-    for name, comp in system.components.items():
+    for name, comp in system.components.items():  # structural parameters first, in Configuration Mode
+        variables = comps[name].variables
+        structural = structural_values(variables, comp.parameters)
+        comps[name].configure({p: coerce_value(variables[p], v) for p, v in structural.items()})
         for pname, value in comp.parameters.items():
-            comps[name].set_value(pname, coerce_value(comps[name].variables[pname], value))
+            if pname not in structural:
+                comps[name].set_value(pname, coerce_value(variables[pname], value))
     for c in comps.values():
         c.setup(start, stop)
     solved = []

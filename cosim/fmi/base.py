@@ -26,7 +26,7 @@ from __future__ import annotations
 import ctypes
 import functools
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from ctypes import byref, c_int, c_void_p
 from pathlib import Path
 from typing import Any, ClassVar
@@ -252,6 +252,18 @@ class FmuComponent:
         self._instantiated, self._initialized = True, False
         self.check(f"{self.FMI}Reset", status)
         self.time = 0.0
+
+    def configure(self, values: Mapping[str, Any]) -> None:
+        """Set structural parameters (FMI 3.0, :meth:`cosim.fmi.fmi3.Fmi3Component.configure`); FMI 2.0 has none."""
+        if values:
+            raise FmiError(self.name, f"{self.FMI}Set", 3, self.time, f"{', '.join(values)}: FMI 2.0 has no "
+                           "structural parameters")
+
+    def adopt(self, md: Any) -> None:
+        """Take ``md`` as the model description: the same FMU's, with the dimensions of its arrays fixed
+        (:func:`cosim.fmi.structural.resolve`)."""
+        self.md = md
+        self.variables = {v.name: v for v in md.modelVariables}
 
     def exit_initialization(self) -> None:
         """Leave initialisation mode."""

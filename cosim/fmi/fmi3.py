@@ -7,9 +7,10 @@ What FMI 3.0 has of its own:
   ``Enumeration``). Where an FMU's type is the engine's buffer type (Float64, Int32) a port calls
   the FMU on that buffer directly, as for FMI 2.0; otherwise it converts
   (:class:`cosim.fmi.ports.ConvertingPort`). Arrays of fixed dimensions move element by element and
-  are recorded one column per element; arrays sized by structural parameters, Clock variables, and
-  connections or settings of Binary variables and String arrays are refused by the checks
-  (:func:`cosim.fmi.kinds.unsupported`).
+  are recorded one column per element. Arrays sized by structural parameters have their dimensions
+  fixed from the parameters' values (:mod:`cosim.fmi.structural`), which :meth:`Fmi3Component.configure`
+  sets in Configuration Mode before any other. Clock variables, and connections or settings of Binary
+  variables and String arrays, are refused by the checks (:func:`cosim.fmi.kinds.unsupported`).
 * **Messages.** FMI 3.0's logger gets no instance name, and its messages are not printf formats:
   each instance has a callback of its own that appends to its messages.
 * **Stepping.** ``fmi3DoStep`` is called with ``noSetFMUStatePriorToCurrentPoint`` true (false when
@@ -22,6 +23,7 @@ What FMI 3.0 has of its own:
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from ctypes import POINTER, byref, c_bool, c_char_p, c_double, c_int, c_size_t, c_uint32, c_void_p
 from typing import Any, ClassVar
 
@@ -76,6 +78,7 @@ class Fmi3Component(FmuComponent):
                                                POINTER(c_uint32), c_size_t, c_void_p, fmi3LogMessageCallback,
                                                fmi3IntermediateUpdateCallback)),
         "EnterInitializationMode": (c_int, (c_void_p, c_bool, c_double, c_double, c_bool, c_double)),
+        "EnterConfigurationMode": (c_int, (c_void_p,)), "ExitConfigurationMode": (c_int, (c_void_p,)),
         "DoStep": (c_int, (c_void_p, c_double, c_double, c_bool, POINTER(c_bool), POINTER(c_bool), POINTER(c_bool),
                            POINTER(c_double))),
     }
@@ -97,6 +100,15 @@ class Fmi3Component(FmuComponent):
 
     def _route_messages(self, router: Any) -> None:
         pass  # the instance's own callback keeps delivering to its messages
+
+    def configure(self, values: Mapping[str, Any]) -> None:
+        """Set structural parameters in Configuration Mode, before any other value (none: nothing is called)."""
+        if not values:
+            return
+        self._call("EnterConfigurationMode")
+        for name, value in values.items():
+            self.set_value(name, value)
+        self._call("ExitConfigurationMode")
 
     def setup(self, start: float, stop: float | None) -> None:
         """``fmi3EnterInitializationMode`` with the start and stop time (no tolerance)."""

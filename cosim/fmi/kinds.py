@@ -8,7 +8,8 @@ fifth kind that is recorded (as hex) but not connected. fmpy's model description
 
 An FMI 3.0 variable may be an array of fixed dimensions (:func:`shape`); its elements are named
 as FMI 3.0's structured naming convention writes them, row-major and from 1: ``y[1]``, ``y[2]``,
-``A[1,2]`` (:func:`element_names`). Dimensions set by a structural parameter are refused.
+``A[1,2]`` (:func:`element_names`). Dimensions set by a structural parameter are fixed from its value
+before a run (:mod:`cosim.fmi.structural`); one that is still open is unsupported.
 """
 
 from __future__ import annotations
@@ -65,8 +66,8 @@ def _dimensions(var: Any) -> str:
 def unrecordable(var: Any) -> str:
     """Why the engine cannot read or record ``var``, in words; empty when it can."""
     if _structural(var):
-        return (f"an FMI 3.0 array whose dimensions ({_dimensions(var)}) are set by a structural parameter; "
-                "only arrays of fixed dimensions are supported")
+        return (f"an FMI 3.0 array whose dimensions ({_dimensions(var)}) are set by a structural parameter "
+                "without a usable value")
     if var.type == "Clock":
         return "an FMI 3.0 Clock variable, which has no value to read"
     return ""

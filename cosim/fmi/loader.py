@@ -24,6 +24,8 @@ from .fmi3 import Fmi3Component
 __all__ = ["inspect_fmu", "open_fmu", "runs_python"]
 
 VERSIONS = ("2.0", "3.0")
+_INTERFACES = (("modelExchange", "Model Exchange"), ("coSimulation", "Co-Simulation"),
+               ("scheduledExecution", "Scheduled Execution"))
 
 
 def runs_python(path: Path) -> bool:
@@ -65,9 +67,10 @@ def inspect_fmu(name: str, path: Path) -> Any:
         if "modelDescription.xml" not in names:
             raise FmuLoadError(f"{where}: not an FMU (no modelDescription.xml in the archive)")
         try:
-            version = ElementTree.fromstring(zf.read("modelDescription.xml")).get("fmiVersion")
+            root = ElementTree.fromstring(zf.read("modelDescription.xml"))
         except ElementTree.ParseError as exc:
             raise FmuLoadError(f"{where}: modelDescription.xml cannot be read: {exc}") from None
+        version = root.get("fmiVersion")
     if version not in VERSIONS:
         raise FmuLoadError(f"{where}: FMI {version} is not supported; only FMI 2.0 and 3.0 co-simulation FMUs are")
     try:
@@ -75,12 +78,27 @@ def inspect_fmu(name: str, path: Path) -> Any:
     except Exception as exc:
         raise FmuLoadError(f"{where}: modelDescription.xml cannot be read: {exc}") from None
     if md.coSimulation is None:
-        raise FmuLoadError(f"{where}: a model-exchange FMU; only co-simulation FMUs are supported")
+        has = [label for attr, label in _INTERFACES if getattr(md, attr, None) is not None]
+        raise FmuLoadError(f"{where}: has no Co-Simulation interface (its model description declares "
+                           f"{' and '.join(has) or 'no interface'}); the master runs Co-Simulation FMUs only")
+    if version == "3.0":
+        _unsigned_bounds(md, root)
     folder = platform_tuple if version == "3.0" else platform
     binary = f"binaries/{folder}/{md.coSimulation.modelIdentifier}{sharedLibraryExtension}"
     if binary not in names:
         raise FmuLoadError(f"{where}: no binary for this platform ({binary} is missing)")
     return md
+
+
+def _unsigned_bounds(md: Any, root: ElementTree.Element) -> None:
+    """The ``min`` and ``max`` of FMI 3.0 unsigned integers, which fmpy 0.3 does not read (it reads them for
+    ``Float*`` and ``Int*`` only), from the model description's elements."""
+    unsigned = {e.get("name"): e for e in root.iterfind("ModelVariables/*") if e.tag.startswith("UInt")}
+    for v in md.modelVariables:
+        e = unsigned.get(v.name)
+        if e is not None:
+            v.min = v.min if v.min is not None else e.get("min")
+            v.max = v.max if v.max is not None else e.get("max")
 
 
 def open_fmu(name: str, path: Path) -> FmuComponent:

@@ -137,8 +137,10 @@ def structure_problems(system: System, mds: dict[str, Any]) -> list[Problem]:
     for name, vars_ in variables.items():
         for v in vars_.values():
             if v.causality == "input" and (name, v.name) not in drivers:
-                problems.append(Problem("warning", name, v.name,
-                                        f"input not connected; it keeps its start value {v.start}"))
+                given = system.components[name].parameters if name in system.components else {}
+                held = (f"the value the system sets, {given[v.name]}" if v.name in given
+                        else f"its start value {v.start}")
+                problems.append(Problem("warning", name, v.name, f"input not connected; it keeps {held}"))
             elif v.causality == "output" and (why := unrecordable(v)):
                 problems.append(Problem("note", name, v.name, f"not recorded: it is {why}"))
     if not any(p.level == "error" for p in problems):
@@ -172,7 +174,7 @@ def _settable(variables: dict[str, Any], comp: str, pname: str) -> tuple[Any, Pr
     v = variables.get(pname)
     if v is None:
         return None, Problem("error", comp, pname, "no such parameter")
-    if v.causality not in ("parameter", "input"):
+    if v.causality not in ("parameter", "structuralParameter", "input"):
         return None, Problem("error", comp, pname, f"cannot be set: its causality is {v.causality}")
     return v, None
 

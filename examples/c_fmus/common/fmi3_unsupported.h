@@ -2,7 +2,8 @@
  * FMI 3.0 hosts such as fmpy look up every function when they load a binary, so all of them must exist.
  * An FMU that implements a group defines its macro before including this file:
  * TEST_FMU3_HAS_TYPES (Float32, Int32, Boolean and String get and set), TEST_FMU3_HAS_WIDTHS (the other
- * integer widths and Binary, get and set), TEST_FMU3_HAS_STATE (FMU state), TEST_FMU3_HAS_RESET (fmi3Reset). */
+ * integer widths and Binary, get and set), TEST_FMU3_HAS_STATE (FMU state), TEST_FMU3_HAS_RESET (fmi3Reset),
+ * TEST_FMU3_HAS_CONFIGURATION (entering and leaving Configuration Mode). */
 #ifndef TEST_FMU3_UNSUPPORTED_H
 #define TEST_FMU3_UNSUPPORTED_H
 
@@ -56,8 +57,10 @@ fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, f
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size, fmi3FMUState* FMUState) { return fmi3Error; }
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns, const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity) { return fmi3Error; }
 fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns, const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity) { return fmi3Error; }
+#ifndef TEST_FMU3_HAS_CONFIGURATION
 fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) { return fmi3Error; }
 fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) { return fmi3Error; }
+#endif
 fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[]) { return fmi3Error; }
 fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[], fmi3IntervalQualifier qualifiers[]) { return fmi3Error; }
 fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Float64 shifts[]) { return fmi3Error; }
