@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import FmiError, OptionsError, SessionError, SystemCheckError
-from ..fmi import FmuComponent, LogRouter, inspect_fmu, open_fmu
+from ..fmi import FmuComponent, LogRouter, open_fmu
 from ..fmi.structural import resolve, structural_values
 from ..system.checks import parameter_problems, structure_problems
 from ..system.model import System
@@ -209,9 +209,9 @@ def simulate(system: System, out_dir: Path, options: RunOptions | None = None) -
         A step or stop time that does not fit.
     """
     options = options or RunOptions()
-    for name, comp in system.components.items():  # an FMU that cannot be used, before a word on the options
-        inspect_fmu(name, comp.source)
-    grid_of(system, options.check())  # bad options are refused before any FMU is loaded
+    # the FMU files are read (an FMU that cannot be used is refused before a word on the options), then bad
+    # options are refused before any binary is loaded
     with Session(system, policy="instantiate") as session:
+        grid_of(system, options.check())
         return session.run(out_dir, options)
 
