@@ -29,7 +29,8 @@ def compact(table: Path) -> str:
     return WaypointTrajectory.from_table(table.read_text(encoding="utf-8")).table()
 
 
-# The co-simulation at 1 ms against the reference run (RK4 at 1 ms, itself 1e-11 m from DOP853 on the eight):
+# The co-simulation at 1 ms against the reference run (RK4, here at 2 ms, which is 1e-11 m from DOP853 on the eight,
+# as at 1 ms, in half the time):
 # measured 2.5e-5 m on the figure-eight (in z, at the end of its 5 s climb) and 2.3e-5 m on the two rows (in z,
 # x and y under 4e-7 m); the bound leaves a factor 4.
 ACCURACY = 1e-4  # m
@@ -54,7 +55,7 @@ def fly(kind: str, table: Path, out: Path, *extra: str) -> dict:
 @pytest.mark.parametrize("table", [EIGHT, TWO], ids=["figure-eight", "two-rows"])
 def test_a_table_flown_through_the_fmus_agrees_with_the_reference_run(table, built_fmus, tmp_path):
     fmus = fly("simulate", table, tmp_path / "fmus", "--fmu-dir", str(built_fmus["plant"].parent))
-    ref = fly("reference", table, tmp_path / "reference")
+    ref = fly("reference", table, tmp_path / "reference", "--step", "0.002")
     end = WaypointTrajectory.from_table(table.read_text()).duration
     assert fmus["status"] == "completed" and fmus["t_end"] == end == ref["t_end"]  # the table's last time
     (t, pos), (t_ref, pos_ref) = positions(tmp_path / "fmus"), positions(tmp_path / "reference")
