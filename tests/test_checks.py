@@ -156,3 +156,17 @@ def test_an_array_parameter_takes_its_values_separated_by_spaces_or_commas():
     var.max = 2.0
     with pytest.raises(ValueError, match=r"value 3\.0 is invalid: expected <= 2"):
         coerce_value(var, "1 2 3")
+
+
+def test_a_swapped_in_fmu_without_a_connected_variable_is_refused_naming_the_connection(built_fmus, tmp_path):
+    """It used to end in a StopIteration from the wiring, which took every connection's ends to exist."""
+    from cosim import RunOptions, SystemCheckError, simulate
+
+    other = _rewrite(built_fmus["controller"], tmp_path / "controller.fmu", lambda n, d: d.replace(
+        b'name="xddot_d"', b'name="xddot_wanted"') if n == "modelDescription.xml" else d)
+    with pytest.raises(SystemCheckError) as found:
+        simulate(default_system(built_fmus).with_fmu("controller", other), tmp_path / "run",
+                 RunOptions(stop=0.01, step=1e-3))
+    assert "error: controller.xddot_d: no such variable (destination of connection trajectory.xddot_d -> " \
+           "controller.xddot_d)" in [str(p) for p in found.value.problems]
+    assert not (tmp_path / "run" / "results.csv").exists()

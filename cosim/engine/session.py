@@ -127,18 +127,18 @@ class Session:
         system = self.with_parameters(settings or {})
         self._size(system)
         grid = grid_of(system, options.check())
+        problems = self._sizing_problems + self._structure + parameter_problems(system, self.mds)
+        for check in options.checks:  # a model's own rules, e.g. its parameter classes' bounds
+            problems += check(system, self.mds)
+        errors = [p for p in problems if p.level == "error"]
+        if errors:  # before the wiring, which takes every connection's ends to exist
+            raise SystemCheckError(errors)
         if self._wiring is None:
             self._wiring = Wiring.of(self.system, self.mds)
         self._wiring.check_rates(grid.rates)
         refused = refusals(scheme_of(options.algorithm), grid, self.comps)  # what the algorithm needs of the FMUs
         if refused:
             raise OptionsError("; ".join(refused))
-        problems = self._sizing_problems + self._structure + parameter_problems(system, self.mds)
-        for check in options.checks:  # a model's own rules, e.g. its parameter classes' bounds
-            problems += check(system, self.mds)
-        errors = [p for p in problems if p.level == "error"]
-        if errors:
-            raise SystemCheckError(errors)
         warnings = [str(p) for p in problems if p.level == "warning"]
         notes = [str(p) for p in problems if p.level == "note"]
         if options.report is not None:
