@@ -248,7 +248,7 @@ class _Beyond:
 
     name = "beyond"
 
-    def attach(self, columns):
+    def attach(self, columns, drivers):
         index = columns.index("src.y")
 
         class Watch:

@@ -218,3 +218,23 @@ def test_the_non_finite_guard_covers_outputs_that_are_not_recorded(built_fmus, c
 def test_observers_names_may_not_clash(built_fmus, tmp_path):
     with pytest.raises(ValueError, match="observer names"):
         simulate(default_system(built_fmus), tmp_path, RunOptions(stop=0.01, step=1e-3, observers=(MISSION, MISSION)))
+
+
+def test_the_rotor_metrics_are_the_squared_speeds_the_plant_gets(built_fmus, c_fmus, tmp_path):
+    """Read from what drives plant.omega1..4: here a motor model between the controller and the plant, whose
+    lagging speeds the metrics follow, not the controller's commands; without it, the controller's speeds, whose
+    squares are its omega_sq to rounding (what the metrics read before, from the controller's omega_sq)."""
+    every_step = RunOptions(stop=2.0, step=1e-3, output_interval=1e-3, observers=(MISSION,))
+    for name, system, source in (("motor", _with_motor(built_fmus, c_fmus["motor"], 0.01), "motor.omega"),
+                                 ("direct", default_system(built_fmus), "controller.omega")):
+        s = simulate(system, tmp_path / name, every_step)
+        names, data = read_csv(tmp_path / name / "results.csv")
+        squares = np.column_stack([data[:, names.index(f"{source}{k}")] ** 2 for k in range(1, 5)])
+        m = s["mission"]
+        assert m["rotor_speed_sq_min_rpm2"] == pytest.approx(squares.min(), rel=1e-10)  # results.csv: 12 digits
+        assert m["rotor_speed_sq_max_rpm2"] == pytest.approx(squares.max(), rel=1e-10)
+        mixer = np.column_stack([data[:, names.index(f"controller.omega_sq{k}")] for k in range(1, 5)])
+        if name == "direct":
+            assert m["rotor_speed_sq_min_rpm2"] == pytest.approx(mixer.min(), rel=1e-10)
+        else:  # the motor lags: the plant gets other speeds than the controller asks
+            assert m["rotor_speed_sq_max_rpm2"] != pytest.approx(mixer.max(), rel=1e-6), (m, mixer.max())

@@ -143,3 +143,18 @@ def test_the_tracking_errors_are_measured_from_the_reference_and_the_plant_whate
     own = MissionMetrics(["controller.e_x", "controller.e_z"])
     own.update(0.0, [-0.125, 0.25])
     assert own.summary()["max_abs_error"] == {"x": 0.125, "z": 0.25}
+
+
+def test_the_rotor_speeds_are_read_through_what_drives_the_plant_and_its_conversion():
+    from cosim.quadrotor.mission import MissionMetrics
+
+    names = ["plant.x", "motor.w1", "motor.w2", "motor.w3", "motor.w4"]  # speeds in rad/s, converted to rpm
+    rpm = 30.0 / math.pi
+    drivers = {f"plant.omega{k}": (f"motor.w{k}", rpm, 0.0) for k in range(1, 5)}
+    m = MissionMetrics(names, drivers=drivers)
+    m.update(0.0, [0.0, 100.0, 110.0, 120.0, 130.0])
+    m.update(0.001, [0.0, 90.0, 110.0, 120.0, 140.0])
+    out = m.summary()
+    assert out["rotor_speed_sq_min_rpm2"] == pytest.approx((90.0 * rpm) ** 2, rel=1e-15)
+    assert out["rotor_speed_sq_max_rpm2"] == pytest.approx((140.0 * rpm) ** 2, rel=1e-15)
+    assert MissionMetrics(names).summary()["rotor_speed_sq_min_rpm2"] is None  # nothing drives the plant's rotors

@@ -88,7 +88,6 @@ N_PSTATE, N_CSTATE, N_REF = len(PLANT_STATE), len(CONTROLLER_STATE), len(REFEREN
 _X, _Y, _Z, _PHI, _THETA, _PSI = PLANT_STATE.indices("x", "y", "z", "phi", "theta", "psi")
 _ALPHA, _CLIPPED = PLANT_OUTPUTS.indices("alpha", "clipped")
 _W1, _W2, _W3, _W4 = CONTROLLER_OUTPUTS.indices("omega1", "omega2", "omega3", "omega4")
-_SQ1, _SQ2, _SQ3, _SQ4 = CONTROLLER_OUTPUTS.indices("omega_sq1", "omega_sq2", "omega_sq3", "omega_sq4")
 _SAT = CONTROLLER_OUTPUTS.index["saturated"]
 _X_D, _Y_D, _Z_D, _PSI_D = REFERENCE.indices("x_d", "y_d", "z_d", "psi_d")
 _NAN_Y = (math.nan,) * len(CONTROLLER_OUTPUTS)
@@ -323,7 +322,8 @@ def _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, table, t
             _row(rows[i], ref, wv, xp, dg, der, y, dxc)
             end = NON_FINITE
             break
-        lo, hi = extremes(y[_SQ1], y[_SQ2], y[_SQ3], y[_SQ4])
+        # the squared rotor speeds the plant gets: the controller's outputs, as MissionMetrics reads them
+        lo, hi = extremes(y[_W1] * y[_W1], y[_W2] * y[_W2], y[_W3] * y[_W3], y[_W4] * y[_W4])
         clip = y[_SAT] if not dg[_CLIPPED] > y[_SAT] else dg[_CLIPPED]  # max(saturated, clipped)
         # the tracking errors from the reference and the plant, as MissionMetrics measures them
         guard, value, tally = mission_sample(tally, ref[_X_D] - xp[_X], ref[_Y_D] - xp[_Y], ref[_Z_D] - xp[_Z],

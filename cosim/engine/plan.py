@@ -112,6 +112,10 @@ class Plan:
         self._connected_views = [(self.out[src]["Real"].view, j) for src, j in self._connected]
         heads = {n: sum(self.out[n]["Real"].offsets[v][1] for v in watched[n]) for n in comps}
         self.columns = [f"{n}.{e}" for n in comps for v in watched[n] for e in element_names(v, comps[n].variables[v])]
+        self.drivers = {f"{c.dst}.{c.dst_var}": (f"{c.src}.{c.src_var}", *self._links[c][0][4:])
+                        for c in by_type.get("Real", []) if len(self._links[c]) == 1}
+        """Each connected Real scalar input ``comp.var``: the watched column that drives it, and the connection's
+        ``(factor, offset)``: the input's value is ``factor * column + offset`` (an observer's ``drivers``)."""
         # the watched outputs come first in each Real port: a row is the head of every port
         self._heads = [self.out[n]["Real"].view[:heads[n]] for n in comps if heads[n]]
         self._others, self.other_columns = self._other_sources()

@@ -170,7 +170,7 @@ class Run:
         self.recorder = self._stack.enter_context(ResultsRecorder(
             self.out_dir / "results.csv", plan.recorded_columns, plan.recorded_kinds, plan.pick,
             plan.others if plan.other_columns else None, g.start, g.step, g.every, g.n))
-        attached = ((spec.name, spec.attach(plan.columns)) for spec in self.options.observers)
+        attached = ((spec.name, spec.attach(plan.columns, plan.drivers)) for spec in self.options.observers)
         self.observers = [(name, obs) for name, obs in attached if obs is not None]
         observers = [self.recorder, FiniteGuard(plan.columns), *(obs for _, obs in self.observers)]
         if self.options.progress:

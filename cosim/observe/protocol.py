@@ -8,14 +8,15 @@ returning why it must end as diverged, or by raising :class:`~cosim.errors.RunEn
 outcome of its own.
 
 A model's observers come through :attr:`~cosim.engine.options.RunOptions.observers` as
-:class:`ObserverSpec` entries, asked once per run, with the names of the watched outputs, for the
-observer of that run (or ``None`` when the system does not carry the signals it needs). Its
-:meth:`Observer.summary` becomes the section ``summary.json[spec.name]``.
+:class:`ObserverSpec` entries, asked once per run, with the names of the watched outputs and what
+drives each connected input, for the observer of that run (or ``None`` when the system does not
+carry the signals it needs). Its :meth:`Observer.summary` becomes the section
+``summary.json[spec.name]``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any, NamedTuple, Protocol
 
 __all__ = ["Metric", "Observer", "ObserverSpec", "metrics_of"]
@@ -60,5 +61,9 @@ class ObserverSpec(Protocol):
     name: str  # the key of the observer's section in summary.json
     # optionally, metrics: Sequence[Metric], the values of the section that a sweep tabulates (metrics_of)
 
-    def attach(self, columns: Sequence[str]) -> Observer | None:
-        """The observer of a run whose samples carry ``columns`` (``comp.var``), or ``None``."""
+    def attach(self, columns: Sequence[str], drivers: Mapping[str, tuple[str, float, float]]) -> Observer | None:
+        """The observer of a run whose samples carry ``columns`` (``comp.var``), or ``None``.
+
+        ``drivers`` maps each connected Real scalar input (``comp.var``) to the column that drives it and the
+        connection's ``(factor, offset)``: the input's value is ``factor * column + offset``. An observer reads an
+        input's value from the sample this way (the engine watches outputs only)."""

@@ -12,7 +12,7 @@ same metrics.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -57,13 +57,18 @@ class MissionMetrics:
     Signals are found by name; a metric whose signals are absent is reported as ``None``. The
     tracking errors are measured from the reference and the plant (``trajectory.x_d - plant.x``,
     ..., ``trajectory.psi_d - plant.psi``), so that they mean the same whichever controller flies;
-    where a pair is absent, the controller's own ``controller.e_x``... is taken. Each sample goes
-    through :func:`mission_sample`, the kernel that the batch engine compiles.
+    where a pair is absent, the controller's own ``controller.e_x``... is taken. The squared rotor
+    speeds are the plant's inputs ``plant.omega1..4`` squared, read from the outputs that drive them
+    (``drivers``): the controller's ``omega1..4``, a motor model's, whatever is connected. Each sample
+    goes through :func:`mission_sample`, the kernel that the batch engine compiles.
 
     Parameters
     ----------
     names : sequence of str
         Names of the signals passed to :meth:`update`, in order.
+    drivers : mapping, optional
+        Per connected input ``comp.var``: the signal that drives it and ``(factor, offset)``
+        (:attr:`cosim.engine.plan.Plan.drivers`).
     max_tilt_deg, box : float
         The guards: tilt [deg] and half-width of the box [m] beyond which :meth:`update` says the
         run ends.
@@ -78,14 +83,16 @@ class MissionMetrics:
     """Each axis: the desired and the flown signal whose difference is its error, else the controller's error."""
 
     def __init__(self, names: Sequence[str], max_tilt_deg: float = MAX_TILT_DEG, box: float = BOX,
-                 ratio_time: float = 50.0) -> None:
+                 ratio_time: float = 50.0, drivers: Mapping[str, tuple[str, float, float]] | None = None) -> None:
         ix = {n: i for i, n in enumerate(names)}
         # per axis (desired, flown) positions, or (the controller's error, None), or None
         self._err = [(ix[d], ix[f]) if d in ix and f in ix else (ix[e], None) if e in ix else None
                      for _, d, f, e in self._ERRORS]
         self._axes = [axis for (axis, *_), where in zip(self._ERRORS, self._err, strict=True) if where is not None]
         self._att = (ix.get("plant.phi"), ix.get("plant.theta"))
-        self._sq = picker([ix[f"controller.omega_sq{i}"] for i in range(1, 5) if f"controller.omega_sq{i}" in ix])
+        rotors = [(drivers or {}).get(f"plant.omega{i}") for i in range(1, 5)]
+        self._rotors = ([(ix[src], f, o) for src, f, o in rotors] if all(r and r[0] in ix for r in rotors) else [])
+        """Where each rotor speed the plant gets is in a sample, and its connection's factor and offset."""
         self._clip = picker([ix[n] for n in ("controller.saturated", "plant.clipped") if n in ix])
         self._pos = picker([ix[n] for n in ("plant.x", "plant.y", "plant.z") if n in ix])
         self._est = [ix.get(n) for n in ("controller.beta_hat", "controller.beta_perp_hat",
@@ -101,7 +108,7 @@ class MissionMetrics:
         e = [0.0 if w is None else s[w[0]] if w[1] is None else s[w[0]] - s[w[1]] for w in self._err]
         phi, theta = self._att
         cos_tilt = 1.0 if phi is None or theta is None else math.cos(s[phi]) * math.cos(s[theta])
-        sq = self._sq(s)
+        sq = [(f * s[i] + o) ** 2 if f != 1.0 or o != 0.0 else s[i] * s[i] for i, f, o in self._rotors]
         lo, hi = (min(sq), max(sq)) if sq else (math.inf, -math.inf)
         extent = max(map(abs, self._pos(s)), default=-math.inf)
         code, value, self.tally = mission_sample(self.tally, e[0], e[1], e[2], e[3], cos_tilt, lo, hi,
@@ -151,8 +158,9 @@ class MissionObserver:
         A position beyond this from the origin, along any axis, ends the run as diverged [m].
     """
 
-    def __init__(self, columns: Sequence[str], max_tilt_deg: float = MAX_TILT_DEG, box: float = BOX) -> None:
-        self.metrics = MissionMetrics(columns, max_tilt_deg, box)
+    def __init__(self, columns: Sequence[str], max_tilt_deg: float = MAX_TILT_DEG, box: float = BOX,
+                 drivers: Mapping[str, tuple[str, float, float]] | None = None) -> None:
+        self.metrics = MissionMetrics(columns, max_tilt_deg, box, drivers=drivers)
         self.max_tilt_deg, self.box = max_tilt_deg, box
 
     def update(self, t: float, row: Sequence[float]) -> str | None:
@@ -199,9 +207,12 @@ class MissionGuards:
     )
     """What a sweep tabulates of the mission's section (and plots, those with a label)."""
 
-    def attach(self, columns: Sequence[str]) -> MissionObserver | None:
+    def attach(self, columns: Sequence[str],
+               drivers: Mapping[str, tuple[str, float, float]] | None = None) -> MissionObserver | None:
         """The observer when ``columns`` carry the quadrotor's signals, else ``None``."""
-        return MissionObserver(columns, self.max_tilt_deg, self.box) if any(c in _SIGNALS for c in columns) else None
+        if not any(c in _SIGNALS for c in columns):
+            return None
+        return MissionObserver(columns, self.max_tilt_deg, self.box, drivers)
 
 
 MISSION = MissionGuards()  # the default guards (mission_kernel.MAX_TILT_DEG, BOX)

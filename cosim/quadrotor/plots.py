@@ -72,9 +72,11 @@ def plot_run(results: Path, out_dir: Path) -> list[Path]:
         written.append(_series(c, out_dir, "tracking.png", "Tracking", [
             (f"{a} [{u}]", [(f"trajectory.{a}_d", "desired", s), (f"plant.{a}", "flown", s)])
             for a, s, u in axes]))
-    if all(_has(c, f"controller.e_{a}") for a, _, _ in axes):
+    if all(_has(c, f"plant.{a}", f"trajectory.{a}_d") for a, _, _ in axes):  # as the mission measures them
+        for a, _, _ in axes:
+            c[f"e_{a}"] = c[f"trajectory.{a}_d"] - c[f"plant.{a}"]
         written.append(_series(c, out_dir, "errors.png", "Tracking errors (desired - flown)", [
-            (f"e_{a} [{'mm' if u == 'm' else 'deg'}]", [(f"controller.e_{a}", f"e_{a}", 1e3 if u == "m" else s)])
+            (f"e_{a} [{'mm' if u == 'm' else 'deg'}]", [(f"e_{a}", f"e_{a}", 1e3 if u == "m" else s)])
             for a, s, u in axes]))
     if _has(c, "plant.phi", "plant.theta"):
         written.append(_series(c, out_dir, "attitude.png", "Attitude", [

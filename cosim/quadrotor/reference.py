@@ -20,6 +20,7 @@ import numpy as np
 
 from fmus.core.closed_loop import ClosedLoop
 from fmus.core.integrators import IVP_METHODS, rk4_kernel
+from fmus.core.layout import PLANT_INPUTS
 
 from ..engine.grid import time_grid
 from ..errors import COMPLETED, OptionsError, Outcome, RunEnded
@@ -122,7 +123,9 @@ def run_reference(
     n, every = time_grid(0.0, stop, step, output_interval)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    observer = MissionObserver(loop.signal_names, max_tilt_deg, box=math.inf)  # the tilt guard, as in co-simulation
+    # the tilt guard, as in co-simulation; the plant's rotor speeds are the controller's, undelayed
+    drivers = {f"plant.{n}": (f"controller.{n}", 1.0, 0.0) for n in PLANT_INPUTS.names}
+    observer = MissionObserver(loop.signal_names, max_tilt_deg, box=math.inf, drivers=drivers)
     counters = {"nfev": 0}
     z0 = loop.initial_state(x0)
     outcome, t_end = COMPLETED, 0.0
