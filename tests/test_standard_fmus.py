@@ -35,11 +35,12 @@ def fmus(tmp_path_factory):
 
 
 def fmusim_columns(fmusim, fmu: Path, out: Path, stop: float, step: float, start: dict) -> dict[str, list[str]]:
-    """fmusim's results of ``fmu`` alone: column -> its cells as text (an array's values split apart)."""
+    """fmusim's results of ``fmu`` alone: column -> its cells as text (an array's values in one cell, row-major).
+    A start value given as text (an array's values) goes to fmusim as it is, a number as its ``repr``."""
     args = [str(fmusim), "--interface-type", "cs", "--stop-time", repr(stop), "--output-interval", repr(step),
             "--output-file", str(out)]
     for name, value in start.items():
-        args += ["--start-value", name, repr(value)]
+        args += ["--start-value", name, value if isinstance(value, str) else repr(value)]
     subprocess.run([*args, str(fmu)], check=True, capture_output=True, timeout=120)
     with open(out, encoding="utf-8", newline="") as fh:
         rows = list(csv.reader(fh))

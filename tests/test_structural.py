@@ -8,7 +8,6 @@ and with the structural parameters changed, and the arrays connect between two i
 
 from __future__ import annotations
 
-import csv
 import re
 import subprocess
 import sys
@@ -23,8 +22,9 @@ from cosim.fmi.structural import resolve
 from cosim.observe.recorder import read_columns
 
 from .c_fmus import build_c_fmu
+from .test_standard_fmus import fmusim_columns
 
-CHANGED = {"n": 5, "m": 1, "gain": "0.5 1 1.5 2 2.5", "u": "1 1 2 3 5"}
+CHANGED = {"n": "5", "m": "1", "gain": "0.5 1 1.5 2 2.5", "u": "1 1 2 3 5"}
 
 
 @pytest.fixture(scope="module")
@@ -36,19 +36,6 @@ def quadfmu(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "cosim", *args], capture_output=True, text=True, timeout=300)
 
 
-def fmusim_cells(fmusim, fmu: Path, out: Path, start: dict) -> dict[str, list[str]]:
-    """fmusim's results of ``fmu`` alone from 0 to 1 s by 0.1 s: column -> its cells as text (an array's
-    values in one cell, row-major)."""
-    args = [str(fmusim), "--interface-type", "cs", "--stop-time", "1", "--output-interval", "0.1",
-            "--output-file", str(out)]
-    for name, value in start.items():
-        args += ["--start-value", name, str(value)]
-    subprocess.run([*args, str(fmu)], check=True, capture_output=True, timeout=120)
-    with open(out, encoding="utf-8", newline="") as fh:
-        rows = list(csv.reader(fh))
-    return {name: [r[i] for r in rows[1:]] for i, name in enumerate(rows[0])}
-
-
 @pytest.mark.parametrize("start", [{}, CHANGED], ids=["start values", "changed"])
 def test_outputs_sized_by_structural_parameters_equal_fmusims(sized, fmusim, tmp_path, start):
     out = tmp_path / "ours"
@@ -56,7 +43,7 @@ def test_outputs_sized_by_structural_parameters_equal_fmusims(sized, fmusim, tmp
                    *[a for k, v in start.items() for a in ("--set", f"sized3.{k}={v}")])
     assert proc.returncode == 0, proc.stderr
     mine = read_columns(out / "results.csv")
-    theirs = fmusim_cells(fmusim, sized, tmp_path / "fmusim.csv", start)
+    theirs = fmusim_columns(fmusim, sized, tmp_path / "fmusim.csv", 1.0, 0.1, start)
     n, m = int(start.get("n", 3)), int(start.get("m", 2))
     assert [c for c in mine if c.startswith("sized3.y[")] == [f"sized3.y[{k}]" for k in range(1, n + 1)]
     assert len([c for c in mine if c.startswith("sized3.z[")]) == n * m  # one column per element, row-major

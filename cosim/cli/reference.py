@@ -15,7 +15,7 @@ from fmus.core.trajectory import Mission
 from ..errors import CosimError, UsageError
 from ..system.settings import group_settings
 from .common import exit_code, report, run_output_arguments
-from .waypoints import read_waypoints, waypoint_argument
+from .waypoints import read_waypoints, refuse_trajectory_settings, waypoint_argument
 
 __all__ = ["add", "build_loop", "run"]
 
@@ -49,8 +49,7 @@ def build_loop(settings: Sequence[str], waypoints: Path | None) -> ClosedLoop:
         ctrl = with_changes(ControllerParams(), groups["controller"])
         if waypoints is None:
             return ClosedLoop(plant, ctrl, Mission(with_changes(MissionParams(), groups["trajectory"])))
-        if groups["trajectory"]:
-            raise UsageError("--waypoints replaces the mission: trajectory.* settings do not apply")
+        refuse_trajectory_settings(settings)
         return ClosedLoop(plant, ctrl, read_waypoints(waypoints).trajectory)
     except UsageError:
         raise

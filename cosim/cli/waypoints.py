@@ -19,7 +19,8 @@ from fmus.core.trajectory import WaypointTrajectory
 from ..errors import UsageError
 from ..system.model import System
 
-__all__ = ["TRAJECTORY", "Waypoints", "fly_waypoints", "read_waypoints", "waypoint_argument"]
+__all__ = ["TRAJECTORY", "Waypoints", "fly_waypoints", "read_waypoints", "refuse_trajectory_settings",
+           "waypoint_argument"]
 
 TRAJECTORY = "trajectory"
 """The component that flies the table, and the parameter that holds it: ``trajectory.waypoints``."""
@@ -69,6 +70,19 @@ def read_waypoints(path: Path) -> Waypoints:
         raise UsageError(f"--waypoints {path}: {exc}") from None
 
 
+def refuse_trajectory_settings(settings: Sequence[str]) -> None:
+    """``--set trajectory.*`` items do not mix with ``--waypoints``, whose table replaces the mission.
+
+    Raises
+    ------
+    UsageError
+        Naming the first such item.
+    """
+    overlap = [s for s in settings if s.partition("=")[0].strip().startswith(f"{TRAJECTORY}.")]
+    if overlap:
+        raise UsageError(f"--waypoints replaces the mission: --set {overlap[0]} does not apply with it")
+
+
 def fly_waypoints(system: System, table: Waypoints, settings: Sequence[str], stop_given: bool) -> None:
     """Give ``system``'s trajectory the table, and the table's end as the stop time unless ``stop_given``.
 
@@ -80,9 +94,7 @@ def fly_waypoints(system: System, table: Waypoints, settings: Sequence[str], sto
     if TRAJECTORY not in system.components:
         raise UsageError(f"--waypoints: the system has no component named {TRAJECTORY!r} to fly the table "
                          f"(it has {', '.join(system.components)})")
-    overlap = [s for s in settings if s.partition("=")[0].strip().startswith(f"{TRAJECTORY}.")]
-    if overlap:
-        raise UsageError(f"--waypoints replaces the mission: --set {overlap[0]} does not apply with it")
+    refuse_trajectory_settings(settings)
     system.components[TRAJECTORY].parameters[_PARAMETER] = table.text
     if not stop_given:
         system.stop = table.end

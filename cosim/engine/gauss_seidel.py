@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from .schedule import Entry, MacroStep, Scheme, SingleStep, span
+from .schedule import Entry, MacroStep, Scheme, SingleStep
 
 __all__ = ["GaussSeidel"]
 
@@ -56,7 +56,7 @@ class GaussSeidel(Scheme):
             for pull, advance, get, m, settle in rated:
                 if k % m == 0:
                     pull()
-                    advance(t, span(start, h, k, m))
+                    advance(t, (start + (k + m) * h) - t)
                     if m == 1:
                         get()
                         if settle is not None:

@@ -7,7 +7,7 @@ them. Each connection carries a delay of one step, which breaks an algebraic loo
 
 from __future__ import annotations
 
-from .schedule import Entry, MacroStep, Scheme, SingleStep, span
+from .schedule import Entry, MacroStep, Scheme, SingleStep
 
 __all__ = ["Jacobi"]
 
@@ -40,7 +40,7 @@ class Jacobi(Scheme):
             for e in due:
                 e[0]()
             for e in due:
-                e[1](t, span(start, h, k, e[3]))
+                e[1](t, (start + (k + e[3]) * h) - t)
             for get, m in gets:  # every output at the end of its component's step
                 if (k + 1) % m == 0:
                     get()

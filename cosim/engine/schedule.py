@@ -81,5 +81,5 @@ class Scheme:
         steps at the base rate, else :meth:`multi_rate`."""
         if all(e.every == 1 for e in entries):
             single = self.single_rate(entries)
-            return lambda k, t: single(t, span(start, h, k))
+            return lambda k, t: single(t, (start + (k + 1) * h) - t)  # t is start + k*h: span(start, h, k)
         return self.multi_rate(entries, h, start)

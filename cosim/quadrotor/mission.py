@@ -108,7 +108,8 @@ class MissionMetrics:
         e = [0.0 if w is None else s[w[0]] if w[1] is None else s[w[0]] - s[w[1]] for w in self._err]
         phi, theta = self._att
         cos_tilt = 1.0 if phi is None or theta is None else math.cos(s[phi]) * math.cos(s[theta])
-        sq = [(f * s[i] + o) ** 2 if f != 1.0 or o != 0.0 else s[i] * s[i] for i, f, o in self._rotors]
+        speeds = [f * s[i] + o for i, f, o in self._rotors]  # as the plant gets them (1 * w + 0 is w)
+        sq = [w * w for w in speeds]
         lo, hi = (min(sq), max(sq)) if sq else (math.inf, -math.inf)
         extent = max(map(abs, self._pos(s)), default=-math.inf)
         code, value, self.tally = mission_sample(self.tally, e[0], e[1], e[2], e[3], cos_tilt, lo, hi,

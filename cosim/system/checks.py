@@ -15,6 +15,7 @@ from fmus.core.fields import check_range, parse_bool
 from ..errors import Problem
 from ..fmi.kinds import describe_shape, shape, size, transfer_type, unrecordable, unsupported
 from ..fmi.kinds import kind as value_kind
+from ..fmi.structural import STRUCTURAL
 from .graph import init_loops, loops
 from .model import Connection, System
 from .units import Scale, connection_scale, connector_unit
@@ -174,7 +175,7 @@ def _settable(variables: dict[str, Any], comp: str, pname: str) -> tuple[Any, Pr
     v = variables.get(pname)
     if v is None:
         return None, Problem("error", comp, pname, "no such parameter")
-    if v.causality not in ("parameter", "structuralParameter", "input"):
+    if v.causality not in ("parameter", STRUCTURAL, "input"):
         return None, Problem("error", comp, pname, f"cannot be set: its causality is {v.causality}")
     return v, None
 

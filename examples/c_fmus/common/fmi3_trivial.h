@@ -57,4 +57,15 @@ fmi3Status fmi3Terminate(fmi3Instance c) { return fmi3OK; }
         return fmi3Error;                                                                                 \
     }
 
+/* A getter and a setter of type T (fmi3Get<NAME>, fmi3Set<NAME>) that refuse every value reference with
+ * refuse() of TEST_FMU3_REFUSE; an FMU that has variables of that type writes its own. */
+#define TEST_FMU3_NO_GET(T, NAME)                                                                             \
+    fmi3Status fmi3Get##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t n, T v[], size_t nv) {      \
+        return n ? refuse(c, "fmi3Get" #NAME, vr[0]) : fmi3OK;                                               \
+    }
+#define TEST_FMU3_NO_SET(T, NAME)                                                                             \
+    fmi3Status fmi3Set##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t n, const T v[], size_t nv) { \
+        return n ? refuse(c, "fmi3Set" #NAME, vr[0]) : fmi3OK;                                               \
+    }
+
 #endif

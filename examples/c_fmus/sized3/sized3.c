@@ -130,13 +130,7 @@ fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h, fmi3Boolean 
 }
 
 /* Nothing else is settable or readable. */
-#define SIZED_NO(T, NAME)                                                                                      \
-    fmi3Status fmi3Get##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t n, T v[], size_t nv) {      \
-        return n ? refuse(c, "fmi3Get" #NAME, vr[0]) : fmi3OK;                                               \
-    }                                                                                                        \
-    fmi3Status fmi3Set##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t n, const T v[], size_t nv) { \
-        return n ? refuse(c, "fmi3Set" #NAME, vr[0]) : fmi3OK;                                               \
-    }
+#define SIZED_NO(T, NAME) TEST_FMU3_NO_GET(T, NAME) TEST_FMU3_NO_SET(T, NAME)
 SIZED_NO(fmi3Float32, Float32)
 SIZED_NO(fmi3Int8, Int8)
 SIZED_NO(fmi3UInt8, UInt8)

@@ -119,10 +119,7 @@ fmi3Status fmi3GetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t n
 }
 
 /* Every other setter: nothing else is settable. */
-#define TYPES_NO_SET(T, NAME)                                                                                  \
-    fmi3Status fmi3Set##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t n, const T v[], size_t nv) { \
-        return n ? refuse(c, "fmi3Set" #NAME, vr[0]) : fmi3OK;                                               \
-    }
+#define TYPES_NO_SET(T, NAME) TEST_FMU3_NO_SET(T, NAME)
 TYPES_NO_SET(fmi3Float32, Float32)
 TYPES_NO_SET(fmi3Int8, Int8)
 TYPES_NO_SET(fmi3UInt8, UInt8)
