@@ -53,7 +53,7 @@ def test_the_front_page_the_guide_and_the_reference(site):
     front = (site / "index.html").read_text(encoding="utf-8")
     assert '<video controls' in front and (site / "_static" / "flight.mp4").stat().st_size > 10_000
     assert (site / "_static" / "flight.png").is_file()
-    for page in ("model", "cosimulation", "fmus", "analysis", "sweeps", "performance", "architecture"):
+    for page in ("model", "validation", "cosimulation", "fmus", "analysis", "sweeps", "performance", "architecture"):
         assert (site / "guide" / f"{page}.html").is_file()
     api = (site / "api.html").read_text(encoding="utf-8")
     for name in ("cosim.simulate", "cosim.Session", "cosim.RunOptions", "cosim.read_ssp", "cosim.write_ssp",

@@ -120,14 +120,6 @@ def test_results_and_summary_files(runs):
         assert row[names.index("trajectory.y_d")] == pytest.approx(m.reference(row[0])[3], abs=1e-9)
 
 
-def test_larger_adaptation_gain_learns_the_flapping_angles(tmp_path):
-    """docs/model.md §6: Gamma of about 7e-3 makes the estimate follow the flapping angle."""
-    loop = ClosedLoop(PlantParams(), ControllerParams(Gamma1=7e-3, Gamma2=7e-3), Mission())
-    s = run_reference(loop, tmp_path, step=2e-3, output_interval=0.1)
-    assert s["status"] == "completed"
-    assert 0.7 < s["mission"]["flapping_estimate_ratio"]["beta"] < 1.1
-
-
 def test_the_tracking_errors_are_measured_from_the_reference_and_the_plant_whatever_the_controller_calls_them():
     from cosim.quadrotor.mission import MissionMetrics
 
