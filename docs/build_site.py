@@ -24,7 +24,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS, SITE, EXAMPLES = ROOT / "docs", ROOT / "docs" / "site", ROOT / "examples"
-NOTEBOOK_ORDER = ("paper_mission", "adaptation", "linearization_hover", "swapping_components", "robustness_sweep")
+NOTEBOOK_ORDER = ("paper_mission", "adaptation", "linearization_hover", "swapping_components", "own_controller",
+                  "robustness_sweep")
 
 
 def _notebooks() -> list[str]:
