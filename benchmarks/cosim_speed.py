@@ -45,20 +45,24 @@ def floor(stop: float, h: float, max_step: float = 1e-3) -> float:
     """(a): the FMUs' arithmetic without FMI: the same core calls the slaves make, in the same order.
 
     Gauss-Seidel like the master; each communication step ``h`` is split into the same RK4
-    sub-steps (of at most ``max_step``, the FMUs' default) with the inputs held.
+    sub-steps (of at most ``max_step``, the FMUs' default) with the inputs held. As in the slaves,
+    the parameters are bound once (``bind``), the inputs once per step.
     """
     pp, cp, m = PlantParams(), ControllerParams(), Mission()
+    plant_of, law_of, pc = plant.bind(pp), controller.bind(cp), plant.constants(pp)
+    still = [0.0, 0.0, 0.0]  # the wind component's outputs in still air
     x, xc = [0.0] * 12, controller.initial_state()
-    omega = list(controller.evaluate(0.0, xc, x + list(m.reference(0.0)), cp)[1][:4])
+    omega = list(law_of(x + list(m.reference(0.0)))(0.0, xc, True)[1][:4])
     n = round(stop / h)
     sub = ComponentSlave.substeps(h, max_step)[0]
     start = time.perf_counter()
     for k in range(n):
         t = k * h
         ref = list(m.reference(t + h))  # trajectory
-        x = rk4(plant.with_inputs(omega, pp), t, x, h, sub)  # plant: state, then its diagnostics
-        plant.outputs(0.0, x, omega, pp)
-        law = controller.with_inputs(x + ref, cp)  # controller: state, then its outputs
+        u = omega + still
+        x = rk4(plant_of(u), t, x, h, sub)  # plant: state, then its diagnostics
+        plant.diagnostics(pc, x, *u)
+        law = law_of(x + ref)  # controller: state, then its outputs
         xc = rk4(law, t, xc, h, sub)
         omega = list(law(t + h, xc, True)[1][:4])
     return time.perf_counter() - start
