@@ -15,6 +15,7 @@ import pytest
 
 from cosim import RunOptions, read_csv, read_ssp, simulate, write_ssp
 from cosim.quadrotor import MISSION, default_system, quadrotor_system
+from cosim.quadrotor.plots import plot_run
 from cosim.system import Component, Connection
 
 HOSTS = Path(__file__).resolve().parent / "hosts"
@@ -231,6 +232,9 @@ def test_the_rotor_metrics_are_the_squared_speeds_the_plant_gets(built_fmus, c_f
         names, data = read_csv(tmp_path / name / "results.csv")
         squares = np.column_stack([data[:, names.index(f"{source}{k}")] ** 2 for k in range(1, 5)])
         m = s["mission"]
+        assert m["rotor_speed_inputs"] == {f"plant.omega{k}": {"from": f"{source}{k}", "factor": 1.0, "offset": 0.0}
+                                           for k in range(1, 5)}
+        assert "rotors.png" in {p.name for p in plot_run(tmp_path / name / "results.csv", tmp_path / name)}
         assert m["rotor_speed_sq_min_rpm2"] == pytest.approx(squares.min(), rel=1e-10)  # results.csv: 12 digits
         assert m["rotor_speed_sq_max_rpm2"] == pytest.approx(squares.max(), rel=1e-10)
         mixer = np.column_stack([data[:, names.index(f"controller.omega_sq{k}")] for k in range(1, 5)])

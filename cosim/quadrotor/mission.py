@@ -93,6 +93,8 @@ class MissionMetrics:
         rotors = [(drivers or {}).get(f"plant.omega{i}") for i in range(1, 5)]
         self._rotors = ([(ix[src], f, o) for src, f, o in rotors] if all(r and r[0] in ix for r in rotors) else [])
         """Where each rotor speed the plant gets is in a sample, and its connection's factor and offset."""
+        self._rotor_sources = ({f"plant.omega{i}": {"from": src, "factor": f, "offset": o}
+                                for i, (src, f, o) in enumerate(rotors, start=1)} if self._rotors else None)
         self._clip = picker([ix[n] for n in ("controller.saturated", "plant.clipped") if n in ix])
         self._pos = picker([ix[n] for n in ("plant.x", "plant.y", "plant.z") if n in ix])
         self._est = [ix.get(n) for n in ("controller.beta_hat", "controller.beta_perp_hat",
@@ -123,7 +125,8 @@ class MissionMetrics:
     def summary(self) -> dict:
         """The metrics as JSON-ready values."""
         out = tally_summary(self.tally, self._axes, self._att[0] is not None)
-        out.update(metric_samples=int(self.tally.samples), flapping_estimate_ratio=self._ratio)
+        out.update(metric_samples=int(self.tally.samples), flapping_estimate_ratio=self._ratio,
+                   rotor_speed_inputs=self._rotor_sources)
         return out
 
 

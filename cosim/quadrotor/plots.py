@@ -9,6 +9,7 @@ in a grid of small panels.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -58,8 +59,22 @@ def _series(c: dict[str, np.ndarray], out: Path, name: str, title: str,
     return _save(fig, out / name)
 
 
+def _rotor_sources(summary: Path) -> dict | None:
+    """What drives each of the plant's rotor speeds, from a run's ``summary.json`` (the mission's
+    ``rotor_speed_inputs``), or ``None`` when the run measured none."""
+    try:
+        mission = json.loads(summary.read_text(encoding="utf-8")).get("mission") or {}
+    except (OSError, ValueError):
+        return None
+    return mission.get("rotor_speed_inputs")
+
+
 def plot_run(results: Path, out_dir: Path) -> list[Path]:
-    """Draw the plots of a results file into ``out_dir``; returns the files written."""
+    """Draw the plots of a results file into ``out_dir``; returns the files written.
+
+    The squared rotor speeds are those the plant gets, from the outputs that drive its rotor inputs as
+    the run's ``summary.json`` beside ``results`` names them.
+    """
     names, data = read_csv(results)
     c = {n: data[:, i] for i, n in enumerate(names)}
     out_dir = Path(out_dir)
@@ -81,10 +96,13 @@ def plot_run(results: Path, out_dir: Path) -> list[Path]:
     if _has(c, "plant.phi", "plant.theta"):
         written.append(_series(c, out_dir, "attitude.png", "Attitude", [
             ("angle [deg]", [("plant.phi", "roll phi", deg), ("plant.theta", "pitch theta", deg)])]))
-    sq = [f"controller.omega_sq{i}" for i in range(1, 5)]
-    if _has(c, *sq):
-        written.append(_series(c, out_dir, "rotors.png", "Squared rotor speeds from the mixer", [
-            ("w^2 [1e6 rpm^2]", [(n, f"rotor {i}", 1e-6) for i, n in enumerate(sq, start=1)])]))
+    sources = _rotor_sources(Path(results).with_name("summary.json"))
+    if sources and _has(c, *(src["from"] for src in sources.values())):
+        for name, src in sources.items():
+            c[f"{name}^2"] = (src["factor"] * c[src["from"]] + src["offset"]) ** 2
+        written.append(_series(c, out_dir, "rotors.png", "Squared rotor speeds the plant gets", [
+            ("w^2 [1e6 rpm^2]", [(f"{name}^2", f"rotor {i} ({src['from']})", 1e-6)
+                                 for i, (name, src) in enumerate(sources.items(), start=1)])]))
     if _has(c, "controller.beta_hat", "plant.beta", "controller.beta_perp_hat", "plant.beta_perp"):
         written.append(_series(c, out_dir, "flapping.png", "Flapping angles: estimated and true", [
             ("beta [deg]", [("plant.beta", "true", deg), ("controller.beta_hat", "estimate", deg)]),
