@@ -93,3 +93,17 @@ def test_the_validation_figure_is_drawn_from_the_runs(paper, learning, tmp_path,
     assert out.stat().st_size > 50_000
     printed = capsys.readouterr().out
     assert "hover" in printed and "y lag" in printed
+
+
+def test_the_page_quotes_the_runs_figures(paper):
+    """docs/validation.md's figures at the paper's gain, formatted as the page writes them, are this run's."""
+    _, folder, table = paper
+    page = (ROOT / "docs" / "validation.md").read_text(encoding="utf-8")
+    circle, cruise, hover = table["circle"], table["cruise"], table["hover"]
+    quoted = [f"{1e3 * circle['e_x']:.1f} mm in x", f"{1e3 * circle['e_y']:.1f} mm in y",
+              f"{1e3 * circle['e_z']:.1f} mm in z", f"largest at {y_lag(columns(folder))['t_max']:.1f} s",
+              f"largest tilt {circle['tilt_deg']:.2f}°", f"{hover['tilt_deg']:.2f}° in the hover against "
+              f"{cruise['tilt_deg']:.2f}° in the cruise", f"Γ = 7e-5, {cruise['beta_hat_rms']:.4f} against "
+              f"{hover['beta_hat_rms']:.4f} rad"]
+    for text in quoted:
+        assert text in page, text
