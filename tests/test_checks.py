@@ -170,3 +170,16 @@ def test_a_swapped_in_fmu_without_a_connected_variable_is_refused_naming_the_con
     assert "error: controller.xddot_d: no such variable (destination of connection trajectory.xddot_d -> " \
            "controller.xddot_d)" in [str(p) for p in found.value.problems]
     assert not (tmp_path / "run" / "results.csv").exists()
+
+
+def test_a_misspelt_attribute_of_a_system_or_component_is_refused():
+    """``component.fmu = path`` for ``component.source`` would otherwise be kept and never read: the run would
+    fly the old FMU without a word."""
+    comp = Component("controller", Path("controller.fmu"))
+    system = System("s", {"controller": comp}, [])
+    with pytest.raises(AttributeError, match="'fmu'"):
+        comp.fmu = Path("other.fmu")
+    with pytest.raises(AttributeError, match="'step_size'"):
+        system.step_size = 0.001
+    comp.source = Path("other.fmu")  # the real names still take values
+    assert system.components["controller"].source == Path("other.fmu")

@@ -16,9 +16,13 @@ from ..errors import OptionsError, Problem, SystemCheckError
 __all__ = ["Component", "Connection", "System"]
 
 
-@dataclass
+@dataclass(slots=True)
 class Component:
-    """One component: an FMU file and the parameter values the system gives it."""
+    """One component: an FMU file and the parameter values the system gives it.
+
+    Slotted, so that a misspelt attribute (``component.fmu = path`` for ``source``) raises
+    ``AttributeError`` instead of being kept unread.
+    """
 
     name: str
     source: Path
@@ -43,9 +47,9 @@ class Connection:
         return f"{self.src}.{self.src_var} -> {self.dst}.{self.dst_var}"
 
 
-@dataclass
+@dataclass(slots=True)
 class System:
-    """Components, connections and the default experiment [s]."""
+    """Components, connections and the default experiment [s] (slotted, as :class:`Component`)."""
 
     name: str
     components: dict[str, Component]
