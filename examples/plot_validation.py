@@ -21,7 +21,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from cosim.quadrotor import run_reference
-from cosim.quadrotor.phases import columns, mission_phases, phase_table, y_lag
+from cosim.quadrotor.phases import columns, mission_phases, phase_table, tilt_deg, y_lag
 from fmus.core.closed_loop import ClosedLoop
 from fmus.core.params import ControllerParams, PlantParams
 from fmus.core.trajectory import Mission
@@ -61,20 +61,19 @@ def draw(paper: dict[str, np.ndarray], adaptive: dict[str, np.ndarray], out: Pat
                    label=f"e_{a} = {a}_d - {a}")
     ax[1].axvline(phases["circle"][0], color="0.6", lw=0.6)
     ax[1].set(ylabel="error [mm]", title="From t = 10 s the vehicle is behind in y (Fig 4.1)")
-    for c, label in ((paper, "Γ = 7e-5 (paper)"), (adaptive, f"Γ = {ADAPTIVE_GAMMA:g}")):
-        tilt = np.degrees(np.arccos(np.clip(np.cos(c["plant.phi"]) * np.cos(c["plant.theta"]), -1, 1)))
-        ax[2].plot(c["time"], tilt, label=label)
+    runs = ((paper, "Γ = 7e-5 (paper)"), (adaptive, f"Γ = {ADAPTIVE_GAMMA:g}"))
+    for c, label in runs:
+        ax[2].plot(c["time"], tilt_deg(c), label=label)
     ax[2].set(ylabel="tilt [deg]", title="Tilt; shaded: the hover (Fig 4.3)")
     sq = np.vstack([paper[f"controller.omega_sq{k}"] for k in range(1, 5)])
     ax[3].plot(t, 1e-6 * sq.min(axis=0), label="smallest of the four")
     ax[3].plot(t, 1e-6 * sq.max(axis=0), label="largest of the four")
     ax[3].set(ylabel="omega^2 [1e6 rpm^2]", ylim=(0, None), title="Squared rotor speeds, all positive (eq 7)")
-    for k, (c, label) in enumerate(((paper, "Γ = 7e-5"), (adaptive, f"Γ = {ADAPTIVE_GAMMA:g}"))):
-        if k == 0:
-            ax[4].plot(c["time"], c["plant.beta"], "k", lw=1, label="beta, the plant's")
+    ax[4].plot(t, paper["plant.beta"], "k", lw=1, label="beta, the plant's")
+    for k, (c, label) in enumerate(runs):
         ax[4].plot(c["time"], c["controller.beta_hat"], f"C{k}--", label=f"beta_hat, {label}")
     ax[4].set(ylabel="[rad]", title="Flapping angle and its estimates (Fig 4.4)")
-    for k, (c, label) in enumerate(((paper, "Γ = 7e-5"), (adaptive, f"Γ = {ADAPTIVE_GAMMA:g}"))):
+    for k, (c, label) in enumerate(runs):
         for angle, style in (("beta", "-"), ("beta_perp", ":")):
             ax[5].plot(c["time"], np.abs(c[f"controller.{angle}_hat"] - c[f"plant.{angle}"]), f"C{k}{style}",
                        label=f"{angle}, {label}")

@@ -7,7 +7,7 @@ name (:mod:`~cosim.observe.protocol`); none of them steps anything.
 from .guard import FiniteGuard
 from .progress import Progress, RunProgress
 from .protocol import Observer, ObserverSpec
-from .recorder import CsvRecorder, ResultsRecorder, read_csv
+from .recorder import CsvRecorder, ResultsRecorder, read_csv, read_float_columns
 
 __all__ = ["CsvRecorder", "FiniteGuard", "Observer", "ObserverSpec", "Progress", "ResultsRecorder", "RunProgress",
-           "read_csv"]
+           "read_csv", "read_float_columns"]

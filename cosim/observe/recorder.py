@@ -199,6 +199,12 @@ def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
     return header, data
 
 
+def read_float_columns(path: Path) -> dict[str, np.ndarray]:
+    """:func:`read_csv` as one float array per column name (a text column reads as NaN)."""
+    names, data = read_csv(path)
+    return dict(zip(names, data.T, strict=True))
+
+
 def read_columns(path: Path) -> dict[str, np.ndarray]:
     """Read a results file column by column: floats, integers (a column of integers only) or text."""
     with open(path, encoding="utf-8", newline="") as fh:

@@ -26,7 +26,7 @@ from matplotlib.figure import Figure
 from fmus.core.rotation import rotation
 
 from ..errors import UsageError
-from ..observe.recorder import read_csv
+from ..observe.recorder import read_float_columns
 
 __all__ = ["ARM", "TILT_GAIN", "animate_run", "frame_times"]
 
@@ -51,13 +51,13 @@ def _columns(run_dir: Path) -> dict[str, np.ndarray]:
     results = Path(run_dir) / "results.csv"
     if not results.is_file():
         raise UsageError(f"{run_dir}: no results.csv (give the folder of a run, e.g. results/mission)")
-    names, data = read_csv(results)
-    missing = [n for n in REQUIRED if n not in names]
+    c = read_float_columns(results)
+    missing = [n for n in REQUIRED if n not in c]
     if missing:
         raise UsageError(f"{results}: the animation needs {', '.join(missing)}, which the run did not record")
-    if len(data) < 2:
-        raise UsageError(f"{results}: {len(data)} row(s); the animation needs at least two")
-    return {n: data[:, k] for k, n in enumerate(names)}
+    if len(c["time"]) < 2:
+        raise UsageError(f"{results}: {len(c['time'])} row(s); the animation needs at least two")
+    return c
 
 
 def _sampled(c: dict[str, np.ndarray], times: np.ndarray) -> dict[str, np.ndarray]:

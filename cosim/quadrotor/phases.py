@@ -14,16 +14,21 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.observe.recorder import read_csv
+from cosim.observe.recorder import read_float_columns
 from fmus.core.params import MissionParams
 
-__all__ = ["columns", "mission_phases", "phase_table", "y_lag"]
+__all__ = ["columns", "mission_phases", "phase_table", "tilt_deg", "y_lag"]
 
 
 def columns(folder: Path) -> dict[str, np.ndarray]:
     """A run folder's ``results.csv`` as one array per column name."""
-    names, data = read_csv(Path(folder) / "results.csv")
-    return {n: data[:, i] for i, n in enumerate(names)}
+    return read_float_columns(Path(folder) / "results.csv")
+
+
+def tilt_deg(c: Mapping[str, np.ndarray]) -> np.ndarray:
+    """The plant's tilt at each row [deg]: the angle between the body's and the world's z axes,
+    ``acos(cos(phi) cos(theta))``, as the mission's metric takes it."""
+    return np.degrees(np.arccos(np.clip(np.cos(c["plant.phi"]) * np.cos(c["plant.theta"]), -1.0, 1.0)))
 
 
 def mission_phases(m: MissionParams | None = None) -> dict[str, tuple[float, float]]:
@@ -45,12 +50,11 @@ def phase_table(c: Mapping[str, np.ndarray], phases: Mapping[str, tuple[float, f
     columns hold the controller's estimates, the largest |beta_hat - beta| and |beta_perp_hat - beta_perp|
     [rad] (``beta_hat_error``, ``beta_perp_hat_error``) and their RMS over the phase (``..._rms``).
 
-    The errors are ``trajectory.x_d - plant.x`` and so on; the tilt is the angle between the body's and
-    the world's z axes, ``acos(cos(phi) cos(theta))``.
+    The errors are ``trajectory.x_d - plant.x`` and so on; the tilt is :func:`tilt_deg`.
     """
     t = c["time"]
     derived = {f"e_{a}": c[f"trajectory.{a}_d"] - c[f"plant.{a}"] for a in "xyz"}
-    derived["tilt_deg"] = np.degrees(np.arccos(np.clip(np.cos(c["plant.phi"]) * np.cos(c["plant.theta"]), -1, 1)))
+    derived["tilt_deg"] = tilt_deg(c)
     for angle in ("beta", "beta_perp"):
         derived[angle] = c[f"plant.{angle}"]
         if f"controller.{angle}_hat" in c:

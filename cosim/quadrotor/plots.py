@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..observe.recorder import read_csv
+from ..observe.recorder import read_float_columns
 
 __all__ = ["plot_run"]
 
@@ -75,8 +75,7 @@ def plot_run(results: Path, out_dir: Path) -> list[Path]:
     The squared rotor speeds are those the plant gets, from the outputs that drive its rotor inputs as
     the run's ``summary.json`` beside ``results`` names them.
     """
-    names, data = read_csv(results)
-    c = {n: data[:, i] for i, n in enumerate(names)}
+    c = read_float_columns(results)
     out_dir = Path(out_dir)
     written: list[Path] = []
     deg = 180.0 / np.pi
