@@ -274,3 +274,68 @@ def test_a_compile_is_announced_once_per_version_with_the_last_compiles_time(tmp
     with compiling(notes.append):
         pass
     assert notes[-1].endswith("(the last compile on this machine took 15 s)")
+
+
+_HITS = """
+import sys
+sys.path[:0] = [{root!r}]
+from cosim.batch import engine, kernel
+from cosim.batch.compiled import cache_folder
+assert kernel.__file__.startswith({root!r}), kernel.__file__
+rows = engine.fly_vehicles([{{}}], 0.0, 1e-3, 10, threads=1)
+print(rows[0]["status"], cache_folder().name, sum(kernel.fly.stats.cache_hits.values()),
+      sum(kernel.fly.stats.cache_misses.values()))
+"""
+
+
+def test_a_copy_of_the_sources_elsewhere_finds_the_compiled_kernels(tmp_path):
+    """numba's own cache path holds the sources' folder; the kernels' does not, so a second clone, a new
+    environment or another install prefix with the same sources loads what the first compiled."""
+    import shutil
+
+    from cosim.batch import engine
+    from cosim.batch.compiled import cache_folder
+
+    assert engine.fly_vehicles([{}], 0.0, 1e-3, 10, threads=1)[0]["status"] == "completed"  # compiled here, once
+    root = Path(__file__).resolve().parents[1]
+    copy = tmp_path / "elsewhere"
+    for package in ("fmus", "cosim", "builders"):
+        shutil.copytree(root / package, copy / package, ignore=shutil.ignore_patterns("__pycache__"))
+    proc = subprocess.run([sys.executable, "-c", _HITS.format(root=str(copy))], capture_output=True, text=True,
+                          timeout=300, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    status, folder, hits, misses = proc.stdout.split()
+    assert (status, folder) == ("completed", cache_folder().name)
+    assert (int(hits), int(misses)) == (1, 0), "the copy compiled the flight loop again"
+
+
+def test_one_process_compiles_a_version_while_the_others_wait_and_load_it(tmp_path, monkeypatch):
+    """Two first runs at once (a Dask cluster's workers, two sweeps): the second waits for the first's compile
+    and keeps its time, rather than compiling the same code beside it."""
+    import threading
+    import time
+
+    from cosim.batch.compiled import cache_folder, compiling
+
+    monkeypatch.setenv("QUADFMU_CACHE", str(tmp_path))
+    order, inside = [], threading.Event()
+
+    def first() -> None:
+        with compiling(None):
+            order.append("first compiles")
+            inside.set()
+            time.sleep(0.5)
+            order.append("first done")
+
+    def second() -> None:
+        inside.wait()
+        with compiling(None):
+            order.append("second loads")
+
+    threads = [threading.Thread(target=first), threading.Thread(target=second)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(10)
+    assert order == ["first compiles", "first done", "second loads"]
+    assert json.loads((cache_folder() / "compiled.json").read_text())["seconds"] >= 0.5  # the first's, kept

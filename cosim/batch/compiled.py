@@ -15,6 +15,8 @@ again to compile; :func:`compiled_kernels` gives them for tests that call a kern
 Compiled code is cached on disk (numba's ``cache=True``) in a folder named after the core's sources
 and the numba version (:func:`cache_folder`): an edit of any core module compiles afresh, as the
 cache of a caller would otherwise keep a callee's old code; an upgrade that leaves them alone keeps it.
+Inside that folder the files do not depend on where the sources are (:class:`KernelLocator`), so a second
+clone, a new virtual environment or an install at another prefix finds the code compiled by the first.
 Floating point follows IEEE 754 without fast-math contraction, so the compiled kernels return the same
 bits as the Python ones (tests/test_batch.py).
 """
@@ -32,12 +34,13 @@ from pathlib import Path
 from typing import Any
 
 import numba
+from numba.core import caching
 
 from fmus.core import controller, layout, mixer, plant, records, rotation, trajectory, wind
 
 from ..quadrotor import mission_kernel
 
-__all__ = ["INNER", "JIT", "cache_folder", "compiled_kernels", "compiling"]
+__all__ = ["INNER", "JIT", "KernelLocator", "cache_folder", "compiled_kernels", "compiling", "jit"]
 
 JIT: dict[str, Any] = {"cache": True, "error_model": "numpy", "fastmath": False}
 """numba's options for every compiled function of the batch engine: IEEE arithmetic, NaN for 0/0."""
@@ -72,7 +75,9 @@ def compiling(notify: Callable[[str], object] | None) -> Iterator[None]:
     """Around the entry points' first calls: when this version's kernels are not in the cache yet, say so
     through ``notify`` with how long the last compile took on this machine, and keep how long this one takes.
 
-    A version is marked compiled once its entry points have compiled (``compiled.json`` in its folder)."""
+    A version is marked compiled once its entry points have compiled (``compiled.json`` in its folder).
+    One process at a time compiles a version (a lock in its folder, where the system has ``fcntl``): the
+    others, a Dask cluster's workers or two sweeps started together, wait and then load what it wrote."""
     folder = cache_folder()
     mark = folder / "compiled.json"
     if mark.is_file():
@@ -85,13 +90,68 @@ def compiling(notify: Callable[[str], object] | None) -> Iterator[None]:
         except (OSError, ValueError, KeyError, TypeError):
             took = "about 15 s on a 2-core machine"
         notify(f"compiling the batch engine's kernels, once for this version ({took})")
-    started = time.perf_counter()
-    yield
-    record = {"seconds": round(time.perf_counter() - started, 2), "numba": numba.__version__,
-              "folder": folder.name, "when": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
     folder.mkdir(parents=True, exist_ok=True)
-    for path in (mark, _root() / _LAST):
-        path.write_text(json.dumps(record) + "\n", encoding="utf-8")
+    with _exclusive(folder / "compile.lock"):
+        if mark.is_file():  # compiled by another process while this one waited: loaded from the cache
+            yield
+            return
+        started = time.perf_counter()
+        yield
+        record = {"seconds": round(time.perf_counter() - started, 2), "numba": numba.__version__,
+                  "folder": folder.name, "when": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+        for path in (mark, _root() / _LAST):
+            path.write_text(json.dumps(record) + "\n", encoding="utf-8")
+
+
+@contextmanager
+def _exclusive(path: Path) -> Iterator[None]:
+    """The block run by one holder of the lock file ``path`` at a time, across processes and threads (each
+    opens the file anew); the system frees it when a holder dies. No lock where there is no ``fcntl``."""
+    try:
+        import fcntl
+    except ImportError:  # Windows: two first runs at once compile twice, as numba alone would
+        yield
+        return
+    with open(path, "a", encoding="utf-8") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+class KernelLocator(caching.UserProvidedCacheLocator):
+    """numba's locator of a function's cache under ``numba.config.CACHE_DIR``, less the sources' place on disk.
+
+    numba names the folder of a source file's cache by a digest of the file's absolute folder, so the same
+    sources at another path would compile again. The folder here is :func:`cache_folder`'s, named by the
+    sources themselves, and its subfolder the source's package (``core``, ``batch``, ``quadrotor``), whose file
+    names do not clash. numba still keys each entry by the function's bytecode and checks the file's contents.
+    """
+
+    def __init__(self, py_func: Callable, py_file: str) -> None:
+        super().__init__(py_func, py_file)
+        self._cache_path = os.path.join(numba.config.CACHE_DIR, Path(py_file).parent.name)
+
+
+@contextmanager
+def _cached_in(folder: Path) -> Iterator[None]:
+    """numba's cache set to ``folder`` and :class:`KernelLocator` for the functions decorated in the block only."""
+    saved = numba.config.CACHE_DIR, numba.config.CACHE_LOCATOR_CLASSES
+    numba.config.CACHE_DIR = str(folder)
+    numba.config.CACHE_LOCATOR_CLASSES = f"{__name__}.{KernelLocator.__name__}"
+    try:
+        yield
+    finally:
+        numba.config.CACHE_DIR, numba.config.CACHE_LOCATOR_CLASSES = saved
+
+
+def jit(**options: Any) -> Callable[[Callable], Any]:
+    """``numba.njit(**options)``, cached in :func:`cache_folder` by :class:`KernelLocator` (the flight loop's)."""
+    def decorate(func: Callable) -> Any:
+        with _cached_in(cache_folder()):
+            return numba.njit(**options)(func)
+    return decorate
 
 
 def _compile(func: Callable, done: dict[Callable, Any], options: dict[str, Any]) -> Any:
@@ -116,14 +176,8 @@ def compiled_kernels(callable_from_python: bool = False) -> types.SimpleNamespac
     ``callable_from_python`` they are compiled apart, with wrappers, into their own cache folder, for tests.
     """
     folder = cache_folder()
-    if callable_from_python:
-        folder, previous = folder / "python", numba.config.CACHE_DIR
-    numba.config.CACHE_DIR = str(folder)
-    try:
+    with _cached_in(folder / "python" if callable_from_python else folder):
         return _compiled(JIT if callable_from_python else INNER)
-    finally:
-        if callable_from_python:
-            numba.config.CACHE_DIR = previous
 
 
 def _compiled(options: dict[str, Any]) -> types.SimpleNamespace:

@@ -41,7 +41,7 @@ from fmus.core.trajectory import MissionGeometry
 from fmus.core.wind import WindConstants
 
 from ..quadrotor.mission_kernel import BOX_CODE, TILT_CODE, MissionTally
-from .compiled import INNER, JIT, compiled_kernels
+from .compiled import INNER, JIT, compiled_kernels, jit
 
 __all__ = ["METRICS", "ROW", "ROW_PARTS", "ROW_SLICES", "STATUS", "fly", "reference_tables"]
 
@@ -116,7 +116,7 @@ _plant_constants, _controller_constants, _geometry, _wind_constants = (
     _as_record(r) for r in (PlantConstants, ControllerConstants, MissionGeometry, WindConstants))
 
 
-@numba.njit(**INNER)
+@jit(**INNER)
 def _load(values, out):
     for j in range(out.size):
         out[j] = values[j]
@@ -193,7 +193,7 @@ def _combine(typingctx, x, a, b, c, d, h6):
     return x(x, a, b, c, d, types.float64), codegen
 
 
-@numba.njit(**INNER)
+@jit(**INNER)
 def _plant_step(c, hd, x, h, n, R):
     """``n`` RK4 steps of the plant over ``h`` (``fmus.core.integrators.rk4``) from ``x``, at whose
     attitude ``R`` is the rotation matrix: the state at the end."""
@@ -208,7 +208,7 @@ def _plant_step(c, hd, x, h, n, R):
     return x
 
 
-@numba.njit(**INNER)
+@jit(**INNER)
 def _controller_step(c, hd, x, h, n):
     """As :func:`_plant_step` for the controller: ``(code, value, x)``, a singular law stopping it."""
     dt = h / n if n > 1 else h
@@ -230,7 +230,7 @@ def _controller_step(c, hd, x, h, n):
     return 0, 0.0, x
 
 
-@numba.njit(**INNER)
+@jit(**INNER)
 def _finite(values) -> bool:
     for v in values:
         if not math.isfinite(v):
@@ -238,7 +238,7 @@ def _finite(values) -> bool:
     return True
 
 
-@numba.njit(**INNER)
+@jit(**INNER)
 def _outputs(c, hd, xc):
     """The controller's outputs and derivatives as its FMU gives them: NaN where the law is singular."""
     code, _, U1, dxc = controller_rates(c, hd, xc)
@@ -247,7 +247,7 @@ def _outputs(c, hd, xc):
     return controller_outputs(c, hd, xc, U1), dxc
 
 
-@numba.njit(**INNER)
+@jit(**INNER)
 def _extent(xp):
     """The largest absolute world coordinate [m], as ``max(map(abs, (x, y, z)))``."""
     extent = abs(xp[_X])
@@ -257,7 +257,7 @@ def _extent(xp):
     return extent
 
 
-@numba.njit(**INNER)
+@jit(**INNER)
 def _trajectory(t, g, cb, ccf, cl, ab, acf, al, wb, wcf, wl):
     """The trajectory's outputs at ``t``: of the waypoint table when it has one (``wl >= 0``), else of the mission."""
     if wl >= 0:
@@ -265,7 +265,7 @@ def _trajectory(t, g, cb, ccf, cl, ab, acf, al, wb, wcf, wl):
     return mission_reference(t, g, cb, ccf, cl, ab, acf, al)
 
 
-@numba.njit(**INNER)
+@jit(**INNER)
 def _reference(k, t, table, ix, g, cb, ccf, cl, ab, acf, al, wb, wcf, wl):
     """The trajectory's outputs after ``k`` steps: from the table row, or computed at ``t``."""
     if table.shape[0]:
@@ -273,7 +273,7 @@ def _reference(k, t, table, ix, g, cb, ccf, cl, ab, acf, al, wb, wcf, wl):
     return _trajectory(t, g, cb, ccf, cl, ab, acf, al, wb, wcf, wl)
 
 
-@numba.njit(nogil=True, **JIT)
+@jit(nogil=True, **JIT)
 def reference_tables(lo, hi, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, t0, h, out):
     """The trajectory's outputs of missions ``lo`` to ``hi - 1`` (rows of the arguments) at the grid's points,
     into ``out[m]``: row ``k`` is the reference at ``t0 + k*h``, the time its FMU reaches at the end of step
@@ -286,7 +286,7 @@ def reference_tables(lo, hi, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, t0, h, 
             _load(_trajectory(t, g, cb[m], ccf[m], cl[m], ab[m], acf[m], al[m], wb[m], wcf[m], wl[m]), out[m, k])
 
 
-@numba.njit(**INNER)
+@jit(**INNER)
 def _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, table, tix, xp0, xc0, nsp, nsc, t0, h,
              nsteps, cos_bound, tilt_limit, box, status, kend, detail, metrics, rows):
     # the constants as records, which the kernels read for free (an array row would be loaded whole at each call)
@@ -372,7 +372,7 @@ def _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, table, t
     _load(tally, metrics[i])
 
 
-@numba.njit(**INNER)
+@jit(**INNER)
 def _row(row, ref, wv, xp, dg, der, y, dxc):
     """The watched outputs of a sample in their order (:data:`ROW_PARTS`)."""
     _load(ref, row[_REF0:_WV0])
@@ -384,7 +384,7 @@ def _row(row, ref, wv, xp, dg, der, y, dxc):
     _load(dxc, row[_DXC0:_END])
 
 
-@numba.njit(nogil=True, **JIT)
+@jit(nogil=True, **JIT)
 def fly(lo, hi, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, table, tix, xp0, xc0, nsp, nsc, t0, h, nsteps,
         cos_bound, tilt_limit, box, status, kend, detail, metrics, rows):
     """Fly vehicles ``lo`` to ``hi - 1`` of the arrays (one per row) from ``t0`` over ``nsteps`` steps of ``h`` [s].
