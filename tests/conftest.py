@@ -12,6 +12,17 @@ from fmus.core.params import ControllerParams, MissionParams, PlantParams
 
 HOVER_RPM = 1254.8965  # docs/model.md §2.5, sqrt(m g / (4 Cf))
 FMUSIM = Path(__file__).resolve().parents[2] / "shared" / "tools" / "fmusim" / "fmusim"
+LONGEST_FIRST = ("test_docs_site.py", "test_batch.py", "test_sweep.py", "test_windows_fmus.py", "test_master.py",
+                 "test_system_fmu.py", "test_native_hosts.py")
+"""The files that take over a minute on a 2-core machine, longest first (2026-12-21): the two test processes
+take whole files in the order collected (``--dist loadfile --no-loadscope-reorder``), and the longest
+files first let them end together; by the number of tests, the site's three came last and ran alone."""
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The files of :data:`LONGEST_FIRST` first, in that order; the others after them as collected."""
+    rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: collection order within a rank
 
 
 @pytest.fixture(scope="session")
