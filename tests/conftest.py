@@ -14,7 +14,7 @@ HOVER_RPM = 1254.8965  # docs/model.md §2.5, sqrt(m g / (4 Cf))
 FMUSIM = Path(__file__).resolve().parents[2] / "shared" / "tools" / "fmusim" / "fmusim"
 LONGEST_FIRST = ("test_docs_site.py", "test_batch.py", "test_sweep.py", "test_windows_fmus.py", "test_master.py",
                  "test_system_fmu.py", "test_native_hosts.py")
-"""The files that take over a minute on a 2-core machine, longest first (2026-12-21): the two test processes
+"""The files that take over a minute on a 2-core machine, longest first (2026-12-21): the test processes
 take whole files in the order collected (``--dist loadfile --no-loadscope-reorder``), and the longest
 files first let them end together; by the number of tests, the site's three came last and ran alone."""
 
