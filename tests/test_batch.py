@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import random
 import subprocess
 import sys
@@ -339,3 +340,16 @@ def test_one_process_compiles_a_version_while_the_others_wait_and_load_it(tmp_pa
         t.join(10)
     assert order == ["first compiles", "first done", "second loads"]
     assert json.loads((cache_folder() / "compiled.json").read_text())["seconds"] >= 0.5  # the first's, kept
+
+
+def test_a_cache_folder_that_cannot_be_written_is_named_with_the_way_out(tmp_path):
+    """numba would refuse each kernel with "no locator available"; the command says which folder and what to set."""
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    proc = subprocess.run([sys.executable, "-m", "cosim", "sweep", "--engine", "batch", "--param", "plant.m=0.8:0.8:1",
+                           "--stop", "1", "--quiet", "--out", str(tmp_path / "out")], capture_output=True, text=True,
+                          timeout=300, env={**os.environ, "QUADFMU_CACHE": str(blocker)})
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    assert f"the batch engine's compile cache {blocker}/numba-" in proc.stderr
+    assert "(Not a directory); set QUADFMU_CACHE to a folder that can be" in proc.stderr
+    assert "Traceback" not in proc.stderr

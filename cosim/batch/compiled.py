@@ -26,6 +26,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import tempfile
 import time
 import types
 from collections.abc import Callable, Iterator
@@ -136,7 +137,16 @@ class KernelLocator(caching.UserProvidedCacheLocator):
 
 @contextmanager
 def _cached_in(folder: Path) -> Iterator[None]:
-    """numba's cache set to ``folder`` and :class:`KernelLocator` for the functions decorated in the block only."""
+    """numba's cache set to ``folder`` and :class:`KernelLocator` for the functions decorated in the block only.
+
+    Raises OSError, naming the folder and ``QUADFMU_CACHE``, where ``folder`` cannot be written (numba would
+    refuse each function with no locator)."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=folder).close()
+    except OSError as exc:
+        raise OSError(f"the batch engine's compile cache {folder} cannot be written ({exc.strerror or exc}); "
+                      "set QUADFMU_CACHE to a folder that can be") from None
     saved = numba.config.CACHE_DIR, numba.config.CACHE_LOCATOR_CLASSES
     numba.config.CACHE_DIR = str(folder)
     numba.config.CACHE_LOCATOR_CLASSES = f"{__name__}.{KernelLocator.__name__}"
