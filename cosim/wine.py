@@ -19,7 +19,6 @@ What wine needs, measured with wine 8.0 (docs/fmus.md, "Windows"):
 
 from __future__ import annotations
 
-import fcntl
 import os
 import shutil
 import subprocess
@@ -29,6 +28,8 @@ import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
+
+from ._filelock import exclusive
 
 __all__ = ["EMBED_VERSION", "PERSIST_S", "Wine", "find_wine", "windows_python"]
 
@@ -69,8 +70,7 @@ class Wine:
         """Make the prefix (once per machine, under a lock) and start its server, detached, for :data:`PERSIST_S`
         after the last program (where one runs already, it stays as it is)."""
         self.prefix.parent.mkdir(parents=True, exist_ok=True)
-        with open(self.prefix.parent / "prefix.lock", "w") as lock:
-            fcntl.flock(lock, fcntl.LOCK_EX)
+        with exclusive(self.prefix.parent / "prefix.lock"):
             if not (self.prefix / "system.reg").is_file():
                 subprocess.run([self.program, "wineboot", "-i"], env=self.env(), stdin=subprocess.DEVNULL,
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=300, check=False)

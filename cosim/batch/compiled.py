@@ -39,6 +39,7 @@ from numba.core import caching
 
 from fmus.core import controller, layout, mixer, plant, records, rotation, trajectory, wind
 
+from .._filelock import exclusive
 from ..quadrotor import mission_kernel
 
 __all__ = ["INNER", "JIT", "KernelLocator", "cache_folder", "compiled_kernels", "compiling", "jit"]
@@ -92,7 +93,7 @@ def compiling(notify: Callable[[str], object] | None) -> Iterator[None]:
             took = "about 15 s on a 2-core machine"
         notify(f"compiling the batch engine's kernels, once for this version ({took})")
     folder.mkdir(parents=True, exist_ok=True)
-    with _exclusive(folder / "compile.lock"):
+    with exclusive(folder / "compile.lock"):  # no lock on Windows: two first runs at once compile twice
         if mark.is_file():  # compiled by another process while this one waited: loaded from the cache
             yield
             return
@@ -102,23 +103,6 @@ def compiling(notify: Callable[[str], object] | None) -> Iterator[None]:
                   "folder": folder.name, "when": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
         for path in (mark, _root() / _LAST):
             path.write_text(json.dumps(record) + "\n", encoding="utf-8")
-
-
-@contextmanager
-def _exclusive(path: Path) -> Iterator[None]:
-    """The block run by one holder of the lock file ``path`` at a time, across processes and threads (each
-    opens the file anew); the system frees it when a holder dies. No lock where there is no ``fcntl``."""
-    try:
-        import fcntl
-    except ImportError:  # Windows: two first runs at once compile twice, as numba alone would
-        yield
-        return
-    with open(path, "a", encoding="utf-8") as handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)
 
 
 class KernelLocator(caching.UserProvidedCacheLocator):
