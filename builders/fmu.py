@@ -38,7 +38,7 @@ import sys
 import tempfile
 import warnings
 import zipfile
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -85,8 +85,14 @@ COMPONENTS = {
 }
 
 
+def _in_order(paths: Iterable[Path]) -> list[Path]:
+    """``paths`` in the order of their parts, with case: a POSIX system's sorting of paths, which Windows would make
+    without regard to case, so that the digest and the archive's order are the same on every system."""
+    return sorted(paths, key=lambda p: p.parts)
+
+
 def _sources(package: Path) -> list[Path]:
-    return sorted(p for p in package.rglob("*.py") if "__pycache__" not in p.parts)
+    return _in_order(p for p in package.rglob("*.py") if "__pycache__" not in p.parts)
 
 
 def source_digest(package: Path = PACKAGE_DIR, fmi: int = 2) -> str:
@@ -96,7 +102,7 @@ def source_digest(package: Path = PACKAGE_DIR, fmi: int = 2) -> str:
     if fmi == 3:
         tools += f", FMI 3.0, pythonfmu3 {pythonfmu3.__version__}"
     h = hashlib.sha256(f"{tools}\n{native.python_runtime(_all_requirements())}\n".encode())
-    launcher = sorted(p for p in native.CSRC.iterdir() if p.is_file())
+    launcher = _in_order(p for p in native.CSRC.iterdir() if p.is_file())
     for root, files in ((package, _sources(package)), (native.CSRC, launcher)):
         for p in files:
             h.update(p.relative_to(root).as_posix().encode() + b"\0" + p.read_bytes() + b"\0")
@@ -121,11 +127,17 @@ def runtime_needs(names: list[str] | None = None) -> str:
     form of docs/fmus.md, "Taking an FMU to another machine"."""
     runtime = native.python_runtime(_all_requirements())
     reqs = sorted({r for n in (names or COMPONENTS) for r in COMPONENTS[n].requirements})
-    lines = [f"the FMUs need CPython 3.10 or newer (built with {runtime['full_version']}), with its shared library "
-             "in hosts that are not Python",
-             "  (Debian/Ubuntu: apt-get install libpython3.11). They look for it in this order: QUADFMU_PYTHON,",
-             f"  the recorded {runtime['libpython']},",
-             "  python3.X on the PATH, ldconfig -p, the usual library folders (docs/fmus.md)"]
+    built = f"built with {runtime['full_version']}"
+    if sys.platform == "win32":
+        lines = [f"the FMUs need CPython 3.10 or newer for x64 ({built}) in hosts that are not Python.",
+                 "  On Windows they look for it in this order: QUADFMU_PYTHON (a folder or python.exe),",
+                 "  %APPDATA%\\quadfmu\\python, the registry (python.org's installer registers it; `py -0p` lists",
+                 "  what is there), python.exe on the PATH; on Linux, the machine's libpython3.X (docs/fmus.md)"]
+    else:
+        lines = [f"the FMUs need CPython 3.10 or newer ({built}), with its shared library in hosts that are not Python",
+                 "  (Debian/Ubuntu: apt-get install libpython3.11). They look for it in this order: QUADFMU_PYTHON,",
+                 f"  the recorded {runtime['libpython']},",
+                 "  python3.X on the PATH, ldconfig -p, the usual library folders (docs/fmus.md)"]
     if reqs:
         lines.append("and " + ", ".join(f"{r} (built with {_installed(r)})" for r in reqs)
                      + ", found in " + ", ".join(runtime["site"]))
@@ -321,7 +333,7 @@ def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bo
                 raise BuildError(f"{name}: the slave fails in-process: {type(exc).__name__}: {exc}") from exc
             chosen = default_platforms() if platforms is None else tuple(platforms)
             members = {arcname: binary.read_bytes() for arcname, binary in _binaries(component, fmi, chosen).items()}
-            for f in sorted(resources.rglob("*")):
+            for f in _in_order(resources.rglob("*")):
                 if f.is_file() and "__pycache__" not in f.parts:  # the import above may leave bytecode
                     members[f"resources/{f.relative_to(resources).as_posix()}"] = f.read_bytes()
             xml = model_description(slave, component.cls, content_digest(members), outputs, initial,

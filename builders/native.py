@@ -45,11 +45,12 @@ from importlib import metadata
 from pathlib import Path
 
 from .errors import NativeBuildError
-from .platforms import LINUX, PLATFORMS, Platform
+from .platforms import LINUX, PLATFORMS, WINDOWS, Platform, host
 
-__all__ = ["CSRC", "FMI_HEADERS", "LAUNCHED_BINARY", "MINGW_HINT", "PREBUILT", "RUNTIME_BINARY", "NativeBuildError",
-           "buildable_platforms", "compile_host", "compile_launcher", "compile_runtime", "compile_shared", "compiler",
-           "launcher_binaries", "python_runtime", "runtime_config", "sources_digest", "toolchain", "zig"]
+__all__ = ["CSRC", "FMI_HEADERS", "LAUNCHED_BINARY", "LINUX_HINT", "MINGW_HINT", "PREBUILT", "RUNTIME_BINARY",
+           "NativeBuildError", "buildable_platforms", "compile_host", "compile_launcher", "compile_runtime",
+           "compile_shared", "compiler", "launcher_binaries", "python_runtime", "runtime_config",
+           "sources_digest", "toolchain", "zig"]
 
 CSRC = Path(__file__).resolve().parent / "csrc"
 FMI_HEADERS = CSRC / "fmi"
@@ -60,19 +61,30 @@ _FLAGS = ["-O2", "-Wall", "-Wextra", "-Wno-unused-parameter", "-fvisibility=hidd
 _SYSTEM_FLAGS = {"linux": [], "windows": ["-static-libgcc", "-D__USE_MINGW_ANSI_STDIO=1"]}
 _SYSTEM_LIBS = {"linux": ["-ldl", "-lpthread"], "windows": ["-ladvapi32"]}
 MINGW = "x86_64-w64-mingw32-gcc"
-MINGW_HINT = ("install mingw-w64 (Debian and Ubuntu: apt-get install gcc-mingw-w64-x86-64) or PyPI's ziglang (pip "
+MINGW_HINT = ("install PyPI's ziglang (pip install ziglang) or MSYS2's mingw-w64 gcc, or set QUADFMU_MINGW_CC"
+              if sys.platform == "win32" else
+              "install mingw-w64 (Debian and Ubuntu: apt-get install gcc-mingw-w64-x86-64) or PyPI's ziglang (pip "
               "install ziglang), or set QUADFMU_MINGW_CC")
+"""How to get a compiler for Windows, on this machine."""
+LINUX_HINT = ("set CC, or install gcc or PyPI's ziglang" if sys.platform.startswith("linux") else
+              "install PyPI's ziglang (pip install ziglang): only zig compiles for Linux on this machine")
+"""How to get a compiler for Linux, on this machine."""
 ZIG_TARGETS = {"linux": "x86_64-linux-gnu.2.17", "windows": "x86_64-windows-gnu"}
 _EXPLICIT = {"linux": "CC", "windows": "QUADFMU_MINGW_CC"}
 
 
 def compiler(platform: Platform = LINUX) -> str | None:
-    """The system's C compiler for ``platform``, or ``None``: for Linux ``$CC`` if set, else ``cc`` or ``gcc`` on
-    the PATH; for Windows ``$QUADFMU_MINGW_CC`` if set, else mingw-w64's ``x86_64-w64-mingw32-gcc``."""
+    """The system's C compiler for ``platform``, or ``None``: ``$CC`` (Linux) or ``$QUADFMU_MINGW_CC`` (Windows) if
+    set; else for Windows mingw-w64's ``x86_64-w64-mingw32-gcc`` (on Windows itself also a ``gcc`` on the PATH,
+    as MSYS2's is), and for Linux ``cc`` or ``gcc`` on the PATH of a Linux machine only: elsewhere they compile for
+    their own system, and only zig crosses to Linux."""
     cc = os.environ.get(_EXPLICIT[platform.system])
     if cc:
         return shutil.which(cc)
-    return shutil.which(MINGW) if platform.system == "windows" else (shutil.which("cc") or shutil.which("gcc"))
+    here = host()
+    if platform.system == "windows":
+        return shutil.which(MINGW) or (shutil.which("gcc") if here is WINDOWS else None)
+    return (shutil.which("cc") or shutil.which("gcc")) if here is LINUX else None
 
 
 def zig(platform: Platform = LINUX) -> list[str] | None:
@@ -109,11 +121,17 @@ def _prebuilt(name: str) -> Path | None:
 
 
 def sources_digest() -> str:
-    """A hash of every C source and header in ``csrc/`` (and ``csrc/fmi/``)."""
+    """A hash of every C source and header in ``csrc/`` (and ``csrc/fmi/``), the same on every system.
+
+    The files are taken in the order of their relative POSIX paths as UTF-8 bytes (Windows would sort
+    its paths without regard to case), and each file's line endings are read as ``\\n``, so that a
+    checkout that turned them into ``\\r\\n`` (git's ``core.autocrlf`` on Windows) finds the prebuilt
+    files of a wheel made from the same sources: a C compiler reads both alike.
+    """
     h = hashlib.sha256()
-    for p in sorted(CSRC.rglob("*")):
-        if p.suffix in (".c", ".h"):
-            h.update(p.relative_to(CSRC).as_posix().encode() + b"\0" + p.read_bytes() + b"\0")
+    files = {p.relative_to(CSRC).as_posix().encode(): p for p in CSRC.rglob("*") if p.suffix in (".c", ".h")}
+    for name in sorted(files):
+        h.update(name + b"\0" + files[name].read_bytes().replace(b"\r\n", b"\n") + b"\0")
     return h.hexdigest()[:16]
 
 
@@ -125,7 +143,7 @@ def buildable_platforms() -> tuple[Platform, ...]:
 def _run(args: list[str], what: str, platform: Platform = LINUX) -> None:
     command = toolchain(platform)
     if command is None:
-        how = MINGW_HINT if platform.system == "windows" else "set CC, or install gcc or PyPI's ziglang"
+        how = MINGW_HINT if platform.system == "windows" else LINUX_HINT
         raise NativeBuildError(f"{what}: no C compiler for {platform.fmi2} ({how})")
     proc = subprocess.run([*command, *args], capture_output=True, text=True, timeout=300)
     if proc.returncode != 0:
@@ -241,8 +259,11 @@ def _site_folders(requirements: tuple[str, ...]) -> list[str]:
 
 def python_runtime(requirements: tuple[str, ...] = ()) -> dict[str, object]:
     """What an FMU built by this interpreter needs to start it in a host that is not Python."""
-    libdir = sysconfig.get_config_var("LIBDIR") or ""
-    soname = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY") or ""
+    if sys.platform == "win32":  # python3X.dll beside python.exe, in an installed and in an embeddable Python
+        libdir, soname = sys.base_prefix, f"python3{sys.version_info.minor}.dll"
+    else:
+        libdir = sysconfig.get_config_var("LIBDIR") or ""
+        soname = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY") or ""
     return {
         "version": sysconfig.get_python_version(),
         "full_version": ".".join(map(str, sys.version_info[:3])),

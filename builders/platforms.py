@@ -8,9 +8,11 @@ in ``builders/csrc``.
 
 from __future__ import annotations
 
+import platform as _platform
+import sys
 from dataclasses import dataclass
 
-__all__ = ["LINUX", "PLATFORMS", "WINDOWS", "Platform", "binary_folder", "platform_named"]
+__all__ = ["LINUX", "PLATFORMS", "WINDOWS", "Platform", "binary_folder", "host", "host_name", "platform_named"]
 
 
 @dataclass(frozen=True)
@@ -27,6 +29,11 @@ class Platform:
     def folder(self, fmi: int | str) -> str:
         """The folder for FMI version ``fmi`` (2 or 3, or a model description's ``fmiVersion``)."""
         return self.fmi3 if str(fmi).startswith("3") else self.fmi2
+
+    @property
+    def title(self) -> str:
+        """The platform as a person names it: ``Linux x86-64``, ``Windows x86-64``."""
+        return {"linux": "Linux", "windows": "Windows"}[self.system] + " x86-64"
 
     @property
     def seam(self) -> tuple[str, str]:
@@ -53,6 +60,29 @@ def platform_named(name: str) -> Platform:
                      f"or {', '.join(p.fmi3 for p in PLATFORMS)} (FMI 3.0 names)")
 
 
+_X86_64 = ("x86_64", "amd64")  # platform.machine() on Linux, on Windows
+
+
+def host(system: str | None = None, machine: str | None = None) -> Platform | None:
+    """The platform of this machine (or of ``system``, as :data:`sys.platform` names it, and ``machine``, as
+    :func:`platform.machine` does), or ``None`` where the FMUs carry no binaries for it (macOS, aarch64)."""
+    system = sys.platform if system is None else system
+    machine = (_platform.machine() if machine is None else machine).lower()
+    if machine not in _X86_64:
+        return None
+    return {"linux": LINUX, "win32": WINDOWS}.get(system)
+
+
+def host_name() -> str:
+    """This machine's system and processor, as a person reads them (``Windows AMD64``, ``Darwin arm64``)."""
+    return f"{_platform.system() or sys.platform} {_platform.machine() or 'unknown processor'}"
+
+
 def binary_folder(fmi: int | str) -> str:
-    """The binaries folder of this machine's platform for FMI version ``fmi`` (:data:`LINUX`)."""
-    return LINUX.folder(fmi)
+    """The binaries folder of this machine's platform for FMI version ``fmi``; ``ValueError`` on a machine the
+    project has no binaries for."""
+    here = host()
+    if here is None:
+        raise ValueError(f"this machine ({host_name()}) is not one the FMUs carry binaries for: "
+                         f"{', '.join(p.fmi2 for p in PLATFORMS)}")
+    return here.folder(fmi)

@@ -1,4 +1,5 @@
-"""A lock between processes on one machine: a file locked with ``flock``, freed by the system when its holder dies."""
+"""A lock between processes on one machine, on every system: a file locked by PyPI's filelock (``flock`` on POSIX,
+``msvcrt.locking`` on Windows), freed by the system when its holder dies."""
 
 from __future__ import annotations
 
@@ -6,21 +7,14 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from filelock import FileLock
+
 __all__ = ["exclusive"]
 
 
 @contextmanager
 def exclusive(path: Path) -> Iterator[None]:
     """The block run by one holder of the lock file ``path`` at a time, across processes and threads (each
-    opens the file anew). No lock where the system has no ``fcntl`` (Windows): the block runs at once."""
-    try:
-        import fcntl
-    except ImportError:
+    call opens the file anew)."""
+    with FileLock(str(path), thread_local=False):
         yield
-        return
-    with open(path, "a", encoding="utf-8") as handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)

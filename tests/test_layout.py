@@ -17,8 +17,8 @@ MAX_LINES = 450
 MAX_TOP_MODULES = 8
 
 # cosim's rooms from the bottom up: a module may import from its own room and the rooms below it
-COSIM_ROOMS = ("errors", "_lazy", "_filelock", "fmi", "system", "observe", "engine", "wine", "hosts", "quadrotor",
-               "batch", "sweeps", "cli", "__main__")
+COSIM_ROOMS = ("errors", "_lazy", "_filelock", "_children", "fmi", "system", "observe", "engine", "wine", "hosts",
+               "quadrotor", "batch", "sweeps", "cli", "__main__")
 
 
 def _modules() -> dict[str, Path]:

@@ -93,7 +93,7 @@ def compiling(notify: Callable[[str], object] | None) -> Iterator[None]:
             took = "about 15 s on a 2-core machine"
         notify(f"compiling the batch engine's kernels, once for this version ({took})")
     folder.mkdir(parents=True, exist_ok=True)
-    with exclusive(folder / "compile.lock"):  # no lock on Windows: two first runs at once compile twice
+    with exclusive(folder / "compile.lock"):
         if mark.is_file():  # compiled by another process while this one waited: loaded from the cache
             yield
             return

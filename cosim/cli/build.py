@@ -82,7 +82,7 @@ def _platforms(text: str | None):
 def _run_components(args: argparse.Namespace) -> int:
     from builders import native
     from builders.fmu import COMPONENTS, BuildError, build_all, platforms_of, runtime_needs
-    from builders.platforms import WINDOWS
+    from builders.platforms import WINDOWS, host, host_name, platform_named
 
     extra = [flag for flag, value in (("--step", args.step), ("--output", args.output), ("--set", args.set),
                                       ("--fmu", args.fmu), ("--rate", args.rate)) if value]
@@ -111,6 +111,9 @@ def _run_components(args: argparse.Namespace) -> int:
     print(f"binaries for {', '.join(carried)} in each FMU")
     if platforms is None and WINDOWS.folder(args.fmi) not in carried:
         print(f"the FMUs have no Windows binaries: {native.MINGW_HINT}, then build again")
+    if host() is None:
+        print(f"this machine ({host_name()}) has no binaries of ours: the FMUs run in FMI hosts on "
+              f"{' and '.join(platform_named(f).title for f in carried)}, not here")
     if starts:
         t = table.trajectory
         print(f"the {TRAJECTORY} FMU flies the table of {args.waypoints} ({len(t.times)} waypoints, t = {t.times[0]:g} "

@@ -1,4 +1,4 @@
-"""SIGINT and SIGTERM during a run: a flag, checked between steps."""
+"""SIGINT and SIGTERM (and on Windows Ctrl-Break's SIGBREAK) during a run: a flag, checked between steps."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
+from .._children import stop_signals
 from ..errors import Outcome, RunEnded
 
 __all__ = ["Signals"]
@@ -31,7 +32,7 @@ class Signals:
     def installed(self) -> Iterator[Signals]:
         """Catch SIGINT and SIGTERM for the duration of the block."""
         try:
-            for sig in (signal.SIGINT, signal.SIGTERM):
+            for sig in stop_signals():
                 self._previous[sig] = signal.signal(sig, self._handler)
         except ValueError:  # not the main thread
             pass

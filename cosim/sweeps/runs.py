@@ -26,6 +26,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from .._children import stop_signals
 from ..engine.schemes import DEFAULT_ALGORITHM
 from ..errors import MissingExtra, SweepError
 from ..observe.progress import RunProgress
@@ -66,7 +67,7 @@ class SweepResult:
 
 @contextlib.contextmanager
 def _sigterm_interrupts():
-    """SIGTERM ends the sweep as Ctrl-C does (the workers are stopped, the table kept)."""
+    """SIGTERM (and on Windows Ctrl-Break) ends the sweep as Ctrl-C does (the workers are stopped, the table kept)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -74,11 +75,13 @@ def _sigterm_interrupts():
     def interrupt(signum, frame):
         raise KeyboardInterrupt
 
-    previous = signal.signal(signal.SIGTERM, interrupt)
+    others = [sig for sig in stop_signals() if sig != signal.SIGINT]  # SIGTERM, and Ctrl-Break's SIGBREAK
+    previous = {sig: signal.signal(sig, interrupt) for sig in others}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def _resume_check(path: Path, spec: dict) -> None:

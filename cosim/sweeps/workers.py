@@ -1,8 +1,9 @@
 """Long-lived worker processes: each loads a system's FMUs once and runs many parameter sets.
 
 A :class:`WorkerProcess` is a child Python process (``python -m cosim.sweeps.workers``) driven over
-two pipes. It keeps one :class:`~cosim.engine.session.Session` per system, keyed by the SSP file's digest, so
-one worker serves the runs of several sweeps; between runs the session resets its instances.
+a duplex pipe (:mod:`cosim._children`: the same on POSIX and on Windows). It keeps one
+:class:`~cosim.engine.session.Session` per system, keyed by the SSP file's digest, so one worker serves
+the runs of several sweeps; between runs the session resets its instances.
 
 Isolation: the child runs the FMUs, the parent only waits for its answer.
 
@@ -15,9 +16,10 @@ Isolation: the child runs the FMUs, the parent only waits for its answer.
 A run's summary carries ``worker``: the child's process id and whether the run had to load the
 system (``loaded_system``), which tells a reused worker from a new one.
 
-In every case the next run starts a new child. Children run in a session of their own, so a
-Ctrl-C at the terminal reaches the parent only, which then stops them (:meth:`WorkerProcess.close`);
-a child whose parent is gone sees its pipe close and exits.
+In every case the next run starts a new child. Children run in a session (on Windows, a process
+group with no console) of their own, so a Ctrl-C or Ctrl-Break at the terminal reaches the parent
+only, which then stops them (:meth:`WorkerProcess.close`); a child whose parent is gone sees its
+pipe close and exits.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
 from pathlib import Path
 
+from .._children import Child, reopen, stop_signals
 from ..engine.schemes import DEFAULT_ALGORITHM
 
 __all__ = ["Job", "WorkerProcess", "close_all", "serve"]
@@ -66,9 +69,9 @@ class WorkerProcess:
     def __init__(self, label: str = "worker") -> None:
         self.label = label
         self.started = 0  # children started so far (1 + replacements)
+        self._child: Child | None = None
         self._proc: subprocess.Popen | None = None
-        self._to: Connection | None = None
-        self._from: Connection | None = None
+        self._pipe: Connection | None = None  # to the child, while it may be sent a job
         self._dir: Path | None = None
 
     # ---------------------------------------------------------------------------- the child
@@ -77,18 +80,12 @@ class WorkerProcess:
         if self._proc is not None:
             return
         self._dir = Path(tempfile.mkdtemp(prefix="quadfmu-worker-"))
-        to_child, from_parent = os.pipe()
-        from_child, to_parent = os.pipe()
-        env = dict(os.environ, TMPDIR=str(self._dir))  # every extraction folder of the child lands here
+        # every extraction folder of the child lands here (TMPDIR on POSIX, TMP and TEMP on Windows)
+        env = dict(os.environ, TMPDIR=str(self._dir), TMP=str(self._dir), TEMP=str(self._dir))
         with open(self._dir / "stderr.txt", "wb") as log:
-            self._proc = subprocess.Popen(
-                [sys.executable, "-m", "cosim.sweeps.workers", str(to_child), str(to_parent)],
-                pass_fds=(to_child, to_parent), stdin=subprocess.DEVNULL, stdout=log, stderr=log,
-                start_new_session=True, env=env)
-        os.close(to_child)
-        os.close(to_parent)
-        self._to = Connection(from_parent, readable=False)
-        self._from = Connection(from_child, writable=False)
+            self._child = Child.start([sys.executable, "-m", "cosim.sweeps.workers"], log, env)
+        self._proc = self._child.proc
+        self._pipe = self._child.connection
         self.started += 1
 
     @property
@@ -104,14 +101,14 @@ class WorkerProcess:
         """
         self.start()
         try:
-            self._to.send(("run", job))
+            self._pipe.send(("run", job))
         except OSError:  # the child is gone already (died between two runs)
             return self._died(job)
-        if not self._from.poll(timeout):
+        if not self._pipe.poll(timeout):
             self._stop(kill=True)
             return {"status": "timeout", "message": f"run exceeded the timeout of {timeout:g} s"}
         try:
-            summary, usable = self._from.recv()
+            summary, usable = self._pipe.recv()
         except (EOFError, OSError):
             return self._died(job)
         if not usable:
@@ -122,10 +119,7 @@ class WorkerProcess:
         code = self._proc.wait() if self._proc is not None else None
         detail = self._last_words()
         self._stop(kill=True)
-        if code is not None and code < 0:
-            how = f"killed by {signal.Signals(-code).name}"
-        else:
-            how = f"exit code {code}"
+        how = _ending(code)
         return {"status": "crashed",
                 "message": f"{self.label}: the worker process died during run {job.index} ({how})"
                            + (f": {detail}" if detail else "")}
@@ -142,20 +136,20 @@ class WorkerProcess:
 
     def _stop(self, kill: bool) -> None:
         proc, self._proc = self._proc, None
-        for conn in (self._to, self._from):
-            if conn is not None:
-                with contextlib.suppress(OSError):
-                    conn.close()
-        self._to = self._from = None
-        if proc is not None:
+        child, self._child = self._child, None
+        if self._pipe is not None:
+            with contextlib.suppress(OSError):
+                self._pipe.close()
+        self._pipe = None
+        if proc is not None and child is not None:
             if kill:
-                with contextlib.suppress(OSError):
-                    os.killpg(proc.pid, signal.SIGKILL)  # the child and anything it started
+                child.kill()  # the child and anything it started
             try:
                 proc.wait(timeout=30.0)
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()
+            child.close()
         if self._dir is not None:
             shutil.rmtree(self._dir, ignore_errors=True)
             self._dir = None
@@ -163,11 +157,11 @@ class WorkerProcess:
     def ask_to_exit(self) -> None:
         """Tell the child to exit when its current job ends, without waiting (:meth:`close` waits); the pipe to
         the child is closed after, so that it is told once."""
-        if self._proc is not None and self._to is not None:
+        if self._proc is not None and self._pipe is not None:
             with contextlib.suppress(OSError):
-                self._to.send(("exit", None))
-                self._to.close()
-            self._to = None
+                self._pipe.send(("exit", None))
+                self._pipe.close()
+            self._pipe = None
 
     def close(self) -> None:
         """Ask the child to exit (it frees its instances), or kill it if it does not within 10 s."""
@@ -180,6 +174,16 @@ class WorkerProcess:
     def kill(self) -> None:
         """Stop the child at once (an interrupted sweep)."""
         self._stop(kill=True)
+
+
+def _ending(code: int | None) -> str:
+    """How a child ended, from its exit code: a POSIX signal, or a Windows exception status (0xC0000005...)."""
+    if code is not None and code < 0:
+        with contextlib.suppress(ValueError):
+            return f"killed by {signal.Signals(-code).name}"
+    if code is not None and code >= 0xC0000000:
+        return f"exit code {code:#010X}"
+    return f"exit code {code}"
 
 
 def close_all(procs: list[WorkerProcess]) -> None:
@@ -246,12 +250,13 @@ def _execute(job: Job, sessions: dict, scratch: Path) -> tuple[dict, bool]:
 
 
 def _main(argv: list[str]) -> int:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when the child stops
-    inbox = Connection(int(argv[0]), writable=False)
-    outbox = Connection(int(argv[1]), readable=False)
+    for sig in stop_signals():
+        if sig != signal.SIGTERM:
+            signal.signal(sig, signal.SIG_IGN)  # the parent decides when the child stops
+    pipe = reopen(argv[0])
     import cosim.engine.session  # noqa: F401  (the engine's imports, before the first job)
 
-    serve(inbox, outbox)  # frees every instance and removes the child's files
+    serve(pipe, pipe)  # frees every instance and removes the child's files
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(0)  # nothing is left to finalise: the parent waits for this exit alone
