@@ -60,6 +60,7 @@ RUNTIME_BINARY = "libquadfmu-python.so.1"  # the soname of the shared runtime (p
 _FLAGS = ["-O2", "-Wall", "-Wextra", "-Wno-unused-parameter", "-fvisibility=hidden"]
 _SYSTEM_FLAGS = {"linux": [], "windows": ["-static-libgcc", "-D__USE_MINGW_ANSI_STDIO=1"]}
 _SYSTEM_LIBS = {"linux": ["-ldl", "-lpthread"], "windows": ["-ladvapi32"]}
+_HOST_FLAGS = {"linux": [], "windows": ["-municode"]}  # the C host's wmain takes wide arguments on Windows
 MINGW = "x86_64-w64-mingw32-gcc"
 MINGW_HINT = ("install PyPI's ziglang (pip install ziglang) or MSYS2's mingw-w64 gcc, or set QUADFMU_MINGW_CC"
               if sys.platform == "win32" else
@@ -234,7 +235,8 @@ def compile_host(cache: Path | None = None, fmi: int = 2, platform: Platform = L
     name = f"fmi{fmi}_host" + ("" if platform.system == "linux" else f"-{platform.fmi2}")
     define = ["-DFMI3"] if fmi == 3 else []
     return _cached(name, _sources_key(platform, "host", fmi), cache, lambda out: _run(
-        [*_SYSTEM_FLAGS[platform.system], *_FLAGS, *define, f"-I{CSRC}", f"-I{FMI_HEADERS}", "-o", str(out),
+        [*_SYSTEM_FLAGS[platform.system], *_HOST_FLAGS[platform.system], *_FLAGS, *define, f"-I{CSRC}",
+         f"-I{FMI_HEADERS}", "-o", str(out),
          str(CSRC / "fmi_host.c"), str(CSRC / platform.seam[0]), *_SYSTEM_LIBS[platform.system]], name, platform),
         ".exe" if platform.system == "windows" else "")
 

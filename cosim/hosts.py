@@ -109,13 +109,15 @@ def run_fmusim(fmusim: Path, fmu: Path, stop: float, step: float, start: dict[st
 
 def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: dict[str, float | str] | None = None,
                rounds: int = 1, alive: int = 1, timeout: float = 120.0, host: Path | None = None,
-               env: dict[str, str] | None = None, platform: Platform = LINUX, preload: Path | None = None) -> HostRun:
+               env: dict[str, str] | None = None, platform: Platform = LINUX, preload: Path | None = None,
+               under: Path | None = None) -> HostRun:
     """Run ``fmu`` in the project's C host (``builders/csrc/fmi_host.c``, of the FMU's FMI version).
 
     ``rounds`` times, ``alive`` instances at once; rows are ``round, instance, time, *outputs``.
     ``env`` replaces :func:`clean_environment`. With ``platform=WINDOWS`` the Windows host runs the FMU's
     Windows binary under wine (:mod:`cosim.wine`). ``preload`` is a library the host loads first (a Python
-    library, as a host that embeds Python has).
+    library, as a host that embeds Python has). ``under`` is the folder the FMU is unpacked in (default the
+    system's temporary folder).
     """
     md = inspect_fmu(Path(fmu).stem, Path(fmu))
     refs = {v.name: v.valueReference for v in md.modelVariables}
@@ -131,7 +133,7 @@ def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: d
             raise FileNotFoundError("wine is not installed (Debian: apt-get install wine wine64); the Windows host "
                                     "runs under it")
         wine.start()
-    with tempfile.TemporaryDirectory(prefix="quadfmu-chost-") as tmp:
+    with tempfile.TemporaryDirectory(prefix="quadfmu-chost-", dir=under) as tmp:
         safe_extract(fmu, Path(tmp), str(fmu))
         binary = Path(tmp, "binaries", platform.folder(md.fmiVersion),
                       md.coSimulation.modelIdentifier + platform.suffix)

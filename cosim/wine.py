@@ -28,6 +28,7 @@ import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
+from urllib.parse import quote
 
 from ._filelock import exclusive
 
@@ -63,8 +64,9 @@ class Wine:
 
     @staticmethod
     def uri(p: Path | str) -> str:
-        """The file URI of a Linux folder as a Windows program sees it (``file:///Z:/...``)."""
-        return "file:///Z:" + Path(p).resolve().as_posix()
+        """The file URI of a Linux folder as a Windows program sees it (``file:///Z:/...``), percent-encoded as
+        :meth:`pathlib.Path.as_uri` encodes (UTF-8)."""
+        return "file:///Z:" + quote(Path(p).resolve().as_posix())
 
     def start(self) -> None:
         """Make the prefix (once per machine, under a lock) and start its server, detached, for :data:`PERSIST_S`

@@ -30,6 +30,11 @@ IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 G = 9.81  # m/s², the plant's default gravity
 OMEGAS = ("omega1", "omega2", "omega3", "omega4")
 SYSTEM_DLLS = {"KERNEL32.dll", "ADVAPI32.dll", "msvcrt.dll"}  # what Windows itself has: no Python, no libgcc
+UCRT = "api-ms-win-crt-"  # zig links the Universal C runtime, part of Windows since Windows 10
+
+
+def _windows_own(dll: str) -> bool:
+    return dll in SYSTEM_DLLS or dll.lower().startswith(UCRT)
 
 
 def _needs(what: str) -> None:
@@ -77,7 +82,7 @@ def test_every_fmu_carries_a_windows_launcher_that_imports_only_windows(request,
         assert cls.endswith(".dll")
         dump = subprocess.run([objdump, "-p", str(tmp_path / cls)], capture_output=True, text=True).stdout
         imports = {line.split(":")[1].strip() for line in dump.splitlines() if "DLL Name:" in line}
-        assert imports and imports <= SYSTEM_DLLS, (name, imports)  # Python is found and loaded at run time
+        assert imports and all(map(_windows_own, imports)), (name, imports)  # Python is loaded at run time
 
 
 # ------------------------------------------------------------------------------ each FMU in the host
@@ -109,6 +114,44 @@ def test_fifty_cycles_with_two_instances_alive_in_one_windows_process(request, w
     assert run.returncode == 0, run.log
     assert len(run.rows) == 50 * 2 * 5
     assert {row[3] for row in run.rows if row[2] == pytest.approx(0.05)} == {run.rows[-1][3]}
+
+
+# ------------------------------------------------------------------------- folders named in any script
+NON_ANSI = ("Ζωή", "张伟")  # user names whose letters no ANSI code page holds with the other's
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_each_fmu_runs_under_folders_named_in_greek_and_in_chinese(request, wine, python, fmi, tmp_path):
+    """A user's %TEMP% under C:\\Users\\Ζωή: the launcher loads pythonfmu's binary and Python by their wide
+    names, and the FMI 2.0 URI (percent-encoded UTF-8) and the FMI 3.0 path decode to the same folder."""
+    plant = _fmus(request, fmi)["plant"]
+    for name in NON_ANSI:
+        folder = tmp_path / name / "Temp"
+        folder.mkdir(parents=True)
+        named = tmp_path / name / "Python 3.13"  # the Python named through the environment, in the same letters
+        shutil.copytree(python, named)
+        env = _env(QUADFMU_PYTHON=Wine.path(named))
+        run = run_c_host(plant, 1.0, 0.01, ["z"], start={w: 0.0 for w in OMEGAS}, env=env, platform=WINDOWS,
+                         under=folder)
+        assert run.returncode == 0, (name, run.log[-3000:])
+        assert run.rows[-1][3] == pytest.approx(-G / 2, abs=1e-9)
+
+
+def test_fmpy_in_the_windows_python_flies_fmus_unpacked_under_a_greek_name(wine, fmpy_python, built_fmus,
+                                                                          built_fmus3, tmp_path):
+    temp = tmp_path / NON_ANSI[0] / "Temp"  # where fmpy unpacks: the user's %TEMP%
+    temp.mkdir(parents=True)
+    script = tmp_path / "fly.py"
+    script.write_text(FLY, encoding="utf-8")
+    for fmus in (built_fmus, built_fmus3):
+        proc = wine.run([str(fmpy_python / "python.exe"), Wine.path(script),
+                         *(Wine.path(fmus[n]) for n in ("plant", "controller", "trajectory")), "-"],
+                        env={**clean_environment(), "FLY_TEMP": Wine.path(temp)}, timeout=600)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        out = json.loads(proc.stdout.strip().splitlines()[-1])
+        assert out["temp"] == Wine.path(temp) and NON_ANSI[0] in out["temp"]
+        assert out["z"] == pytest.approx(-G / 2, abs=1e-9)
+        assert out["z_d"] == pytest.approx(2.0, abs=1e-9)
 
 
 # ---------------------------------------------------------------------------- how Python is found
@@ -196,10 +239,11 @@ FMPY_WHEELS = ("fmpy==0.3.32", "numpy==2.1.0", "lxml", "attrs", "msgpack")
 # registry instead.
 SITECUSTOMIZE = 'import sys\nsys.modules["_wmi"] = None\n'
 FLY = """
-import json, sys
+import json, os, sys, tempfile
 from fmpy import simulate_fmu
+tempfile.tempdir = os.environ.get("FLY_TEMP") or None  # where fmpy unpacks (wine sets TEMP from its registry)
 plant, controller, trajectory, system = sys.argv[1:5]
-out = {}
+out = {"temp": tempfile.gettempdir()}
 r = simulate_fmu(plant, stop_time=1.0, output_interval=0.01, output=["z"],
                  start_values={f"omega{i}": 0.0 for i in range(1, 5)})
 out["z"] = float(r["z"][-1])

@@ -113,7 +113,15 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     }
     if (!pystart_launch(resources, (const void *)&fmi2Instantiate, PYTHONFMU_BINARY, bind, &bound, report, &host))
         return NULL;
-    return real_fmi2Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, functions, visible, loggingOn);
+    char handed[sizeof resources + 64];
+    if (pystart_pythonfmu_location(resources, fmuResourceLocation, 1, handed, sizeof handed)) {
+        char message[1200];
+        snprintf(message, sizeof message, "pythonfmu's binary opens files by narrow names, and the resources folder "
+                 "%.600s has none: %s", resources, plat_error());
+        report(&host, message);
+        return NULL;
+    }
+    return real_fmi2Instantiate(instanceName, fmuType, fmuGUID, handed, functions, visible, loggingOn);
 }
 
 void fmi2FreeInstance(fmi2Component c) {

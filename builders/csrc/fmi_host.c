@@ -14,6 +14,9 @@
  * An FMI 3.0 FMU that sets terminateSimulation ends the round after that step.
  * Exit status: 0 when every call returned OK (or warning), 1 when one failed, 2 for bad usage or
  * a binary that does not load.
+ *
+ * On Windows it takes its arguments as wide strings (wmain) and passes them on as UTF-8, as it passes every
+ * path to platform.h's seam: a BINARY or RESOURCE folder named in any script loads.
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -22,6 +25,10 @@
 #include <unistd.h>
 
 #include "platform.h"
+
+#ifdef _WIN32
+#include <windows.h>
+#endif
 
 #ifdef FMI3
 #include "fmi3Functions.h"
@@ -72,7 +79,7 @@ static void *load(void *lib, const char *name) {
         }                                                                      \
     } while (0)
 
-int main(int argc, char **argv) {
+static int host(int argc, char **argv) {
     int rounds = 1, alive = 1, logging = 0, opt, nset = 0;
     V(ValueReference) set_vr[MAX_VALUES];
     double set_value[MAX_VALUES];
@@ -195,3 +202,19 @@ int main(int argc, char **argv) {
     plat_close(lib);
     return 0;
 }
+
+#ifdef _WIN32
+int wmain(int argc, wchar_t **wargv) {
+    char **argv = calloc((size_t)argc + 1, sizeof *argv);
+    for (int i = 0; argv && i < argc; i++) {
+        int n = WideCharToMultiByte(CP_UTF8, 0, wargv[i], -1, NULL, 0, NULL, NULL);
+        if (n <= 0 || !(argv[i] = malloc((size_t)n)) || plat_to_utf8(wargv[i], argv[i], (size_t)n)) {
+            fprintf(stderr, HOST ": argument %d is not valid text\n", i);
+            return 2;
+        }
+    }
+    return argv ? host(argc, argv) : 2;
+}
+#else
+int main(int argc, char **argv) { return host(argc, argv); }
+#endif

@@ -9,6 +9,8 @@
 #define QUADFMU_PLATFORM_H
 
 #include <stddef.h>
+#include <stdio.h>
+#include <wchar.h>
 
 #ifdef _WIN32
 #define PLAT_PYTHONFMU_BINARY "pythonfmu-export.dll" /* pythonfmu's binary, beside the launcher */
@@ -22,6 +24,10 @@
 #define PLAT_DRIVE_LETTERS 0
 #define PLAT_PYTHONFMU_NEEDS ""
 #endif
+
+/* Every path and name in this interface is UTF-8 text: what FMI 3.0 passes, what a file URI decodes to, and
+ * what Python's os.fsdecode reads on Windows and on a Linux with a UTF-8 locale. On Windows the seam turns it
+ * into UTF-16 for the system's wide (...W) functions, so a folder named in any script loads. */
 
 /* Loads the shared library at `path` (its symbols visible to libraries loaded later when `global`,
  * where the system has such a thing); NULL on failure, with plat_error() saying why. */
@@ -38,6 +44,30 @@ const char *plat_error(void);
 
 /* The full path of the shared library (or program) that holds `symbol`, into `out`; 0 or -1. */
 int plat_module_path(const void *symbol, char *out, size_t size);
+
+/* fopen() of the UTF-8 `path`. */
+FILE *plat_fopen(const char *path, const char *mode);
+
+/* The environment variable `name` as UTF-8 into `out`: 1 when it is set, not empty and fits, else 0. */
+int plat_getenv(const char *name, char *out, size_t size);
+
+/* The UTF-8 `path` as the wide string Python's Py_SetPythonHome and Py_SetProgramName take, allocated for the
+ * life of the process; NULL where the system's own decoding is Python's (POSIX: Py_DecodeLocale does it). */
+wchar_t *plat_python_path(const char *path);
+
+#ifdef _WIN32
+/* UTF-8 to UTF-16 into `out` (`count` wide characters), and back (`size` bytes): 0, or -1 where it does not fit
+ * or is not valid text. */
+int plat_to_wide(const char *utf8, wchar_t *out, size_t count);
+int plat_to_utf8(const wchar_t *wide, char *out, size_t size);
+#define PLAT_WIDE_PATH 8192 /* the longest path the seam passes to the wide functions, in wide characters */
+#endif
+
+/* A name of the existing `path` that a program reading narrow paths in the ANSI code page opens, into `out`:
+ * `path` itself where it is ASCII (on POSIX, always), else on Windows its short (8.3) name. -1 where there is
+ * none, with plat_error() saying why. pythonfmu's binaries open their resources so (std::ifstream of a
+ * std::string). */
+int plat_plain_path(const char *path, char *out, size_t size);
 
 /* Whether `path` is a regular file; whether it is a folder. */
 int plat_is_file(const char *path);

@@ -4,6 +4,7 @@
 
 #include <dlfcn.h>
 #include <pthread.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
@@ -24,6 +25,23 @@ int plat_module_path(const void *symbol, char *out, size_t size) {
     memcpy(out, info.dli_fname, strlen(info.dli_fname) + 1);
     return 0;
 }
+
+FILE *plat_fopen(const char *path, const char *mode) { return fopen(path, mode); }
+
+int plat_getenv(const char *name, char *out, size_t size) {
+    const char *value = getenv(name);
+    if (!value || !value[0] || strlen(value) + 1 > size) return 0;
+    memcpy(out, value, strlen(value) + 1);
+    return 1;
+}
+
+int plat_plain_path(const char *path, char *out, size_t size) {
+    if (strlen(path) + 1 > size) return -1;
+    memcpy(out, path, strlen(path) + 1); /* bytes, as every POSIX program reads them */
+    return 0;
+}
+
+wchar_t *plat_python_path(const char *path) { return NULL; } /* Py_DecodeLocale decodes as Python will */
 
 int plat_is_file(const char *path) {
     struct stat st;

@@ -69,7 +69,7 @@ int pyfind_fits(const PyCandidate *c, PyTrail *trail, const char *absent) {
 }
 
 int pyfind_override(const char *file, char *out, size_t size, char *origin, size_t origin_size) {
-    FILE *f = fopen(file, "r");
+    FILE *f = plat_fopen(file, "r");
     if (!f) return 0;
     int got = fgets(out, (int)size, f) != NULL;
     fclose(f);

@@ -6,7 +6,8 @@
  * the minor version by the DLL's name, 32-bit by the DLL's PE header, free-threaded by the "t" of
  * python3Xt.dll. A free-threaded build has no stable ABI, and the FMU's binaries are 64-bit.
  *
- * It runs under the process-wide lock of pyruntime.c, so its large buffers are static.
+ * It runs under the process-wide lock of pyruntime.c, so its large buffers are static. Paths are UTF-8, turned
+ * into UTF-16 for the system's wide functions (platform.h), the registry's and the environment's included.
  */
 #include <ctype.h>
 #include <stdio.h>
@@ -25,7 +26,7 @@ static void copy(char *dest, size_t size, const char *src) { snprintf(dest, size
 
 /* The machine field of a PE file's header (IMAGE_FILE_MACHINE_AMD64, _I386...), or 0. */
 static unsigned pe_machine(const char *path) {
-    FILE *f = fopen(path, "rb");
+    FILE *f = plat_fopen(path, "rb");
     if (!f) return 0;
     unsigned char dos[64], pe[6];
     unsigned machine = 0;
@@ -40,18 +41,21 @@ static unsigned pe_machine(const char *path) {
 
 /* The newest python3X.dll (or, with `threaded`, python3Xt.dll) in `folder`: its minor, or -1. */
 static int newest_dll(const char *folder, int threaded) {
-    char pattern[PYRUNTIME_PATH + 16];
+    char pattern[PYRUNTIME_PATH + 16], name[MAX_PATH * 4];
+    wchar_t wide[PLAT_WIDE_PATH];
     snprintf(pattern, sizeof pattern, "%s\\python3*.dll", folder);
-    WIN32_FIND_DATAA data;
-    HANDLE find = FindFirstFileA(pattern, &data);
+    if (plat_to_wide(pattern, wide, PLAT_WIDE_PATH)) return -1;
+    WIN32_FIND_DATAW data;
+    HANDLE find = FindFirstFileW(wide, &data);
     int best = -1;
     if (find == INVALID_HANDLE_VALUE) return -1;
     do {
         char *end;
-        long minor = strtol(data.cFileName + 7, &end, 10); /* python3<minor>[t].dll */
-        if (end == data.cFileName + 7) continue;
+        if (plat_to_utf8(data.cFileName, name, sizeof name)) continue;
+        long minor = strtol(name + 7, &end, 10); /* python3<minor>[t].dll */
+        if (end == name + 7) continue;
         if (!_stricmp(end, threaded ? "t.dll" : ".dll") && minor > best) best = (int)minor;
-    } while (FindNextFileA(find, &data));
+    } while (FindNextFileW(find, &data));
     FindClose(find);
     return best;
 }
@@ -62,7 +66,9 @@ static int folder(const char *where, const char *origin, PyCandidate *c, PyTrail
     memset(c, 0, sizeof *c);
     c->minor = -1;
     snprintf(c->origin, sizeof c->origin, "%.4000s (%.4000s)", origin, where);
-    if (!GetFullPathNameA(where, sizeof full, full, NULL)) copy(full, sizeof full, where);
+    wchar_t wide[PLAT_WIDE_PATH], absolute[PLAT_WIDE_PATH];
+    DWORD n_full = plat_to_wide(where, wide, PLAT_WIDE_PATH) ? 0 : GetFullPathNameW(wide, PLAT_WIDE_PATH, absolute, NULL);
+    if (!n_full || n_full >= PLAT_WIDE_PATH || plat_to_utf8(absolute, full, sizeof full)) copy(full, sizeof full, where);
     if (plat_is_file(full)) *(char *)plat_last_separator(full) = 0; /* python.exe or python3.dll: its folder */
     else if (!plat_is_dir(full)) {
         pytrail_add(trail, "%s: no such file or folder", c->origin);
@@ -112,13 +118,13 @@ int pyfind_library(const char *path, const char *origin, PyCandidate *found, PyT
 /* The folder the user names: QUADFMU_PYTHON, else %APPDATA%\quadfmu\python (a folder holding a
  * Python, or a file whose first line names one). */
 static int named(char *out, size_t size, char *origin, size_t origin_size) {
-    const char *env = getenv("QUADFMU_PYTHON"), *appdata = getenv("APPDATA");
-    if (env && env[0]) {
+    static char env[PYRUNTIME_PATH], appdata[PYRUNTIME_PATH];
+    if (plat_getenv("QUADFMU_PYTHON", env, sizeof env)) {
         copy(out, size, env);
         copy(origin, origin_size, "QUADFMU_PYTHON");
         return 1;
     }
-    if (!appdata || !appdata[0]) return 0;
+    if (!plat_getenv("APPDATA", appdata, sizeof appdata)) return 0;
     char file[PYRUNTIME_PATH];
     snprintf(file, sizeof file, "%s\\quadfmu\\python", appdata);
     if (plat_is_dir(file)) {
@@ -132,16 +138,17 @@ static int named(char *out, size_t size, char *origin, size_t origin_size) {
 /* The Pythons that PEP 514 registers under `root`, newest first; 1 when one fits. */
 static int registry(HKEY root, const char *root_name, PyCandidate *c, PyTrail *trail, PySeen *seen) {
     HKEY core;
-    if (RegOpenKeyExA(root, "Software\\Python\\PythonCore", 0, KEY_READ | KEY_WOW64_64KEY, &core) != ERROR_SUCCESS) {
+    if (RegOpenKeyExW(root, L"Software\\Python\\PythonCore", 0, KEY_READ | KEY_WOW64_64KEY, &core) != ERROR_SUCCESS) {
         pytrail_add(trail, "the registry: no %s\\Software\\Python\\PythonCore", root_name);
         return 0;
     }
     char tags[32][64];
     int count = 0;
     for (DWORD k = 0; count < 32; k++) {
-        DWORD length = sizeof tags[count];
-        if (RegEnumKeyExA(core, k, tags[count], &length, NULL, NULL, NULL, NULL) != ERROR_SUCCESS) break;
-        count++;
+        wchar_t tag[64];
+        DWORD length = sizeof tag / sizeof *tag;
+        if (RegEnumKeyExW(core, k, tag, &length, NULL, NULL, NULL, NULL) != ERROR_SUCCESS) break;
+        if (!plat_to_utf8(tag, tags[count], sizeof tags[count])) count++;
     }
     int order[PYFIND_NEWEST_MINOR + 2], minors = pyfind_minors(-1, order), fitted = 0;
     for (int m = 0; m < minors + 1 && !fitted; m++) /* by minor, newest first; then tags of no minor we know */
@@ -154,14 +161,20 @@ static int registry(HKEY root, const char *root_name, PyCandidate *c, PyTrail *t
             snprintf(origin, sizeof origin, "the registry %s\\Software\\Python\\PythonCore\\%s", root_name, tags[t]);
             HKEY tag;
             char install[96];
+            static wchar_t winstall[96], wpath[PLAT_WIDE_PATH];
             snprintf(install, sizeof install, "%s\\InstallPath", tags[t]);
-            DWORD size = sizeof path;
-            if (RegOpenKeyExA(core, install, 0, KEY_READ | KEY_WOW64_64KEY, &tag) != ERROR_SUCCESS ||
-                RegGetValueA(tag, NULL, NULL, RRF_RT_REG_SZ, NULL, path, &size) != ERROR_SUCCESS) {
+            DWORD size = sizeof wpath;
+            if (plat_to_wide(install, winstall, 96) ||
+                RegOpenKeyExW(core, winstall, 0, KEY_READ | KEY_WOW64_64KEY, &tag) != ERROR_SUCCESS) {
                 pytrail_add(trail, "%s: no InstallPath", origin);
                 continue;
             }
+            LSTATUS got = RegGetValueW(tag, NULL, NULL, RRF_RT_REG_SZ, NULL, wpath, &size);
             RegCloseKey(tag);
+            if (got != ERROR_SUCCESS || plat_to_utf8(wpath, path, sizeof path)) {
+                pytrail_add(trail, "%s: no InstallPath", origin);
+                continue;
+            }
             if (strstr(tags[t], "-32") || strstr(tags[t], "-arm")) {
                 pytrail_add(trail, "%s (%s): a %s Python, but the FMU's binaries are 64-bit (x86-64)", origin, path,
                             strstr(tags[t], "-32") ? "32-bit" : "ARM");
@@ -180,9 +193,8 @@ static int registry(HKEY root, const char *root_name, PyCandidate *c, PyTrail *t
 
 /* python.exe, then python3.dll, in the folders of the PATH; 1 when one fits. */
 static int on_path(PyCandidate *c, PyTrail *trail, PySeen *seen) {
-    static char path[32768], file[PYRUNTIME_PATH];
-    DWORD n = GetEnvironmentVariableA("PATH", path, sizeof path);
-    if (!n || n >= sizeof path) {
+    static char path[3 * 32768], file[PYRUNTIME_PATH]; /* the longest PATH, as UTF-8 */
+    if (!plat_getenv("PATH", path, sizeof path)) {
         pytrail_add(trail, "the PATH: not set");
         return 0;
     }
@@ -224,8 +236,9 @@ void *pyfind_running(char *path, size_t size) {
         snprintf(name, sizeof name, "python3%d.dll", m);
         HMODULE lib = GetModuleHandleA(name);
         if (!lib) continue;
-        DWORD n = GetModuleFileNameA(lib, path, (DWORD)size);
-        if (n == 0 || n >= size) {
+        static wchar_t wide[PLAT_WIDE_PATH];
+        DWORD n = GetModuleFileNameW(lib, wide, PLAT_WIDE_PATH);
+        if (n == 0 || n >= PLAT_WIDE_PATH || plat_to_utf8(wide, path, size)) {
             path[0] = 0;
             return lib;
         }

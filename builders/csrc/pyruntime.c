@@ -112,8 +112,10 @@ static int add_site_folders(const PyCandidate *c) {
 /* Starts the candidate's interpreter, already loaded; returns 0 or -1 after one message. */
 static int start(const PyCandidate *c, pyruntime_report report, void *context) {
     /* Py_SetPythonHome and Py_SetProgramName keep the pointers: these strings live for the process */
-    wchar_t *home = Py_DecodeLocale_(c->home, NULL);
-    wchar_t *program = c->executable[0] ? Py_DecodeLocale_(c->executable, NULL) : NULL;
+    wchar_t *home = plat_python_path(c->home), *program = NULL;
+    if (!home) home = Py_DecodeLocale_(c->home, NULL);
+    if (c->executable[0] && !(program = plat_python_path(c->executable)))
+        program = Py_DecodeLocale_(c->executable, NULL);
     if (!home || (c->executable[0] && !program)) {
         fail(report, context, "%s: its home %s or interpreter %s cannot be decoded", c->origin, c->home, c->executable);
         return -1;

@@ -120,6 +120,32 @@ int pystart_uri_to_path(const char *uri, char *out, size_t size) {
     return 0;
 }
 
+int pystart_pythonfmu_location(const char *resources, const char *given, int uri, char *out, size_t size) {
+    char plain[LINE_SIZE];
+    if (plat_plain_path(resources, plain, sizeof plain)) return -1;
+    const char *escape = strchr(given, '%');
+    while (escape && !strncmp(escape, "%20", 3)) escape = strchr(escape + 3, '%');
+    if (!strcmp(plain, resources) && !(uri && escape)) { /* as the host gave it */
+        if (strlen(given) + 1 > size) return -1;
+        memcpy(out, given, strlen(given) + 1);
+        return 0;
+    }
+    size_t k = 0, n = strlen(given);
+    if (uri) k = (size_t)snprintf(out, size, PLAT_DRIVE_LETTERS ? "file:///" : "file://");
+    for (const char *p = plain; *p && k + 4 < size; p++) {
+        if (uri && *p == ' ') {
+            memcpy(out + k, "%20", 3);
+            k += 3;
+        } else {
+            out[k++] = uri && *p == '\\' ? '/' : *p;
+        }
+    }
+    if (!uri && n && (given[n - 1] == '/' || given[n - 1] == '\\') && k + 2 < size) out[k++] = given[n - 1];
+    if (k + 4 >= size) return -1;
+    out[k] = 0;
+    return 0;
+}
+
 int pystart_library_folder(const void *symbol, char *out, size_t size) {
     if (plat_module_path(symbol, out, size)) return -1;
     char *separator = (char *)plat_last_separator(out);

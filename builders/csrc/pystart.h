@@ -1,6 +1,6 @@
 /* Starting the Python runtime of a pythonfmu FMU inside a host that may not be Python.
  *
- * See pystart.c (and pyruntime.h, the process-wide start it calls). Four functions: pystart_launch(), which every FMI launcher calls before it forwards
+ * See pystart.c (and pyruntime.h, the process-wide start it calls). Its functions: pystart_launch(), which every FMI launcher calls before it forwards
  * its first call to pythonfmu's binary, and the three it is made of: pystart_ensure() (start Python
  * and load the binary), pystart_uri_to_path() and pystart_library_folder(). Two X-macros bind the
  * forwarded calls.
@@ -24,6 +24,13 @@ void *pystart_ensure(const char *resources, const char *library, pystart_report 
 /* The folder of a file URI (file:///a/b, file:/a/b, file://localhost/a/b, %-escapes decoded)
  * into `out`; returns 0, or -1 when it is not a local file URI or does not fit. */
 int pystart_uri_to_path(const char *uri, char *out, size_t size);
+
+/* What the launcher hands pythonfmu's binary for the resources folder `resources`, into `out`: `given` (the
+ * host's URI or path) where the binary opens it as it is, else a name it opens. pythonfmu 0.7 decodes no
+ * %-escape of a URI but %20, and both binaries open files by narrow names, which on Windows are in the ANSI
+ * code page: a folder with other letters is handed by its short name (plat_plain_path). With `uri`, the result
+ * is a file URI (FMI 2.0), else a path that ends as `given` ends (FMI 3.0). 0, or -1 after plat_error(). */
+int pystart_pythonfmu_location(const char *resources, const char *given, int uri, char *out, size_t size);
 
 /* The folder that holds the shared library containing `symbol`, into `out`; returns 0 or -1. */
 int pystart_library_folder(const void *symbol, char *out, size_t size);
