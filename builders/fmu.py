@@ -50,7 +50,7 @@ from fmus.variables import BAKED_STARTS
 from . import native
 from .errors import BuildError, BuildWarning
 from .model_description import model_description
-from .platforms import LINUX, Platform, binary_folder
+from .platforms import LINUX, Platform
 from .reproducible import content_digest, write_reproducible_zip
 from .structure import measure
 
@@ -216,7 +216,8 @@ def _stage(component: Component, package: Path, digest: str, resources: Path, fm
 
 
 def _platform(fmi: int) -> str:
-    return binary_folder(fmi)
+    """The folder of the launcher that reads ``python.cfg``: Linux's (the Windows launcher searches by rules)."""
+    return LINUX.folder(fmi)
 
 
 def _binaries(component: Component, fmi: int, platforms: tuple[Platform, ...]) -> dict[str, Path]:

@@ -12,12 +12,13 @@ import math
 import os
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from builders import native
+from builders import native, platforms
 from builders.platforms import LINUX, Platform
 
 from .fmi.archive import safe_extract
@@ -64,8 +65,18 @@ class CheckResult:
         return f"{self.fmu}: {verdict} in {self.host} ({self.seconds:.2f} s): {self.detail}"
 
 
+_WINDOWS_KEPT = ("SYSTEMROOT", "SYSTEMDRIVE", "WINDIR", "COMSPEC", "TEMP", "TMP", "USERPROFILE", "APPDATA",
+                 "LOCALAPPDATA", "PROGRAMDATA", "PATHEXT")  # what a Windows program needs to start at all
+
+
 def clean_environment() -> dict[str, str]:
-    """The environment of a user who set nothing up: no ``PYTHON*``, no ``LD_*`` variables."""
+    """The environment of a user who set nothing up: no ``PYTHON*``, no ``LD_*`` variables (on Windows: the
+    system's own folders on the PATH, and the variables every program needs)."""
+    if sys.platform == "win32":
+        root = os.environ.get("SYSTEMROOT", r"C:\Windows")
+        env = {k: os.environ[k] for k in _WINDOWS_KEPT if k in os.environ}
+        env["PATH"] = f"{root}\\system32;{root}"
+        return env
     env = {"PATH": "/usr/local/bin:/usr/bin:/bin", "HOME": os.environ.get("HOME", "/"), "LANG": "C.UTF-8"}
     if "TMPDIR" in os.environ:
         env["TMPDIR"] = os.environ["TMPDIR"]
@@ -127,7 +138,7 @@ def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: d
     fmi3 = md.fmiVersion.startswith("3.")
     host = host or native.compile_host(fmi=3 if fmi3 else 2, platform=platform)
     wine = None
-    if platform is not LINUX:
+    if platform is not platforms.host():  # another system's binary: Windows' under wine
         wine = find_wine()
         if wine is None:
             raise FileNotFoundError("wine is not installed (Debian: apt-get install wine wine64); the Windows host "

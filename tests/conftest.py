@@ -12,17 +12,31 @@ from fmus.core.params import ControllerParams, MissionParams, PlantParams
 
 HOVER_RPM = 1254.8965  # docs/model.md §2.5, sqrt(m g / (4 Cf))
 FMUSIM = Path(__file__).resolve().parents[2] / "shared" / "tools" / "fmusim" / "fmusim"
-LONGEST_FIRST = ("test_docs_site.py", "test_batch.py", "test_sweep.py", "test_windows_fmus.py", "test_master.py",
-                 "test_system_fmu.py", "test_native_hosts.py")
+LONGEST_FIRST = ("test_windows_package.py", "test_docs_site.py", "test_batch.py", "test_sweep.py",
+                 "test_windows_fmus.py", "test_master.py", "test_system_fmu.py", "test_native_hosts.py")
 """The files that take over a minute on a 2-core machine, longest first (2026-12-21): the test processes
 take whole files in the order collected (``--dist loadfile --no-loadscope-reorder``), and the longest
 files first let them end together; by the number of tests, the site's three came last and ran alone."""
 
 
+FAST = ("test_layout.py", "test_controller.py", "test_slaves.py", "test_engine.py", "test_trajectory.py",
+        "test_params.py", "test_plant.py", "test_spline_stdlib.py", "test_platforms.py", "test_integrators.py",
+        "test_rotation_mixer.py", "test_summary.py", "test_properties.py", "test_algorithms.py", "test_lint.py",
+        "test_checks.py")
+"""The fast tier, ``pytest -m "not slow"``: the files that build no FMU in bulk, fly no mission and start no
+wine, compiler, numba, Sphinx or browser (the core, the slaves in-process, the engine on its fakes, the checks,
+the layout). Every other file is marked ``slow``, a new one too until it is listed here. Measured 2026-12-25:
+336 of 693 tests in 27 s with two processes on the 2-core machine."""
+
+
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """The files of :data:`LONGEST_FIRST` first, in that order; the others after them as collected."""
+    """The files of :data:`LONGEST_FIRST` first, in that order; the others after them as collected. Every test
+    outside :data:`FAST` is marked ``slow``."""
     rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
     items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: collection order within a rank
+    for item in items:
+        if item.path.name not in FAST:
+            item.add_marker(pytest.mark.slow)
 
 
 @pytest.fixture(scope="session")

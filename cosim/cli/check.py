@@ -24,25 +24,28 @@ def add(sub: argparse._SubParsersAction) -> None:
     chk.add_argument("--host", type=Path, default=None, help="the fmusim executable to use")
     chk.add_argument("--stop", type=float, default=1.0, help="end time [s] (default 1)")
     chk.add_argument("--step", type=float, default=0.01, help="communication step [s] (default 0.01)")
-    chk.add_argument("--platform", default="linux64", metavar="P",
-                     help="the binary to check: linux64 (default) or win64 (under wine); FMI 3.0 names too")
+    chk.add_argument("--platform", default=None, metavar="P",
+                     help="the binary to check: linux64 or win64 (on Linux under wine); FMI 3.0 names too "
+                          "(default: this machine's)")
     chk.set_defaults(func=run, paths={"fmus": ("in", "FMU"), "host": ("in", "--host")})
 
 
 def run(args: argparse.Namespace) -> int:
     from builders.native import NativeBuildError
-    from builders.platforms import LINUX, platform_named
+    from builders.platforms import LINUX, WINDOWS, host, platform_named
 
     from ..hosts import check_fmu, find_fmusim
 
     if not (args.stop > 0 and 0 < args.step <= args.stop):
         raise UsageError(f"--stop {args.stop:g} and --step {args.step:g}: need 0 < step <= stop")
     try:
-        platform = platform_named(args.platform)
+        platform = platform_named(args.platform) if args.platform else (host() or LINUX)
     except ValueError as exc:
         raise UsageError(f"--platform: {exc}") from None
     env = None
-    if platform is LINUX:
+    if platform is WINDOWS and host() is WINDOWS:  # the Windows C host natively, with the Python running this
+        fmusim, env = None, _native_windows_environment()
+    elif platform is LINUX:
         try:
             fmusim = find_fmusim(args.host)
         except FileNotFoundError as exc:
@@ -66,6 +69,19 @@ def run(args: argparse.Namespace) -> int:
         print(result)
         failed += not result.ok
     return EXIT_RUN_FAILED if failed else EXIT_OK
+
+
+def _native_windows_environment() -> dict[str, str]:
+    """The clean environment of the check on Windows: QUADFMU_PYTHON if the user set it, else the Python that
+    runs quadfmu, named, since an embeddable or unregistered one is found by no other rule."""
+    import os
+    import sys
+
+    from ..hosts import clean_environment
+
+    named = os.environ.get("QUADFMU_PYTHON") or sys.base_prefix
+    print(f"the Python of the check: {named} (QUADFMU_PYTHON names another)")
+    return {**clean_environment(), "QUADFMU_PYTHON": named}
 
 
 def _windows_environment() -> dict[str, str]:
