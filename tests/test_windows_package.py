@@ -41,6 +41,16 @@ TARGET = ("--platform", "win_amd64", "--python-version", "3.12", "--only-binary=
 EXTRAS = "[batch,animate]"
 # numpy 1.26.4: see above; pywin32: fmpy's requirement on Windows, which pip's resolution on Linux leaves out
 WINDOWS_ONLY = ("numpy==1.26.4", "pywin32", "pip")
+# what runs a notebook, as the site's build does; rpds-py 0.18.1, since later ones (Rust 1.78 and newer) import
+# bcryptprimitives.dll, which wine 8.0 lacks, and the jsonschema and referencing that take it
+NOTEBOOK = ("nbclient", "nbformat", "ipykernel", "rpds-py==0.18.1", "referencing<0.36", "jsonschema<4.24")
+RUN_NOTEBOOK = """
+import sys, nbformat
+from nbclient import NotebookClient
+nb = nbformat.read(sys.argv[1], as_version=4)
+NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": sys.argv[2]}}).execute()
+nbformat.write(nb, sys.argv[3])
+"""
 SITECUSTOMIZE = ('# the bench under wine 8.0: no CopyFile2 in its kernel32 (tests/test_windows_package.py)\n'
                  'import _winapi\nif hasattr(_winapi, "CopyFile2"):\n    del _winapi.CopyFile2\n')
 STOP = "2"  # s of the mission that simulate flies on both systems
@@ -81,11 +91,12 @@ def _wheels(wheel: Path) -> Path:
         meta = next(n for n in zf.namelist() if n.endswith(".dist-info/METADATA"))
         requires = sorted(line for line in zf.read(meta).decode().splitlines() if line.startswith("Requires-Dist:")
                           and "extra ==" not in line)
-    key = hashlib.sha256("\n".join([*requires, *WINDOWS_ONLY, *TARGET]).encode()).hexdigest()[:12]
+    key = hashlib.sha256("\n".join([*requires, *WINDOWS_ONLY, *NOTEBOOK, *TARGET]).encode()).hexdigest()[:12]
     folder = windows_python(version=EMBED).parent / f"wheels-{key}"
     if not (folder / "complete").is_file():
         proc = subprocess.run([sys.executable, "-m", "pip", "download", "--quiet", *TARGET, "-d", str(folder),
-                               f"{wheel}{EXTRAS}", *WINDOWS_ONLY], capture_output=True, text=True, timeout=900)
+                               f"{wheel}{EXTRAS}", *WINDOWS_ONLY, *NOTEBOOK], capture_output=True, text=True,
+                              timeout=900)
         assert proc.returncode == 0, proc.stderr[-3000:]
         (folder / wheel.name).unlink(missing_ok=True)  # the package itself comes from the checkout, every time
         (folder / "complete").write_text("\n".join(requires) + "\n", encoding="utf-8")
@@ -107,7 +118,8 @@ def windows(wine, dist, tmp_path_factory) -> Path:
     wheels = _wheels(dist["wheel"])
     pip = next(wheels.glob("pip-*.whl"))
     proc = wine.run([str(python / "python.exe"), Wine.path(pip) + "\\pip", "install", "--quiet", "--no-index",
-                     "--no-warn-script-location", "--find-links", Wine.path(wheels), Wine.path(dist["wheel"]) + EXTRAS],
+                     "--no-warn-script-location", "--find-links", Wine.path(wheels), Wine.path(dist["wheel"]) + EXTRAS,
+                     *NOTEBOOK],
                     env=clean_environment(), timeout=900)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert (python / "Scripts" / "quadfmu.exe").is_file()
@@ -222,3 +234,19 @@ def test_simulate_animate_writes_the_video(wine, windows, tmp_path):
     proc = _quadfmu(wine, windows, "simulate", "--stop", "1", "--animate", "--out", Wine.path(tmp_path / "a"))
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert (tmp_path / "a" / "flight.mp4").stat().st_size > 10_000  # ffmpeg.exe from imageio-ffmpeg's wheel
+
+
+def test_a_notebook_runs_in_the_windows_python(wine, windows, tmp_path):
+    """The linearisation notebook, executed in an ipykernel of the Windows Python, as the site's build runs it."""
+    script = tmp_path / "run.py"
+    script.write_text(RUN_NOTEBOOK, encoding="utf-8")
+    notebook = ROOT / "examples" / "linearization_hover.ipynb"
+    done = tmp_path / "done.ipynb"
+    proc = wine.run([str(windows / "python.exe"), Wine.path(script), Wine.path(notebook), Wine.path(tmp_path),
+                     Wine.path(done)], env={**clean_environment(), "QUADFMU_NOTEBOOK_STOP": "5"}, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    import nbformat
+
+    cells = [c for c in nbformat.read(done, as_version=4).cells if c.cell_type == "code"]
+    assert cells and all(c.get("execution_count") for c in cells)
+    assert not [o for c in cells for o in c.get("outputs", []) if o.get("output_type") == "error"]
