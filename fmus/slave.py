@@ -1,4 +1,4 @@
-"""The common FMI 2.0 co-simulation slave of the three components, on pythonfmu.
+"""The common FMI 2.0 co-simulation slave of the components, on pythonfmu.
 
 A component subclass declares its variables (:class:`~fmus.variables.VarSpec`, built from the
 core's layouts and parameter metadata by :mod:`fmus.variables`) and implements four hooks; this

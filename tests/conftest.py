@@ -80,7 +80,7 @@ def jacobian(f, x0, rel=1e-6, abs_=1e-6) -> np.ndarray:
 
 @pytest.fixture(scope="session")
 def built_fmus(tmp_path_factory):
-    """The three FMUs, built once per test session into a temporary folder."""
+    """The FMU of every component, built once per test session into a temporary folder."""
     from builders.fmu import build_all
 
     out = tmp_path_factory.mktemp("fmus")
@@ -89,7 +89,7 @@ def built_fmus(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def built_fmus3(tmp_path_factory):
-    """The three FMUs built as FMI 3.0 with pythonfmu3, once per test session."""
+    """The FMU of every component built as FMI 3.0 with pythonfmu3, once per test session."""
     from builders.fmu import build_all
 
     out = tmp_path_factory.mktemp("fmus3")

@@ -278,10 +278,20 @@ def test_a_signal_ends_the_run_between_steps_as_interrupted(tmp_path):
         if abs(t - 0.2) < 1e-9:
             os.kill(os.getpid(), signal.SIGINT)  # the run's handler turns it into a flag
 
-    comps = instantiated(counter(fail=interrupt), follower())
-    s, _, data = execute(comps, LINK, tmp_path, 1.0, 0.05, output_interval=0.1)
+    def mine(signum, frame):  # the process's own handler, whatever it was (nohup and `&` start with SIG_IGN)
+        raise AssertionError("the run's handler should have caught the signal")
+
+    before = {sig: signal.signal(sig, mine) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        comps = instantiated(counter(fail=interrupt), follower())
+        s, _, data = execute(comps, LINK, tmp_path, 1.0, 0.05, output_interval=0.1)
+        after = {sig: signal.getsignal(sig) for sig in before}
+    finally:
+        for sig, handler in before.items():
+            signal.signal(sig, handler)
     assert s["status"] == "interrupted" and s["message"] == "interrupted by SIGINT after t = 0.25 s"
-    assert data[-1, 0] == pytest.approx(0.25) and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert data[-1, 0] == pytest.approx(0.25)
+    assert after == {signal.SIGINT: mine, signal.SIGTERM: mine}  # the handlers the process had are put back
 
 
 def test_a_step_that_overruns_its_timeout_is_given_up_with_the_results_kept(tmp_path):

@@ -3,7 +3,7 @@
 :func:`fly` flies a span of the vehicles without the GIL, so that threads share them (one per core,
 :func:`cosim.batch.engine.fly_vehicles`); each vehicle runs its whole flight in a loop of plain floats,
 with nothing allocated per step. The scheme is :class:`cosim.engine.gauss_seidel.GaussSeidel`'s, as
-``quadfmu simulate`` runs it with the three FMUs
+``quadfmu simulate`` runs it with the project's FMUs
 in the default system's dependency order (``t_k = t0 + k*h``):
 
 1. the trajectory publishes its reference at ``t_k + h``, the wind advances its filters over the

@@ -29,8 +29,8 @@ def add(sub: argparse._SubParsersAction) -> None:
     sim = sub.add_parser(
         "simulate", help="co-simulate a system of FMUs (default: the paper's mission)",
         description="Co-simulates an SSP system (an .ssp archive or a .ssd file) or, with no SYSTEM, the "
-                    "project's three FMUs flying the paper's mission. Writes results.csv, summary.json and "
-                    "plots into --out.")
+                    "project's FMUs (plant, controller, trajectory, wind) flying the paper's mission. Writes "
+                    "results.csv, summary.json and plots into --out.")
     system_arguments(sim)
     run_output_arguments(sim, Path("results/mission"))
     sim.add_argument("--record", default=None, metavar="COMP.VAR,...",

@@ -1,7 +1,7 @@
 """The paper's quadrotor on the engine: its FMUs, its system, its mission observer, its reference run,
 its plots and its linearisation. The engine never imports this room.
 
-* :mod:`~cosim.quadrotor.build`: the project's three FMUs, built on demand into a cache;
+* :mod:`~cosim.quadrotor.build`: the project's FMUs, one per component, built on demand into a cache;
 * :mod:`~cosim.quadrotor.system`: the default system (trajectory -> controller <-> plant) and its parameters;
 * :mod:`~cosim.quadrotor.mission`: the mission's metrics and guards, an observer of any run;
 * :mod:`~cosim.quadrotor.reference`: the monolithic continuous-time reference run;

@@ -1,4 +1,4 @@
-"""The project's three FMUs, built on demand into a cache folder that changes when their sources do."""
+"""The project's FMUs, one per component, built on demand into a cache folder that changes when their sources do."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ def cache_dir(fmi: int = 2) -> Path:
 
 
 def default_fmus(folder: Path | None = None, report: Callable[[str], object] = print, fmi: int = 2) -> dict[str, Path]:
-    """Paths of the three FMUs in ``folder`` (default :func:`cache_dir`), building the missing ones.
+    """Paths of the FMUs of every component in ``folder`` (default :func:`cache_dir`), building the missing ones.
 
     ``fmi`` is the FMI version of the builds (2 or 3); an FMU found in ``folder`` is used as it is.
     """
