@@ -26,7 +26,7 @@ FAST = ("test_layout.py", "test_controller.py", "test_slaves.py", "test_engine.p
 """The fast tier, ``pytest -m "not slow"``: the files that build no FMU in bulk, fly no mission and start no
 wine, compiler, numba, Sphinx or browser (the core, the slaves in-process, the engine on its fakes, the checks,
 the layout). Every other file is marked ``slow``, a new one too until it is listed here. Measured 2026-12-25:
-336 of 693 tests in 27 s with two processes on the 2-core machine."""
+337 of 707 tests in 26 to 31 s with three processes on the 2-core machine."""
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:

@@ -442,3 +442,20 @@ def test_an_array_whose_structural_parameter_has_no_value_is_noted_and_refused_w
     assert Plan(system, comps, None, wiring.scales).recorded_columns == ["c.y"]  # left out by default
     with pytest.raises(SystemCheckError, match=r"c\.ys: cannot record: ys is an FMI 3\.0 array whose dimensions"):
         Plan(system, comps, ["c.ys"], wiring.scales)
+
+
+def test_a_run_that_would_never_end_is_refused_before_it_starts(tmp_path):
+    from cosim.errors import OptionsError
+
+    comps = instantiated(counter(), follower())
+    with pytest.raises(OptionsError) as refused:  # 7e13 steps: centuries at the paper's loop's pace
+        execute(comps, LINK, tmp_path, 70.0, 1e-12)
+    text = str(refused.value)
+    assert "is 7e+13 steps, over the limit of 1e+09" in text and "years" in text and "--max-steps" in text
+    assert not (tmp_path / "results.csv").exists()
+    with pytest.raises(OptionsError, match=r"at a step of 1e-09 s is at most 1e\+09 steps"):  # at the least step
+        execute(comps, LINK, tmp_path, 1.0, 0.1, tolerance=1e-6, min_step=1e-9, max_step=0.1, max_steps=1e6)
+    s, _, _ = execute(comps, LINK, tmp_path, 1.0, 0.1, max_steps=10)  # a limit raised or lowered applies as given
+    assert s["status"] == "completed"
+    with pytest.raises(OptionsError, match="max_steps 0 is invalid"):
+        RunOptions(max_steps=0).check()

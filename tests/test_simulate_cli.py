@@ -109,3 +109,17 @@ def test_a_step_the_plant_cannot_complete_is_a_failure_with_the_results_kept(fmu
                             "the step from t = 10.282 s: beta, beta_perp, mu")
     _, data = read_csv(tmp_path / "results.csv")
     assert data[-1, 0] == pytest.approx(10.282)  # the results so far, to the last step completed
+
+
+def test_runs_and_sweeps_that_would_never_end_are_refused_up_front(fmu_dir, tmp_path):
+    never = quadfmu("simulate", "--fmu-dir", str(fmu_dir), "--step", "1e-12", "--stop", "70", "--out",
+                    str(tmp_path / "never"))
+    assert never.returncode == 2, never.stderr
+    assert "is 7e+13 steps, over the limit of 1e+09: about 288 years" in never.stderr  # 7e13 x 0.13 ms, never.stderr
+    assert not (tmp_path / "never" / "results.csv").exists()
+    many = quadfmu("sweep", "--fmu-dir", str(fmu_dir), "--sample", "plant.m=uniform:0.6:1", "--runs", "1000000000",
+                   "--out", str(tmp_path / "many"))
+    assert many.returncode == 2 and "1e+09 runs, over the limit of --max-runs 1e+06" in many.stderr, many.stderr
+    raised = quadfmu("sweep", "--fmu-dir", str(fmu_dir), "--param", "plant.m=0.8,0.9", "--max-runs", "1",
+                     "--out", str(tmp_path / "raised"))
+    assert raised.returncode == 2 and "2 runs, over the limit of --max-runs 1" in raised.stderr, raised.stderr

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from ..engine.loops import METHODS, LoopSettings
+from ..engine.options import MAX_STEPS
 from ..errors import CosimError, SystemCheckError, UsageError
 from .animate import animation_arguments, write_animation
 from .common import (
@@ -53,6 +54,9 @@ def add(sub: argparse._SubParsersAction) -> None:
     sim.add_argument("--loop-iterations", type=int, default=LoopSettings.iterations, metavar="N",
                      help="the most iterations of one loop solve; beyond, the run fails naming the loop "
                           f"(default {LoopSettings.iterations})")
+    sim.add_argument("--max-steps", type=float, default=MAX_STEPS, metavar="N",
+                     help=f"refuse a run of more communication steps than this (default {MAX_STEPS:.0e}), with an "
+                          "estimate of its time")
     sim.add_argument("--animate", action="store_true", help="also write the flight as a video, "
                      "OUT/flight.mp4 (see quadfmu animate; with --gif a GIF)")
     animation_arguments(sim)
@@ -72,7 +76,8 @@ def run(args: argparse.Namespace) -> int:
                          progress=not args.quiet and sys.stderr.isatty(), step_timeout=args.step_timeout,
                          tolerance=args.tolerance, min_step=args.min_step, max_step=args.max_step,
                          report=to_stderr("simulate"),
-                         loops=LoopSettings(args.loop_method, args.loop_tolerance, args.loop_iterations))
+                         loops=LoopSettings(args.loop_method, args.loop_tolerance, args.loop_iterations),
+                         max_steps=args.max_steps)
     with loaded_system(args) as system:
         try:
             summary = simulate(system, args.out, options)

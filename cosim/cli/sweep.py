@@ -7,8 +7,12 @@ import os
 import sys
 from pathlib import Path
 
+from ..engine.grid import SECONDS_PER_STEP, duration
 from ..errors import CosimError, UsageError
 from .common import EXIT_INTERRUPTED, EXIT_OK, EXIT_RUN_FAILED, SYSTEM_PATHS, exit_code, loaded_system, system_arguments
+
+MAX_RUNS = 1_000_000  # the most runs a sweep plans unless --max-runs says more
+MISSION_STEPS = 70_000  # the paper's mission: 70 s at 1 ms, the run the estimate of a refused sweep assumes
 
 __all__ = ["add", "run"]
 
@@ -38,6 +42,9 @@ def add(sub: argparse._SubParsersAction) -> None:
     sw.add_argument("--engine", choices=("fmu", "batch"), default="fmu",
                     help="fmu (default): every run co-simulates the system's FMUs; batch: the default system's "
                          "equations compiled (numba), thousands of vehicles at once, the same table")
+    sw.add_argument("--max-runs", type=int, default=MAX_RUNS, metavar="N",
+                    help=f"refuse a sweep of more runs than this (default {MAX_RUNS:.0e}), with an estimate of "
+                         "its time")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sw.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
     sw.add_argument("--strict", action="store_true",
@@ -50,6 +57,12 @@ def _plan(args: argparse.Namespace) -> tuple[list[dict[str, str]], list[str]]:
     """The settings of every run, and the sampled parameters' names."""
     from ..sweeps.spec import parse_grid, parse_sample, plan
 
+    count = _runs_at_most(args)  # before the grids are made: a count of 1e9 would fill the memory first
+    if count is not None and count > args.max_runs:
+        seconds = count * MISSION_STEPS * SECONDS_PER_STEP / (args.workers or os.cpu_count() or 1)
+        raise UsageError(f"{count:.3g} runs, over the limit of --max-runs {args.max_runs:.3g}: about "
+                         f"{duration(seconds)} on the FMU route at the paper's mission's {MISSION_STEPS} steps a run; "
+                         "raise --max-runs to run them")
     grid = [parse_grid(p) for p in args.param]
     samples = [parse_sample(s) for s in args.sample]
     if not grid and not samples:
@@ -59,15 +72,16 @@ def _plan(args: argparse.Namespace) -> tuple[list[dict[str, str]], list[str]]:
     return plan(grid, samples, args.runs, args.seed), [n for n, _, _ in samples]
 
 
-def _runs_at_most(args: argparse.Namespace) -> int:
-    """How many runs the sweep plans, read from the arguments' text alone (a malformed one counts as many)."""
+def _runs_at_most(args: argparse.Namespace) -> int | None:
+    """How many runs the sweep plans, read from the arguments' text alone (``None`` where one is malformed: its
+    parsing says what is wrong)."""
     count = args.runs if args.sample else 1
     for spec in args.param:
         values = spec.partition("=")[2]
         try:
             count *= int(values.split(":")[2]) if ":" in values else len([v for v in values.split(",") if v.strip()])
         except (ValueError, IndexError):
-            return 1 << 30
+            return None
     return max(count, 1)
 
 
@@ -75,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     from ..sweeps.pool import started_workers
 
     local = args.engine == "fmu" and not (args.scheduler or args.dask_local)
-    count = min(args.workers or os.cpu_count() or 1, _runs_at_most(args)) if local else 0
+    count = min(args.workers or os.cpu_count() or 1, _runs_at_most(args) or 1 << 30) if local else 0
     # the local pool's processes import the engine while the sweep is planned and its system loaded and checked
     with started_workers(count) as started:
         try:

@@ -16,9 +16,12 @@ from ..system.model import System
 from .options import RunOptions
 from .stepcontrol import StepControl
 
-__all__ = ["DEFAULT_INTERVAL", "Grid", "grid_of", "output_interval", "time_grid"]
+__all__ = ["DEFAULT_INTERVAL", "SECONDS_PER_STEP", "Grid", "duration", "grid_of", "output_interval", "time_grid"]
 
 DEFAULT_INTERVAL = 0.01
+SECONDS_PER_STEP = 1.3e-4
+"""Wall time of one communication step of the paper's loop on the FMU route [s]: 9.4 s for its 70,000 steps
+(measured 2026-12-25 on the 2-core machine, `quadfmu simulate`); the estimate a refused run quotes."""
 """Rows every 10 ms [s] when neither the options nor the system say otherwise (or every step, if longer)."""
 
 
@@ -95,10 +98,30 @@ def grid_of(system: System, options: RunOptions) -> Grid:
         raise OptionsError(f"system {system.name!r} gives no {' or '.join(w for w, _ in missing)}; pass "
                            + " and ".join(f"--{f} (RunOptions.{f})" for _, f in missing))
     if options.tolerance is not None:
-        return _controlled_grid(system, options, stop, step)
+        grid = _controlled_grid(system, options, stop, step)
+        _refuse_endless(grid.n // 2, 2.0 * grid.step, stop, options.max_steps, "at most ")  # at the minimum step
+        return grid
     n, every = time_grid(system.start, stop, step, output_interval(system, options, step))
+    _refuse_endless(n, step, stop, options.max_steps)
     rates = _decimations(system, {**system.rates, **(options.rates or {})}, step, n)
     return Grid(system.start, step, n, every, rates)
+
+
+def duration(seconds: float) -> str:
+    """``seconds`` as a person reads a long time: ``40 s``, ``2.5 hours``, ``81 days``, ``3e+04 years``."""
+    for unit, length in (("years", 365.25 * 86400.0), ("days", 86400.0), ("hours", 3600.0), ("minutes", 60.0)):
+        if seconds >= 2.0 * length:
+            return f"{seconds / length:.3g} {unit}"
+    return f"{seconds:.3g} s"
+
+
+def _refuse_endless(n: int, step: float, stop: float, limit: float, bound: str = "") -> None:
+    """A run of ``n`` steps over ``limit`` is refused, with the estimate of its time (``bound``: "at most ")."""
+    if n > limit:
+        raise OptionsError(f"stop = {stop!r} s at a step of {step!r} s is {bound}{n:.3g} steps, over the limit of "
+                           f"{limit:.3g}: about {duration(n * SECONDS_PER_STEP)} at the paper's loop's "
+                           f"{SECONDS_PER_STEP * 1e3:.2g} ms a step; raise the limit with --max-steps "
+                           "(RunOptions.max_steps) to run it")
 
 
 def _controlled_grid(system: System, options: RunOptions, stop: float, step: float) -> Grid:

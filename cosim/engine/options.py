@@ -13,7 +13,11 @@ from .schedule import Scheme
 from .schemes import ALGORITHMS, DEFAULT_ALGORITHM, scheme_of
 from .summary import GENERIC_FIELDS
 
-__all__ = ["ALGORITHMS", "GENERIC_FIELDS", "RunOptions"]
+__all__ = ["ALGORITHMS", "GENERIC_FIELDS", "MAX_STEPS", "RunOptions"]
+
+MAX_STEPS = 1e9
+"""The most communication steps a run takes unless told otherwise (RunOptions.max_steps, --max-steps): the
+paper's loop needs 70,000; a billion would run for days on the FMU route (grid.SECONDS_PER_STEP)."""
 
 
 
@@ -36,6 +40,7 @@ class RunOptions:
     report: Callable[[str], None] | None = None  # told each warning and note of the checks, before the first step
     checks: Sequence[Callable[[Any, dict], list]] = ()  # more checks of the system before it runs: -> Problems
     loops: LoopSettings = field(default_factory=LoopSettings)  # how algebraic loops are solved (cosim.engine.loops)
+    max_steps: float = MAX_STEPS  # a run of more communication steps is refused before it starts
 
     def check(self) -> RunOptions:
         """The options, checked on their own (:func:`~cosim.engine.grid.grid_of` checks them against the system).
@@ -51,5 +56,7 @@ class RunOptions:
             raise OptionsError(f"observer names {names} must differ from each other and from the summary's own fields")
         if self.step_timeout is not None and not self.step_timeout > 0.0:
             raise OptionsError(f"step timeout {self.step_timeout!r} s is invalid: expected > 0 s")
+        if not (isinstance(self.max_steps, int | float) and self.max_steps >= 1):
+            raise OptionsError(f"max_steps {self.max_steps!r} is invalid: expected a number of steps >= 1")
         self.loops.check()
         return self
