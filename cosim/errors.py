@@ -16,13 +16,31 @@ This module imports nothing of the project: every room of :mod:`cosim` may impor
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
-__all__ = ["FMI_STATUS", "STATUSES", "ArchiveError", "ContainerError", "CosimError", "FmiError", "FmuLoadError",
-           "LoopNotConverged", "MissingExtra", "OptionsError",
+__all__ = ["FMI_STATUS", "STATUSES", "ArchiveError", "ContainerError", "CosimError", "FmiError", "FmiStatus",
+           "FmuLoadError", "LoopNotConverged", "MissingExtra", "OptionsError",
            "Outcome", "Problem", "RunEnded", "SessionError", "SspError", "SweepError", "SystemCheckError",
            "UsageError", "status_label"]
 
-FMI_STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
+class FmiStatus(IntEnum):
+    """The status an FMI function returns: ``fmi2Status`` and ``fmi3Status`` share the codes (FMI 3.0 has no
+    pending)."""
+
+    OK = 0
+    WARNING = 1
+    DISCARD = 2
+    ERROR = 3
+    FATAL = 4
+    PENDING = 5
+
+    @property
+    def label(self) -> str:
+        """The name as messages and ``summary.json`` give it: ``"discard"``."""
+        return self.name.lower()
+
+
+FMI_STATUS = tuple(s.label for s in FmiStatus)
 """The FMI status codes 0 to 5 by name (``fmi2Status`` and ``fmi3Status`` share them)."""
 
 STATUSES = ("completed", "diverged", "discarded", "error", "terminated", "interrupted", "timeout", "failed")
@@ -31,7 +49,10 @@ STATUSES = ("completed", "diverged", "discarded", "error", "terminated", "interr
 
 def status_label(code: int) -> str:
     """The name of an FMI status code (``"discard"`` for 2), or ``"illegal status N"``."""
-    return FMI_STATUS[code] if 0 <= code < len(FMI_STATUS) else f"illegal status {code}"
+    try:
+        return FmiStatus(code).label
+    except ValueError:
+        return f"illegal status {code}"
 
 
 @dataclass(frozen=True)
@@ -142,6 +163,14 @@ class FmiError(CosimError):
         self.status = status_label(status)
         text = f"{component}: {function} returned {self.status} at t = {time:.9g} s"
         super().__init__(text + (f": {detail}" if detail else ""))
+
+    @classmethod
+    def refused(cls, component: str, function: str, time: float, why: str) -> FmiError:
+        """An error that no FMI call returned: ``function`` was not called, because of ``why``. It ends a run
+        as an ``error`` does."""
+        error = cls(component, function, FmiStatus.ERROR, time)
+        error.args = (f"{component}: {function} not called at t = {time:.9g} s: {why}",)
+        return error
 
     @property
     def outcome(self) -> Outcome:

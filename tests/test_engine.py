@@ -459,3 +459,17 @@ def test_a_run_that_would_never_end_is_refused_before_it_starts(tmp_path):
     assert s["status"] == "completed"
     with pytest.raises(OptionsError, match="max_steps 0 is invalid"):
         RunOptions(max_steps=0).check()
+
+
+def test_fmi_statuses_have_names_and_an_error_no_call_returned_says_so():
+    from cosim.errors import FMI_STATUS, FmiStatus, status_label
+
+    assert [s.label for s in FmiStatus] == list(FMI_STATUS) == ["ok", "warning", "discard", "error", "fatal",
+                                                                 "pending"]
+    assert status_label(FmiStatus.DISCARD) == "discard" and status_label(7) == "illegal status 7"
+    refused = FmiError.refused("plant", "fmi2SetReal", 0.5, "omega1 holds 1 value, 3 given")
+    assert str(refused) == "plant: fmi2SetReal not called at t = 0.5 s: omega1 holds 1 value, 3 given"
+    assert refused.status == "error" and refused.outcome == Outcome("error", str(refused), "plant")
+    returned = FmiError("plant", "fmi2DoStep", FmiStatus.DISCARD, 0.5, "non-finite")
+    assert str(returned) == "plant: fmi2DoStep returned discard at t = 0.5 s: non-finite"
+    assert returned.outcome.status == "discarded"

@@ -30,7 +30,7 @@ from fmus.core.params import ControllerParams, MissionParams, PlantParams
 from fmus.core.trajectory import Mission, WaypointTrajectory
 from fmus.core.wind import WindParams
 
-from ..errors import FMI_STATUS, FmiError
+from ..errors import FmiError, FmiStatus
 from ..observe.guard import non_finite_message
 from ..quadrotor.mission import box_message, tally_summary, tilt_message
 from ..quadrotor.mission_kernel import MissionTally
@@ -198,7 +198,7 @@ class Fleet:
         return first, index.reshape(n).astype(np.int64)
 
 
-DISCARD = FMI_STATUS.index("discard")
+DISCARD = FmiStatus.DISCARD
 
 
 def _failed_step(code: int, t: float, row: np.ndarray, detail: np.ndarray) -> str:

@@ -31,12 +31,14 @@ from ctypes import byref, c_int, c_void_p
 from pathlib import Path
 from typing import Any, ClassVar
 
-from ..errors import FmiError, FmuLoadError
+from ..errors import FmiError, FmiStatus, FmuLoadError
 from .archive import EXTRACTIONS, Lease
 from .kinds import element_names, shape, size, unrecordable, unsupported
 from .ports import BUFFERS, ConvertingPort, Port, ValuesPort
 
 __all__ = ["FmuComponent", "shared_signatures", "terminated_message"]
+
+_WARNING, _FATAL = int(FmiStatus.WARNING), int(FmiStatus.FATAL)  # plain ints: compared on every call
 
 _HOW_ASKED = {"fmi2": "fmi2DoStep returned discard with fmi2Terminated",
               "fmi3": "terminateSimulation of fmi3DoStep"}
@@ -162,8 +164,8 @@ class FmuComponent:
 
     def check(self, function: str, status: int) -> None:
         """Raise :class:`FmiError` for a status worse than warning (and remember a fatal one)."""
-        if status > 1:
-            if status == 4:
+        if status > _WARNING:
+            if status == _FATAL:
                 self._fatal = True
             raise FmiError(self.name, function, status, self.time, self.last_message())
 
@@ -256,8 +258,8 @@ class FmuComponent:
     def configure(self, values: Mapping[str, Any]) -> None:
         """Set structural parameters (FMI 3.0, :meth:`cosim.fmi.fmi3.Fmi3Component.configure`); FMI 2.0 has none."""
         if values:
-            raise FmiError(self.name, f"{self.FMI}Set", 3, self.time, f"{', '.join(values)}: FMI 2.0 has no "
-                           "structural parameters")
+            raise FmiError.refused(self.name, f"{self.FMI}Set", self.time, f"{', '.join(values)}: FMI 2.0 has no "
+                                   "structural parameters")
 
     def adopt(self, md: Any) -> None:
         """Take ``md`` as the model description: the same FMU's, with the dimensions of its arrays fixed
@@ -327,7 +329,7 @@ class FmuComponent:
         v = self.variables[name]
         why = unsupported(v) if setting else unrecordable(v)
         if why:
-            raise FmiError(self.name, f"{self.FMI}{'Set' if setting else 'Get'}", 3, self.time, f"{name} is {why}")
+            raise FmiError.refused(self.name, f"{self.FMI}{'Set' if setting else 'Get'}", self.time, f"{name} is {why}")
         if v.type == "Binary":  # unsupported() refuses to set one
             return v, None, "Binary"
         ctype, suffix = _STRING if v.type == "String" else self.NATIVE[v.type]
@@ -353,8 +355,8 @@ class FmuComponent:
         if verb == "Set":
             values = list(value) if n > 1 else [value]
             if len(values) != n:
-                raise FmiError(self.name, f"{self.FMI}Set{suffix}", 3, self.time,
-                               f"{name} holds {n} values, {len(values)} given")
+                raise FmiError.refused(self.name, f"{self.FMI}Set{suffix}", self.time,
+                                       f"{name} holds {n} values, {len(values)} given")
             arr = (ctype * n)(*(str(x).encode("utf-8") if suffix == "String" else x for x in values))
         else:
             arr = (ctype * n)()

@@ -25,7 +25,7 @@ from fmpy.fmi2 import (
     printLogMessage,
 )
 
-from ..errors import FmuLoadError, Outcome, RunEnded, status_label
+from ..errors import FmiStatus, FmuLoadError, Outcome, RunEnded, status_label
 from .base import FmuComponent, shared_signatures, terminated_message
 
 __all__ = ["Fmi2Component", "LogRouter"]
@@ -136,7 +136,7 @@ class Fmi2Component(FmuComponent):
         self.time = t
         status = self._do_step(self.handle, t, h, self.no_set_prior)
         if status:
-            if status == 2 and self._status(_TERMINATED):
+            if status == FmiStatus.DISCARD and self._status(_TERMINATED):
                 reached = self._status(_LAST_SUCCESSFUL_TIME)
                 reached = t + h if reached is None else reached
                 detail = self.last_message()
@@ -154,6 +154,6 @@ class Fmi2Component(FmuComponent):
                                                                                        byref(value))
         except FmuLoadError:  # the binary does not export it
             return None
-        if status > 1:
+        if status > FmiStatus.WARNING:
             return None
         return bool(value.value) if boolean else value.value

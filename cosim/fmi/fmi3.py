@@ -44,7 +44,7 @@ from fmpy.fmi3 import (
     fmi3UInt64,
 )
 
-from ..errors import FmiError, Outcome, RunEnded, status_label
+from ..errors import FmiError, FmiStatus, Outcome, RunEnded, status_label
 from .base import FmuComponent, shared_signatures, terminated_message
 
 __all__ = ["NATIVE", "Fmi3Component"]
@@ -128,7 +128,7 @@ class Fmi3Component(FmuComponent):
         self.time = t
         status = self._do_step(self.handle, t, h, self.no_set_prior, *self._flag_refs)
         event, terminate, early, last = self._flags
-        if terminate.value and status <= 2:
+        if terminate.value and status <= FmiStatus.DISCARD:
             detail = self.last_message()
             reached = last.value if t < last.value <= t + h else t + h
             raise RunEnded(Outcome("terminated", terminated_message(self.name, reached, detail, "fmi3"), self.name,
@@ -136,8 +136,8 @@ class Fmi3Component(FmuComponent):
         if status:
             self.check("fmi3DoStep", status)
         if early.value:
-            raise FmiError(self.name, "fmi3DoStep", 3, t, f"returned early, at t = {last.value:.9g} s, although it was "
-                           "instantiated with earlyReturnAllowed = false")
+            raise FmiError(self.name, "fmi3DoStep", FmiStatus.ERROR, t, f"returned early, at t = {last.value:.9g} s, "
+                           "although it was instantiated with earlyReturnAllowed = false")
         if event.value and not self._event_noted:
             self._event_noted = True
             self.messages.append(("ok", f"eventHandlingNeeded at t = {t + h:.9g} s: ignored, since the master does "

@@ -19,7 +19,7 @@ import ctypes
 from collections.abc import Sequence
 from typing import Any, Protocol
 
-from ..errors import FmiError
+from ..errors import FmiError, FmiStatus
 
 __all__ = ["BUFFERS", "ConvertingPort", "Port", "PortOwner", "ValuesPort"]
 
@@ -147,7 +147,7 @@ class ConvertingPort(Port):
                 for j, i in enumerate(index):
                     x = native[j]
                     if wide and not _INT32[0] <= x <= _INT32[1]:
-                        raise FmiError(self.owner.name, function, 3, self.owner.time,
+                        raise FmiError(self.owner.name, function, FmiStatus.ERROR, self.owner.time,
                                        f"{self._element_names[i]} = {x} does not fit the 32-bit integers that "
                                        "connections carry")
                     values[i] = x
