@@ -276,6 +276,10 @@ def test_simulate_animate_writes_the_video(wine, windows, tmp_path):
     proc = _quadfmu(wine, windows, "simulate", "--stop", "1", "--animate", "--out", Wine.path(tmp_path / "a"))
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert (tmp_path / "a" / "flight.mp4").stat().st_size > 10_000  # ffmpeg.exe from imageio-ffmpeg's wheel
+    gif = _quadfmu(wine, windows, "animate", Wine.path(tmp_path / "a"), "--gif", "--fps", "5",
+                   "--out", Wine.path(tmp_path / "flight.gif"))
+    assert gif.returncode == 0, gif.stderr[-3000:]
+    assert (tmp_path / "flight.gif").read_bytes()[:6] in (b"GIF87a", b"GIF89a")
 
 
 def test_a_notebook_runs_in_the_windows_python(wine, windows, tmp_path):
