@@ -109,16 +109,40 @@ def wine():
     return found
 
 
+def _ziglang() -> Path:
+    """A folder holding the ziglang that pyproject's ``zig`` extra pins, installed once per machine. zig keys its
+    cache of compiled C runtimes by its own path: in pip's isolated build environment, new every time, a wheel's
+    build compiled them anew (247 s against a few seconds)."""
+    import tomllib
+
+    pin = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]["optional-dependencies"]
+    spec = pin["zig"][0]
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "quadrotor-fmi"
+    folder = cache / spec.replace("==", "-")
+    if not (folder / "ziglang").is_dir():
+        partial = folder.with_name(f"{folder.name}.{os.getpid()}.partial")
+        proc = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--target", str(partial), spec],
+                              capture_output=True, text=True, timeout=900)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        try:
+            partial.rename(folder)
+        except OSError:  # another process installed it first
+            shutil.rmtree(partial, ignore_errors=True)
+    return folder
+
+
 @pytest.fixture(scope="module")
 def dist(tmp_path_factory) -> dict[str, Path]:
-    """The sdist of this checkout, and the wheel built from it."""
+    """The sdist of this checkout, made by ``python -m build``, and the wheel built from it (its backend, as the
+    sdist carries it, prebuilds the binaries with zig)."""
     out = tmp_path_factory.mktemp("dist")
     sdist = subprocess.run([sys.executable, "-m", "build", "--sdist", "--outdir", str(out), str(ROOT)],
                            capture_output=True, text=True, timeout=900)
     assert sdist.returncode == 0, sdist.stdout[-2000:] + sdist.stderr[-3000:]
     archive = next(out.glob("quadrotor_fmi-*.tar.gz"))
-    wheel = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(out),
-                            str(archive)], capture_output=True, text=True, timeout=1800)
+    env = {**os.environ, "PYTHONPATH": str(_ziglang())}
+    wheel = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "--quiet",
+                            "-w", str(out), str(archive)], capture_output=True, text=True, timeout=1800, env=env)
     assert wheel.returncode == 0, wheel.stderr[-3000:]
     return {"sdist": archive, "wheel": next(out.glob("quadrotor_fmi-*.whl"))}
 
