@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from builders import native, platforms
-from builders.platforms import LINUX, Platform
+from builders.platforms import LINUX, WINDOWS, Platform
 
 from .fmi.archive import safe_extract
 from .fmi.kinds import kind, shape
@@ -138,7 +138,7 @@ def run_c_host(fmu: Path, stop: float, step: float, outputs: list[str], start: d
     fmi3 = md.fmiVersion.startswith("3.")
     host = host or native.compile_host(fmi=3 if fmi3 else 2, platform=platform)
     wine = None
-    if platform is not platforms.host():  # another system's binary: Windows' under wine
+    if platform is WINDOWS and platforms.host() is not WINDOWS:  # Windows' binary on Linux: under wine
         wine = find_wine()
         if wine is None:
             raise FileNotFoundError("wine is not installed (Debian: apt-get install wine wine64); the Windows host "

@@ -114,13 +114,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (!pystart_launch(resources, (const void *)&fmi2Instantiate, PYTHONFMU_BINARY, bind, &bound, report, &host))
         return NULL;
     char handed[sizeof resources + 64];
-    if (pystart_pythonfmu_location(resources, fmuResourceLocation, 1, handed, sizeof handed)) {
-        char message[1200];
-        snprintf(message, sizeof message, "pythonfmu's binary opens files by narrow names, and the resources folder "
-                 "%.600s has none: %s", resources, plat_error());
-        report(&host, message);
+    if (pystart_pythonfmu_location(resources, fmuResourceLocation, 1, "pythonfmu's binary", handed, sizeof handed, report, &host))
         return NULL;
-    }
     return real_fmi2Instantiate(instanceName, fmuType, fmuGUID, handed, functions, visible, loggingOn);
 }
 

@@ -173,14 +173,9 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                         &host))
         return NULL;
     char handed[sizeof resources + 64];
-    if (pystart_pythonfmu_location(resources, resourcePath, strncmp(resourcePath, "file:", 5) == 0, handed,
-                                   sizeof handed)) {
-        char message[1200];
-        snprintf(message, sizeof message, "pythonfmu3's binary opens files by narrow names, and the resources folder "
-                 "%.600s has none: %s", resources, plat_error());
-        report(&host, message);
+    int uri = strncmp(resourcePath, "file:", 5) == 0;
+    if (pystart_pythonfmu_location(resources, resourcePath, uri, "pythonfmu3's binary", handed, sizeof handed, report, &host))
         return NULL;
-    }
     return real_fmi3InstantiateCoSimulation(instanceName, instantiationToken, handed, visible, loggingOn,
                                             eventModeUsed, earlyReturnAllowed, requiredIntermediateVariables,
                                             nRequiredIntermediateVariables, instanceEnvironment, logMessage,

@@ -120,13 +120,21 @@ int pystart_uri_to_path(const char *uri, char *out, size_t size) {
     return 0;
 }
 
-int pystart_pythonfmu_location(const char *resources, const char *given, int uri, char *out, size_t size) {
+int pystart_pythonfmu_location(const char *resources, const char *given, int uri, const char *binary, char *out,
+                               size_t size, pystart_report report, void *context) {
     char plain[LINE_SIZE];
-    if (plat_plain_path(resources, plain, sizeof plain)) return -1;
+    if (plat_plain_path(resources, plain, sizeof plain)) {
+        fail(report, context, "%s opens files by narrow names, and the resources folder %.600s has none: %s", binary,
+             resources, plat_error());
+        return -1;
+    }
     const char *escape = strchr(given, '%');
     while (escape && !strncmp(escape, "%20", 3)) escape = strchr(escape + 3, '%');
     if (!strcmp(plain, resources) && !(uri && escape)) { /* as the host gave it */
-        if (strlen(given) + 1 > size) return -1;
+        if (strlen(given) + 1 > size) {
+            fail(report, context, "the resources location %.600s is too long", given);
+            return -1;
+        }
         memcpy(out, given, strlen(given) + 1);
         return 0;
     }
@@ -141,7 +149,10 @@ int pystart_pythonfmu_location(const char *resources, const char *given, int uri
         }
     }
     if (!uri && n && (given[n - 1] == '/' || given[n - 1] == '\\') && k + 2 < size) out[k++] = given[n - 1];
-    if (k + 4 >= size) return -1;
+    if (k + 4 >= size) {
+        fail(report, context, "the resources location %.600s is too long", given);
+        return -1;
+    }
     out[k] = 0;
     return 0;
 }

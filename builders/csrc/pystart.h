@@ -25,12 +25,14 @@ void *pystart_ensure(const char *resources, const char *library, pystart_report 
  * into `out`; returns 0, or -1 when it is not a local file URI or does not fit. */
 int pystart_uri_to_path(const char *uri, char *out, size_t size);
 
-/* What the launcher hands pythonfmu's binary for the resources folder `resources`, into `out`: `given` (the
- * host's URI or path) where the binary opens it as it is, else a name it opens. pythonfmu 0.7 decodes no
+/* What the launcher hands pythonfmu's binary `binary` for the resources folder `resources`, into `out`: `given`
+ * (the host's URI or path) where the binary opens it as it is, else a name it opens. pythonfmu 0.7 decodes no
  * %-escape of a URI but %20, and both binaries open files by narrow names, which on Windows are in the ANSI
  * code page: a folder with other letters is handed by its short name (plat_plain_path). With `uri`, the result
- * is a file URI (FMI 2.0), else a path that ends as `given` ends (FMI 3.0). 0, or -1 after plat_error(). */
-int pystart_pythonfmu_location(const char *resources, const char *given, int uri, char *out, size_t size);
+ * is a file URI (FMI 2.0), else a path that ends as `given` ends (FMI 3.0). 0, or -1 after one message to
+ * `report`. */
+int pystart_pythonfmu_location(const char *resources, const char *given, int uri, const char *binary, char *out,
+                               size_t size, pystart_report report, void *context);
 
 /* The folder that holds the shared library containing `symbol`, into `out`; returns 0 or -1. */
 int pystart_library_folder(const void *symbol, char *out, size_t size);

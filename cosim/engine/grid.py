@@ -19,10 +19,10 @@ from .stepcontrol import StepControl
 __all__ = ["DEFAULT_INTERVAL", "SECONDS_PER_STEP", "Grid", "duration", "grid_of", "output_interval", "time_grid"]
 
 DEFAULT_INTERVAL = 0.01
+"""Rows every 10 ms [s] when neither the options nor the system say otherwise (or every step, if longer)."""
 SECONDS_PER_STEP = 1.3e-4
 """Wall time of one communication step of the paper's loop on the FMU route [s]: 9.4 s for its 70,000 steps
 (measured 2026-12-25 on the 2-core machine, `quadfmu simulate`); the estimate a refused run quotes."""
-"""Rows every 10 ms [s] when neither the options nor the system say otherwise (or every step, if longer)."""
 
 
 @dataclass(frozen=True)

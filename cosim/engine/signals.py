@@ -30,7 +30,7 @@ class Signals:
 
     @contextmanager
     def installed(self) -> Iterator[Signals]:
-        """Catch SIGINT and SIGTERM for the duration of the block."""
+        """Catch the stop signals (:func:`cosim._children.stop_signals`) for the duration of the block."""
         try:
             for sig in stop_signals():
                 self._previous[sig] = signal.signal(sig, self._handler)

@@ -70,23 +70,25 @@ class WorkerProcess:
         self.label = label
         self.started = 0  # children started so far (1 + replacements)
         self._child: Child | None = None
-        self._proc: subprocess.Popen | None = None
         self._pipe: Connection | None = None  # to the child, while it may be sent a job
         self._dir: Path | None = None
 
     # ---------------------------------------------------------------------------- the child
     def start(self) -> None:
         """Start the child now (it imports the engine while the parent goes on)."""
-        if self._proc is not None:
+        if self._child is not None:
             return
         self._dir = Path(tempfile.mkdtemp(prefix="quadfmu-worker-"))
         # every extraction folder of the child lands here (TMPDIR on POSIX, TMP and TEMP on Windows)
         env = dict(os.environ, TMPDIR=str(self._dir), TMP=str(self._dir), TEMP=str(self._dir))
         with open(self._dir / "stderr.txt", "wb") as log:
             self._child = Child.start([sys.executable, "-m", "cosim.sweeps.workers"], log, env)
-        self._proc = self._child.proc
         self._pipe = self._child.connection
         self.started += 1
+
+    @property
+    def _proc(self) -> subprocess.Popen | None:
+        return self._child.proc if self._child is not None else None
 
     @property
     def pid(self) -> int | None:
@@ -135,20 +137,19 @@ class WorkerProcess:
         return lines[-1][:300] if lines else ""
 
     def _stop(self, kill: bool) -> None:
-        proc, self._proc = self._proc, None
         child, self._child = self._child, None
         if self._pipe is not None:
             with contextlib.suppress(OSError):
                 self._pipe.close()
         self._pipe = None
-        if proc is not None and child is not None:
+        if child is not None:
             if kill:
                 child.kill()  # the child and anything it started
             try:
-                proc.wait(timeout=30.0)
+                child.proc.wait(timeout=30.0)
             except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+                child.proc.kill()
+                child.proc.wait()
             child.close()
         if self._dir is not None:
             shutil.rmtree(self._dir, ignore_errors=True)
