@@ -82,6 +82,7 @@ const char *fmi2GetVersion(void) { return fmi2Version; }
 typedef struct {
     const fmi2CallbackFunctions *functions;
     const char *instance;
+    fmi2Boolean logging; /* loggingOn */
 } Host;
 
 static void report(void *context, const char *message) {
@@ -91,6 +92,14 @@ static void report(void *context, const char *message) {
                                 "logStatusError", "%s", message);
     else
         fprintf(stderr, "%s: %s\n", host->instance, message);
+}
+
+/* Which Python runs the FMU, logged as information when the host turned logging on. */
+static void note(void *context, const char *message) {
+    const Host *host = context;
+    if (host->logging && host->functions && host->functions->logger)
+        host->functions->logger(host->functions->componentEnvironment, host->instance, fmi2OK, "logAll", "%s",
+                                message);
 }
 
 /* Loads the forwarded functions from pythonfmu's binary; returns the name of a missing one. */
@@ -105,13 +114,13 @@ static const char *bind(void *lib) {
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean loggingOn) {
-    Host host = {functions, instanceName ? instanceName : "?"};
+    Host host = {functions, instanceName ? instanceName : "?", loggingOn};
     char resources[4096];
     if (!fmuResourceLocation || pystart_uri_to_path(fmuResourceLocation, resources, sizeof resources)) {
         report(&host, "fmuResourceLocation is not a local file URI; the FMU needs its resources folder");
         return NULL;
     }
-    if (!pystart_launch(resources, (const void *)&fmi2Instantiate, PYTHONFMU_BINARY, bind, &bound, report, &host))
+    if (!pystart_launch(resources, (const void *)&fmi2Instantiate, PYTHONFMU_BINARY, bind, &bound, report, note, &host))
         return NULL;
     char handed[sizeof resources + 64];
     if (pystart_pythonfmu_location(resources, fmuResourceLocation, 1, "pythonfmu's binary", handed, sizeof handed, report, &host))

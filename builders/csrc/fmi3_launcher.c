@@ -124,6 +124,7 @@ typedef struct {
     fmi3LogMessageCallback logger;
     fmi3InstanceEnvironment environment;
     const char *instance;
+    fmi3Boolean logging; /* loggingOn */
 } Host;
 
 static void report(void *context, const char *message) {
@@ -132,6 +133,12 @@ static void report(void *context, const char *message) {
         host->logger(host->environment, fmi3Error, "logStatusError", message);
     else
         fprintf(stderr, "%s: %s\n", host->instance, message);
+}
+
+/* Which Python runs the FMU, logged as information when the host turned logging on. */
+static void note(void *context, const char *message) {
+    const Host *host = context;
+    if (host->logging && host->logger) host->logger(host->environment, fmi3OK, "logAll", message);
 }
 
 /* Loads the forwarded functions from pythonfmu3's binary; returns the name of a missing one. */
@@ -152,7 +159,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3InstanceEnvironment instanceEnvironment,
                                          fmi3LogMessageCallback logMessage,
                                          fmi3IntermediateUpdateCallback intermediateUpdate) {
-    Host host = {logMessage, instanceEnvironment, instanceName ? instanceName : "?"};
+    Host host = {logMessage, instanceEnvironment, instanceName ? instanceName : "?", loggingOn};
     char resources[4096];
     if (!resourcePath || !*resourcePath) {
         report(&host, "no resourcePath; the FMU needs its resources folder");
@@ -170,7 +177,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
         while (n > 1 && resources[n - 1] == '/') resources[--n] = '\0';
     }
     if (!pystart_launch(resources, (const void *)&fmi3InstantiateCoSimulation, PYTHONFMU_BINARY, bind, &bound, report,
-                        &host))
+                        note, &host))
         return NULL;
     char handed[sizeof resources + 64];
     int uri = strncmp(resourcePath, "file:", 5) == 0;

@@ -69,6 +69,13 @@ int plat_to_utf8(const wchar_t *wide, char *out, size_t size);
  * std::string). */
 int plat_plain_path(const char *path, char *out, size_t size);
 
+/* Loads from `folder` each Visual C++ runtime DLL that an FMU may carry beside its launcher (quadfmu build
+ * --bundle-python) and that this process has not loaded under its name yet: by its full path, whatever the host's
+ * DLL search order and PATH, so that pythonfmu's binary and the FMU's own Python bind to it when they load. A DLL
+ * of that name loaded already (the host's, the system's) is left as it is. 0, or -1 with plat_error() saying which
+ * did not load. Nothing to do on POSIX. */
+int plat_load_runtime(const char *folder);
+
 /* Whether `path` is a regular file; whether it is a folder. */
 int plat_is_file(const char *path);
 int plat_is_dir(const char *path);

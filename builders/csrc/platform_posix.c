@@ -43,6 +43,8 @@ int plat_plain_path(const char *path, char *out, size_t size) {
 
 wchar_t *plat_python_path(const char *path) { return NULL; } /* Py_DecodeLocale decodes as Python will */
 
+int plat_load_runtime(const char *folder) { return 0; } /* the system's C and C++ runtimes are the FMU's */
+
 int plat_is_file(const char *path) {
     struct stat st;
     return stat(path, &st) == 0 && S_ISREG(st.st_mode);

@@ -124,6 +124,32 @@ int plat_plain_path(const char *path, char *out, size_t size) {
     return 0;
 }
 
+/* The Visual C++ runtime DLLs an FMU may carry, in the order they import each other (builders/bundle.py writes
+ * the same names). */
+static const wchar_t *const RUNTIME_DLLS[] = {L"vcruntime140.dll", L"vcruntime140_1.dll", L"msvcp140.dll"};
+
+int plat_load_runtime(const char *folder) { /* called under the launcher's lock: static, for a host's small stack */
+    static wchar_t wide[PLAT_WIDE_PATH], full[PLAT_WIDE_PATH + 32];
+    if (widen(folder, wide, PLAT_WIDE_PATH)) return -1;
+    for (size_t k = 0; k < sizeof RUNTIME_DLLS / sizeof *RUNTIME_DLLS; k++) {
+        if (GetModuleHandleW(RUNTIME_DLLS[k])) continue; /* the host's or the system's, loaded already */
+        wcscpy(full, wide); /* fits: wide has at most PLAT_WIDE_PATH characters, a name fewer than 32 */
+        wcscat(full, L"\\");
+        wcscat(full, RUNTIME_DLLS[k]);
+        for (wchar_t *p = full; *p; p++)
+            if (*p == L'/') *p = L'\\';
+        if (GetFileAttributesW(full) == INVALID_FILE_ATTRIBUTES) continue; /* not carried: the host's or none */
+        if (!LoadLibraryExW(full, NULL, LOAD_WITH_ALTERED_SEARCH_PATH)) {
+            char name[64] = "";
+            plat_to_utf8(RUNTIME_DLLS[k], name, sizeof name);
+            snprintf(last_error, sizeof last_error, "the FMU's %s beside its launcher does not load (LoadLibraryEx "
+                     "error %lu)", name, (unsigned long)GetLastError());
+            return -1;
+        }
+    }
+    return 0;
+}
+
 static DWORD attributes(const char *path) {
     wchar_t wide[PLAT_WIDE_PATH];
     return plat_to_wide(path, wide, PLAT_WIDE_PATH) ? INVALID_FILE_ATTRIBUTES : GetFileAttributesW(wide);

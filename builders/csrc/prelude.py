@@ -6,7 +6,8 @@ library, and run on any Python the launcher may have found (it refuses the ones 
 run on by name); the site folders of that Python are on the path already (pyruntime.c).
 
 ``prepare(resources, started_here)`` returns ``""`` when the FMU can run, else one message that
-says what is missing and how to fix it; it never raises.
+says what is missing and how to fix it; ``running()`` says which Python it runs on, for the host's
+log. Neither raises.
 """
 
 from __future__ import annotations
@@ -87,3 +88,12 @@ def prepare(resources: str, started_here: bool) -> str:
                 "with QUADFMU_PYTHON")
     except Exception as exc:  # the launcher turns any answer into a log message, so never raise
         return f"the FMU's prelude failed: {type(exc).__name__}: {exc}"
+
+
+def running() -> str:
+    """Which Python the FMU runs on, for the host's log: its version and home (``sys.base_prefix``). FMUs that
+    share a process share one interpreter, so every FMU of a process names the same one."""
+    try:
+        return f"the FMU runs on Python {sys.version.split()[0]} at {sys.base_prefix or sys.prefix}"
+    except Exception as exc:  # never raise: see prepare
+        return f"the FMU runs on a Python that does not say which ({type(exc).__name__})"

@@ -20,7 +20,8 @@
 
 const char PYFIND_FIX[] = "Install CPython 3.10 or newer for Windows x64 (python.org's installer registers it), or "
                           "name one with QUADFMU_PYTHON=C:\\path\\to\\python.exe, or unzip Python's embeddable "
-                          "package into %APPDATA%\\quadfmu\\python (docs/fmus.md, \"Windows\")";
+                          "package into %APPDATA%\\quadfmu\\python, or build the FMU with `quadfmu build "
+                          "--bundle-python` so that it carries its own (docs/fmus.md, \"Windows\")";
 
 static void copy(char *dest, size_t size, const char *src) { snprintf(dest, size, "%s", src); }
 
@@ -113,6 +114,34 @@ int pyfind_library(const char *path, const char *origin, PyCandidate *found, PyT
     static PySeen seen;
     seen.count = 0;
     return folder(path, origin, found, trail, &seen);
+}
+
+/* The FMU's own Python (quadfmu build --bundle-python): the folder `python` beside this launcher, in
+ * binaries\<platform>; or, for an FMU that lies in the resources of another (a part of a container FMU,
+ * resources\<part>\), the one beside the container's binary, which all its parts share. 1 when one fits. */
+static int own(PyCandidate *c, PyTrail *trail, PySeen *seen) {
+    static char launcher[PYRUNTIME_PATH], path[PYRUNTIME_PATH + 64];
+    if (plat_module_path((const void *)&pyfind, launcher, sizeof launcher)) {
+        pytrail_add(trail, "the FMU's own Python: the launcher's folder is not known");
+        return 0;
+    }
+    char *cut = (char *)plat_last_separator(launcher); /* <fmu>\binaries\<platform>\<model>.dll */
+    if (cut) *cut = 0;
+    snprintf(path, sizeof path, "%s\\python", launcher);
+    if (plat_is_dir(path)) return folder(path, "the FMU's own Python", c, trail, seen);
+    for (int up = 0; up < 3 && cut; up++) /* <platform>, binaries, <part>: the folder that holds the FMU */
+        if ((cut = (char *)plat_last_separator(launcher))) *cut = 0;
+    const char *name = cut ? plat_last_separator(launcher) : NULL;
+    if (name && !_stricmp(name + 1, "resources")) {
+        *(char *)name = 0; /* the container's own folder */
+        static const char *const platforms[] = {"win64", "x86_64-windows"}; /* its FMI 2.0 or 3.0 binaries */
+        for (int k = 0; k < 2; k++) {
+            snprintf(path, sizeof path, "%s\\binaries\\%s\\python", launcher, platforms[k]);
+            if (plat_is_dir(path)) return folder(path, "the Python of the FMU that holds this FMU", c, trail, seen);
+        }
+    }
+    pytrail_add(trail, "the FMU's own Python: none in it (`quadfmu build --bundle-python` puts one in)");
+    return 0;
 }
 
 /* The folder the user names: QUADFMU_PYTHON, else %APPDATA%\quadfmu\python (a folder holding a
@@ -219,6 +248,7 @@ int pyfind(const char *resources, PyCandidate *found, PyTrail *trail) {
     static PySeen seen;
     static char path[PYRUNTIME_PATH], origin[PYRUNTIME_PATH + 64];
     seen.count = 0;
+    if (own(found, trail, &seen)) return 0;
     if (named(path, sizeof path, origin, sizeof origin)) {
         if (folder(path, origin, found, trail, &seen)) return 0;
         return 2;

@@ -67,9 +67,9 @@ typedef struct {
  *   $XDG_CONFIG_HOME/quadfmu/python, default ~/.config/...), the one recorded in
  *   resources/python.cfg, then the machine's own (python3.X and python3 on the PATH and what their
  *   sysconfig says, `ldconfig -p`, the usual library folders).
- * - Windows: QUADFMU_PYTHON (a python.exe, python3.dll or install folder), else the one named in
- *   %APPDATA%\quadfmu\python; the PEP 514 registry (HKCU, then HKLM); python.exe and python3.dll
- *   on the PATH. */
+ * - Windows: the FMU's own (binaries\<platform>\python, or its container's); QUADFMU_PYTHON (a
+ *   python.exe, python3.dll or install folder), else the one named in %APPDATA%\quadfmu\python; the
+ *   PEP 514 registry (HKCU, then HKLM); python.exe and python3.dll on the PATH. */
 int pyfind(const char *resources, PyCandidate *found, PyTrail *trail);
 
 /* The candidate of the libpython at `path` (its prefix and stdlib by its folder); 1 when it fits. */

@@ -19,6 +19,7 @@
 #include "pyruntime.h"
 
 #define MESSAGE_SIZE 4096
+#define FITS "fits: " /* the prelude's outcome when the FMU can run, before the Python it runs on */
 #define LINE_SIZE 4096
 
 static void *pythonfmu = NULL; /* pythonfmu's binary, once loaded (under plat_lock: Python's state is pyruntime's) */
@@ -48,8 +49,17 @@ static void hex(const char *s, char *out, size_t size) {
     out[k] = 0;
 }
 
-static void *load(const char *resources, const char *library, pystart_report report, void *context) {
+static void *load(const char *resources, const char *library, pystart_report report, pystart_report note,
+                  void *context) {
     int started_here = 0;
+    static char folder_of_binary[LINE_SIZE + 64];
+    snprintf(folder_of_binary, sizeof folder_of_binary, "%s", library);
+    char *separator = (char *)plat_last_separator(folder_of_binary);
+    if (separator) *separator = 0;
+    if (separator && plat_load_runtime(folder_of_binary)) { /* before Python and pythonfmu's binary, which import it */
+        fail(report, context, "%s", plat_error());
+        return NULL;
+    }
     if (quadfmu_python_start(resources, report, context, &started_here)) return NULL;
     /* under this launcher's lock: static, since a host's thread may have a small stack */
     static char path[LINE_SIZE + 64], prelude[2 * sizeof path + 1], folder[2 * LINE_SIZE + 1];
@@ -62,17 +72,19 @@ static void *load(const char *resources, const char *library, pystart_report rep
              "_path = os.fsdecode(bytes.fromhex('%s'))\n"
              "with open(_path, encoding='utf-8') as _f:\n"
              "    exec(compile(_f.read(), _path, 'exec'))\n"
-             "problem = prepare(os.fsdecode(bytes.fromhex('%s')), %s)\n",
-             prelude, folder, started_here ? "True" : "False");
-    if (quadfmu_python_exec(code, "problem", message, sizeof message)) {
+             "problem = prepare(os.fsdecode(bytes.fromhex('%s')), %s)\n"
+             "outcome = problem or '%s' + running()\n",
+             prelude, folder, started_here ? "True" : "False", FITS);
+    if (quadfmu_python_exec(code, "outcome", message, sizeof message)) {
         report(context, "the FMU's prelude (resources/quadfmu_prelude.py) failed; Python printed why on standard "
                "error");
         return NULL;
     }
-    if (message[0]) {
+    if (strncmp(message, FITS, strlen(FITS))) {
         report(context, message);
         return NULL;
     }
+    if (note) note(context, message + strlen(FITS));
     void *handle = plat_open(library, 0);
     if (!handle) {
         fail(report, context, "cannot load pythonfmu's binary %s: %s%s", library, plat_error(), PLAT_PYTHONFMU_NEEDS);
@@ -83,9 +95,10 @@ static void *load(const char *resources, const char *library, pystart_report rep
     return handle;
 }
 
-void *pystart_ensure(const char *resources, const char *library, pystart_report report, void *context) {
+void *pystart_ensure(const char *resources, const char *library, pystart_report report, pystart_report note,
+                     void *context) {
     plat_lock_take();
-    if (!pythonfmu) pythonfmu = load(resources, library, report, context);
+    if (!pythonfmu) pythonfmu = load(resources, library, report, note, context);
     void *handle = pythonfmu;
     plat_lock_give();
     return handle;
@@ -166,14 +179,14 @@ int pystart_library_folder(const void *symbol, char *out, size_t size) {
 }
 
 void *pystart_launch(const char *resources, const void *symbol, const char *binary, const char *(*bind)(void *),
-                     int *bound, pystart_report report, void *context) {
+                     int *bound, pystart_report report, pystart_report note, void *context) {
     char folder[LINE_SIZE], library[LINE_SIZE + 256];
     if (pystart_library_folder(symbol, folder, sizeof folder)) {
         report(context, "cannot find the folder of the FMU's binary");
         return NULL;
     }
     snprintf(library, sizeof library, "%s/%s", folder, binary);
-    void *lib = pystart_ensure(resources, library, report, context);
+    void *lib = pystart_ensure(resources, library, report, note, context);
     if (!lib || *bound) return lib;
     const char *missing = bind(lib);
     if (missing) {

@@ -16,10 +16,12 @@
 typedef void (*pystart_report)(void *context, const char *message);
 
 /* Makes sure that this process runs a Python that can run the FMU in `resources` (pyruntime.h),
- * and that the FMU's requirements import. Then loads `library` (pythonfmu's binary) and returns
- * its handle. On failure returns NULL after passing one message, naming what is missing and how
- * to fix it, to `report`. */
-void *pystart_ensure(const char *resources, const char *library, pystart_report report, void *context);
+ * and that the FMU's requirements import: first it loads the Visual C++ runtime DLLs the FMU carries
+ * beside `library` (plat_load_runtime). Then loads `library` (pythonfmu's binary) and returns
+ * its handle, after passing which Python runs it to `note` (when not NULL). On failure returns NULL
+ * after passing one message, naming what is missing and how to fix it, to `report`. */
+void *pystart_ensure(const char *resources, const char *library, pystart_report report, pystart_report note,
+                     void *context);
 
 /* The folder of a file URI (file:///a/b, file:/a/b, file://localhost/a/b, %-escapes decoded)
  * into `out`; returns 0, or -1 when it is not a local file URI or does not fit. */
@@ -45,10 +47,10 @@ int pystart_library_folder(const void *symbol, char *out, size_t size);
 
 /* What every launcher does before it forwards its first call: finds `binary` (pythonfmu's or
  * pythonfmu3's) in the folder of the launcher that holds `symbol`, makes sure Python runs
- * (pystart_ensure) and, until `*bound` is set, binds the forwarded functions with `bind`, which
- * returns the name of a missing one or NULL. Returns the binary's handle, or NULL after one message
- * to `report`. */
+ * (pystart_ensure, which passes which Python that is to `note` once per launcher) and, until `*bound`
+ * is set, binds the forwarded functions with `bind`, which returns the name of a missing one or NULL.
+ * Returns the binary's handle, or NULL after one message to `report`. */
 void *pystart_launch(const char *resources, const void *symbol, const char *binary, const char *(*bind)(void *),
-                     int *bound, pystart_report report, void *context);
+                     int *bound, pystart_report report, pystart_report note, void *context);
 
 #endif
