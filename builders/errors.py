@@ -6,7 +6,7 @@ errors have a module of their own; :mod:`cosim.errors` is the engine's.
 
 from __future__ import annotations
 
-__all__ = ["BuildError", "BuildWarning", "NativeBuildError"]
+__all__ = ["BuildError", "BuildWarning", "BundleError", "NativeBuildError"]
 
 
 class BuildError(Exception):
@@ -15,6 +15,11 @@ class BuildError(Exception):
 
 class NativeBuildError(BuildError):
     """C code could not be compiled: no compiler, no Python headers, or a compiler error."""
+
+
+class BundleError(BuildError):
+    """The Windows Python an FMU would carry (``--bundle-python``) is neither in the cache nor downloadable, or its
+    release is not one the FMUs run on."""
 
 
 class BuildWarning(UserWarning):

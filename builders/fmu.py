@@ -48,9 +48,10 @@ import pythonfmu3
 from fmus.variables import BAKED_STARTS
 
 from . import native
+from .bundle import WindowsPython
 from .errors import BuildError, BuildWarning
 from .model_description import model_description
-from .platforms import LINUX, Platform
+from .platforms import LINUX, WINDOWS, Platform
 from .reproducible import content_digest, write_reproducible_zip
 from .structure import measure
 
@@ -122,13 +123,18 @@ def _installed(spec: str) -> str:
         return "not installed"
 
 
-def runtime_needs(names: list[str] | None = None) -> str:
+def runtime_needs(names: list[str] | None = None, carried: bool = False) -> str:
     """What the FMUs of ``names`` (default all) need on a target machine, in a few lines: the short
-    form of docs/fmus.md, "Taking an FMU to another machine"."""
+    form of docs/fmus.md, "Taking an FMU to another machine"; ``carried`` when they carry their own Windows
+    Python (``--bundle-python``)."""
     runtime = native.python_runtime(_all_requirements())
     reqs = sorted({r for n in (names or COMPONENTS) for r in COMPONENTS[n].requirements})
     built = f"built with {runtime['full_version']}"
-    if sys.platform == "win32":
+    if carried:
+        lines = ["on Windows the FMUs need nothing more: each runs on its own Python where the host has none in its "
+                 "process;",
+                 f"  on Linux, CPython 3.10 or newer ({built}) with its shared library, as without --bundle-python"]
+    elif sys.platform == "win32":
         lines = [f"the FMUs need CPython 3.10 or newer for x64 ({built}) in hosts that are not Python.",
                  "  On Windows they look for it in this order: QUADFMU_PYTHON (a folder or python.exe),",
                  "  %APPDATA%\\quadfmu\\python, the registry (python.org's installer registers it; `py -0p` lists",
@@ -271,8 +277,23 @@ def _load_slave_class(component: Component, resources: Path, entry: str, digest:
             del sys.modules[name]
 
 
+def _carried_python(component: Component, python: WindowsPython, fmi: int, platforms: tuple[Platform, ...],
+                    members: Mapping[str, bytes]) -> dict[str, bytes]:
+    """The members an FMU with its own Windows Python gains (:meth:`builders.bundle.WindowsPython.members`)."""
+    if WINDOWS not in platforms:
+        raise BuildError(f"{component.name}: --bundle-python carries a Python for Windows, and the FMU has no Windows "
+                         f"binaries ({native.MINGW_HINT})")
+    folder = f"binaries/{WINDOWS.folder(fmi)}"
+    binaries = {n.rsplit("/", 1)[1]: d for n, d in members.items() if n.startswith(f"{folder}/")}
+    try:
+        return python.members(folder, binaries)
+    except BuildError as exc:
+        raise BuildError(f"{component.name}: {exc}") from None
+
+
 def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bool = True, fmi: int = 2,
-          platforms: tuple[Platform, ...] | None = None, starts: Mapping[str, object] | None = None) -> Path:
+          platforms: tuple[Platform, ...] | None = None, starts: Mapping[str, object] | None = None,
+          python: WindowsPython | None = None) -> Path:
     """Build one component into ``out_dir/<name>.fmu`` and return its path.
 
     Parameters
@@ -294,12 +315,17 @@ def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bo
         Start values to bake in, by parameter name (``{"waypoints": table}``): written to
         ``resources/starts.json``, which the FMU reads when an instance is made (:data:`fmus.slave.BAKED_STARTS`),
         and stated in the model description.
+    python : WindowsPython, optional
+        A Windows CPython for the FMU to carry (:func:`builders.bundle.windows_python`): its Windows binaries
+        folder then holds it and the Visual C++ runtime its binaries import, for hosts on machines with no Python
+        (docs/fmus.md, "An FMU with its own Python").
 
     Raises
     ------
     BuildError
         Unknown component, unwritable output folder, sources that do not import, a platform that cannot
-        be compiled for, or an FMU with validation problems. Nothing is left at the target path.
+        be compiled for, a Python to carry and no Windows binaries, or an FMU with validation problems.
+        Nothing is left at the target path.
     """
     if name not in COMPONENTS:
         raise BuildError(f"unknown component {name!r}; known: {', '.join(COMPONENTS)}")
@@ -334,6 +360,8 @@ def build(name: str, out_dir: Path, *, package: Path = PACKAGE_DIR, validate: bo
                 raise BuildError(f"{name}: the slave fails in-process: {type(exc).__name__}: {exc}") from exc
             chosen = default_platforms() if platforms is None else tuple(platforms)
             members = {arcname: binary.read_bytes() for arcname, binary in _binaries(component, fmi, chosen).items()}
+            if python is not None:
+                members.update(_carried_python(component, python, fmi, chosen, members))
             for f in _in_order(resources.rglob("*")):
                 if f.is_file() and "__pycache__" not in f.parts:  # the import above may leave bytecode
                     members[f"resources/{f.relative_to(resources).as_posix()}"] = f.read_bytes()

@@ -88,7 +88,8 @@ def apply_rates(system: System, items: Sequence[str]) -> None:
 @contextmanager
 def loaded_system(args: argparse.Namespace) -> Iterator[System]:
     """The system of :func:`system_arguments`: the mission's or an SSP's, with ``--fmu``, ``--rate``,
-    ``--waypoints`` and ``--set`` applied; an archive's extracted folder is removed when the block ends.
+    ``--waypoints`` and ``--set`` applied; an archive's extracted folder is removed when the block ends. The
+    mission's FMUs carry ``args.python`` where it is set (``quadfmu build --system --bundle-python``).
 
     Raises
     ------
@@ -104,7 +105,8 @@ def loaded_system(args: argparse.Namespace) -> Iterator[System]:
     try:
         if args.system is None:
             system = quadrotor_system(default_fmus(args.fmu_dir, report=lambda m: print(m, file=sys.stderr),
-                                                   fmi=args.fmi), with_parameters=False)
+                                                   fmi=args.fmi, python=getattr(args, "python", None)),
+                                      with_parameters=False)
         else:
             system, extracted = read_system(args.system)
         for item in args.fmu:

@@ -24,7 +24,7 @@ import shutil
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -141,7 +141,8 @@ def _outputs(system: System, mds: dict[str, Any], names: Sequence[str] | None) -
 
 
 def build_system_fmu(system: System, out: Path, *, fmi: int = 2, step: float | None = None,
-                     outputs: Sequence[str] | None = None, plan: ContainerPlan | None = None) -> Path:
+                     outputs: Sequence[str] | None = None, plan: ContainerPlan | None = None,
+                     finish: Callable[[dict[str, bytes]], dict[str, bytes]] | None = None) -> Path:
     """Build ``system`` into the co-simulation FMU ``out`` and return its path.
 
     Parameters
@@ -158,6 +159,9 @@ def build_system_fmu(system: System, out: Path, *, fmi: int = 2, step: float | N
         ``component.variable`` outputs to expose (default: every output not named ``der_*``).
     plan : ContainerPlan, optional
         :func:`container_plan` of ``system``, ``step`` and ``outputs``, when the caller has it already.
+    finish : callable, optional
+        Changes the container's members (archive name to bytes) before they are written: the command line's
+        ``--bundle-python`` leaves one Python for all the parts (:func:`builders.bundle.share_python`).
 
     Raises
     ------
@@ -202,6 +206,8 @@ def build_system_fmu(system: System, out: Path, *, fmi: int = 2, step: float | N
         if not built.is_file():
             raise ContainerError("fmu-manipulation-toolbox wrote no container (its log above says why)")
         members = _members(built)
+        if finish is not None:
+            members = finish(members)
         members["modelDescription.xml"] = _describe(members["modelDescription.xml"], system, mds, order, h, fmi)
         partial = out.with_name(f".{out.name}.partial")
         write_reproducible_zip(partial, members)
