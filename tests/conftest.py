@@ -13,7 +13,8 @@ from fmus.core.params import ControllerParams, MissionParams, PlantParams
 HOVER_RPM = 1254.8965  # docs/model.md §2.5, sqrt(m g / (4 Cf))
 FMUSIM = Path(__file__).resolve().parents[2] / "shared" / "tools" / "fmusim" / "fmusim"
 LONGEST_FIRST = ("test_windows_package.py", "test_docs_site.py", "test_batch.py", "test_sweep.py",
-                 "test_windows_fmus.py", "test_master.py", "test_system_fmu.py", "test_native_hosts.py")
+                 "test_windows_fmus.py", "test_bundled_python.py", "test_master.py", "test_system_fmu.py",
+                 "test_native_hosts.py")
 """The files that take over a minute on a 2-core machine, longest first (2026-12-21): the test processes
 take whole files in the order collected (``--dist loadfile --no-loadscope-reorder``), and the longest
 files first let them end together; by the number of tests, the site's three came last and ran alone."""
@@ -22,7 +23,7 @@ files first let them end together; by the number of tests, the site's three came
 FAST = ("test_layout.py", "test_controller.py", "test_slaves.py", "test_engine.py", "test_trajectory.py",
         "test_params.py", "test_plant.py", "test_spline_stdlib.py", "test_platforms.py", "test_integrators.py",
         "test_rotation_mixer.py", "test_summary.py", "test_properties.py", "test_algorithms.py", "test_lint.py",
-        "test_checks.py")
+        "test_checks.py", "test_bundle.py")
 """The fast tier, ``pytest -m "not slow"``: the files that build no FMU in bulk, fly no mission and start no
 wine, compiler, numba, Sphinx or browser (the core, the slaves in-process, the engine on its fakes, the checks,
 the layout). Every other file is marked ``slow``, a new one too until it is listed here. Measured 2026-12-25:
@@ -37,6 +38,33 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if item.path.name not in FAST:
             item.add_marker(pytest.mark.slow)
+
+
+IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
+
+
+def needs_in_ci(what: str) -> None:
+    """Skip for want of ``what``, or fail under CI=true, where every tool must be there (``.ci/run`` installs them)."""
+    if IN_CI:
+        pytest.fail(f"the Windows tests must run in CI: {what}")
+    pytest.skip(what)
+
+
+@pytest.fixture(scope="module")
+def wine():
+    """wine with its prefix made and its server started, for the Windows C host and the Windows Pythons; the
+    Windows binaries need mingw-w64 or zig (skipped where either is missing, but required in CI)."""
+    from builders import native
+    from builders.platforms import WINDOWS
+    from cosim.wine import find_wine
+
+    if native.compiler(WINDOWS) is None:
+        needs_in_ci(f"no mingw-w64 ({native.MINGW_HINT})")
+    found = find_wine()
+    if found is None:
+        needs_in_ci("wine is not installed (Debian: apt-get install wine wine64)")
+    found.start()
+    return found
 
 
 @pytest.fixture(scope="session")

@@ -22,11 +22,11 @@ import pytest
 from builders import native
 from builders.platforms import WINDOWS
 from cosim.hosts import clean_environment, run_c_host, run_fmusim
-from cosim.wine import Wine, find_wine, windows_python
+from cosim.wine import Wine, windows_python
 
 from .conftest import HOVER_RPM
+from .windows_pythons import with_fmpy
 
-IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 G = 9.81  # m/s², the plant's default gravity
 OMEGAS = ("omega1", "omega2", "omega3", "omega4")
 SYSTEM_DLLS = {"KERNEL32.dll", "ADVAPI32.dll", "msvcrt.dll"}  # what Windows itself has: no Python, no libgcc
@@ -35,23 +35,6 @@ UCRT = "api-ms-win-crt-"  # zig links the Universal C runtime, part of Windows s
 
 def _windows_own(dll: str) -> bool:
     return dll in SYSTEM_DLLS or dll.lower().startswith(UCRT)
-
-
-def _needs(what: str) -> None:
-    if IN_CI:
-        pytest.fail(f"the Windows tests must run in CI: {what}")
-    pytest.skip(what)
-
-
-@pytest.fixture(scope="module")
-def wine() -> Wine:
-    if native.compiler(WINDOWS) is None:
-        _needs(f"no mingw-w64 ({native.MINGW_HINT})")
-    found = find_wine()
-    if found is None:
-        _needs("wine is not installed (Debian: apt-get install wine wine64)")
-    found.start()
-    return found
 
 
 @pytest.fixture(scope="module")
@@ -230,14 +213,6 @@ def test_python_is_found_by_each_rule_and_refused_with_its_reason(built_fmus, wi
 
 
 # ------------------------------------------------------------------------------ fmpy on Windows
-# The Windows Python of the bench, with fmpy: the win_amd64 wheels, unpacked into a copy of the embeddable
-# CPython. numpy is 2.1.0: later releases (2.5.5 measured) call ucrtbase's crealf on import, which wine 8.0
-# has as an aborting stub; fmpy 0.3.32 asks numpy>=2.1.3 but runs the FMUs with 2.1.0.
-FMPY_WHEELS = ("fmpy==0.3.32", "numpy==2.1.0", "lxml", "attrs", "msgpack")
-# Used only by the bench's Python, only under wine: wine 8.0 lacks what platform asks WMI for
-# (propsys.VariantToString), so anything that calls platform.system() would abort; without _wmi it asks the
-# registry instead.
-SITECUSTOMIZE = 'import sys\nsys.modules["_wmi"] = None\n'
 FLY = """
 import json, os, sys, tempfile
 from fmpy import simulate_fmu
@@ -261,27 +236,7 @@ print(json.dumps(out))
 
 @pytest.fixture(scope="module")
 def fmpy_python(python, tmp_path_factory) -> Path:
-    folder = python.parent / f"{python.name}-fmpy"
-    if (folder / "Lib" / "site-packages" / "fmpy").is_dir():
-        return folder
-    work = tmp_path_factory.mktemp("fmpy-python")
-    shutil.copytree(python, work / "python")
-    subprocess.run([sys.executable, "-m", "pip", "download", "--quiet", "--no-deps", "--only-binary=:all:",
-                    "--platform", "win_amd64", "--python-version", "3.13", "-d", str(work / "wheels"),
-                    *FMPY_WHEELS], check=True, timeout=600, capture_output=True)
-    site = work / "python" / "Lib" / "site-packages"
-    for wheel in (work / "wheels").glob("*.whl"):
-        with zipfile.ZipFile(wheel) as zf:
-            zf.extractall(site)
-    (site / "sitecustomize.py").write_text(SITECUSTOMIZE, encoding="utf-8")
-    pth = next((work / "python").glob("python3*._pth"))
-    pth.write_text(pth.read_text(encoding="utf-8").replace("#import site", "Lib\\site-packages\nimport site"),
-                   encoding="utf-8")
-    try:
-        (work / "python").rename(folder)
-    except OSError:  # another worker made it first
-        pass
-    return folder
+    return with_fmpy(python, tmp_path_factory.mktemp("fmpy-python"))
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
