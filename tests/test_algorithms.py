@@ -15,11 +15,9 @@ from typing import Any
 import pytest
 
 from cosim import RunOptions
-from cosim.engine.algorithms import StepDoubling, refusals
-from cosim.engine.gauss_seidel import GaussSeidel
 from cosim.engine.grid import grid_of
-from cosim.engine.jacobi import Jacobi
-from cosim.engine.schemes import ALGORITHMS, DEFAULT_ALGORITHM, scheme_of
+from cosim.engine.schemes import ALGORITHMS, DEFAULT_ALGORITHM, GaussSeidel, Jacobi, scheme_of
+from cosim.engine.stepping import StepDoubling, refusals
 from cosim.errors import OptionsError
 from cosim.system import Component, System
 

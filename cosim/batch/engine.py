@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ..engine.gauss_seidel import GaussSeidel
+from ..engine.schemes import GaussSeidel
 from ..quadrotor.checks import project_component
 from ..quadrotor.mission import tilt_bound
 from ..quadrotor.mission_kernel import BOX, MAX_TILT_DEG

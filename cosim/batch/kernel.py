@@ -2,7 +2,7 @@
 
 :func:`fly` flies a span of the vehicles without the GIL, so that threads share them (one per core,
 :func:`cosim.batch.engine.fly_vehicles`); each vehicle runs its whole flight in a loop of plain floats,
-with nothing allocated per step. The scheme is :class:`cosim.engine.gauss_seidel.GaussSeidel`'s, as
+with nothing allocated per step. The scheme is :class:`cosim.engine.schemes.GaussSeidel`'s, as
 ``quadfmu simulate`` runs it with the project's FMUs
 in the default system's dependency order (``t_k = t0 + k*h``):
 
@@ -277,7 +277,7 @@ def _reference(k, t, table, ix, g, cb, ccf, cl, ab, acf, al, wb, wcf, wl):
 def reference_tables(lo, hi, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, t0, h, out):
     """The trajectory's outputs of missions ``lo`` to ``hi - 1`` (rows of the arguments) at the grid's points,
     into ``out[m]``: row ``k`` is the reference at ``t0 + k*h``, the time its FMU reaches at the end of step
-    ``k - 1`` (``t + h`` with the step the FMU route passes, :func:`cosim.engine.schedule.span`). Runs without
+    ``k - 1`` (``t + h`` with the step the FMU route passes, :func:`cosim.engine.schemes.span`). Runs without
     the GIL, so that threads may share the missions."""
     for m in range(lo, hi):
         g = _geometry(to_fixed_tuple(geo[m], N_GEOMETRY))
@@ -335,7 +335,7 @@ def _fly_one(i, pc, cc, wc, geo, cb, ccf, cl, ab, acf, al, wb, wcf, wl, table, t
         if k == nsteps:
             break
         # the macro step from t: trajectory, wind, plant, controller, over the grid points' difference as the
-        # FMU route passes it (cosim.engine.schedule.span)
+        # FMU route passes it (cosim.engine.schemes.span)
         tn = t0 + (k + 1) * h
         hk = tn - t  # t + hk is tn to the bit
         ref = _reference(k + 1, tn, table, ix, g, cb_, ccf_, cl_, ab_, acf_, al_, wb_, wcf_, wl_)

@@ -2,8 +2,9 @@
 
 * :mod:`~cosim.engine.options` and :mod:`~cosim.engine.grid`: how to run, and the time grid;
 * :mod:`~cosim.engine.plan`: the transfers between components;
-* :mod:`~cosim.engine.schedule` and :mod:`~cosim.engine.algorithms`: the calls of a macro step, and
-  the algorithms that advance a run (fixed steps, step doubling with :mod:`~cosim.engine.stepcontrol`);
+* :mod:`~cosim.engine.schemes`: the co-simulation algorithms (the calls of a macro step, Gauss-Seidel,
+  Jacobi) and their names; :mod:`~cosim.engine.stepping`: how a run steps one over its grid (fixed
+  steps, step doubling with :mod:`~cosim.engine.stepcontrol`);
 * :mod:`~cosim.engine.wiring`: what the runs take from a system's structure, and initialisation;
 * :mod:`~cosim.engine.run`: one run and how it ends; :mod:`~cosim.engine.signals` and
   :mod:`~cosim.engine.watchdog`: interruptions and step timeouts;

@@ -9,8 +9,7 @@ from typing import Any
 from ..errors import OptionsError
 from ..observe.protocol import ObserverSpec
 from .loops import LoopSettings
-from .schedule import Scheme
-from .schemes import ALGORITHMS, DEFAULT_ALGORITHM, scheme_of
+from .schemes import ALGORITHMS, DEFAULT_ALGORITHM, Scheme, scheme_of
 from .summary import GENERIC_FIELDS
 
 __all__ = ["ALGORITHMS", "GENERIC_FIELDS", "MAX_STEPS", "RunOptions"]

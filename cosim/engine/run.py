@@ -1,9 +1,9 @@
 """One run of a loaded system, over FMI 2.0 and 3.0 co-simulation FMUs alike.
 
 A run initialises its components (:mod:`cosim.engine.wiring`), builds its transfer plan
-(:mod:`cosim.engine.plan`) and its observers (:mod:`cosim.observe`), and hands the stepping to its
-algorithm (:mod:`cosim.engine.algorithms`): its scheme's calling order (Gauss-Seidel, Jacobi or another
-:class:`~cosim.engine.schedule.Scheme`), fixed steps on the grid
+(:mod:`cosim.engine.plan`) and its observers (:mod:`cosim.observe`), and steps its co-simulation
+algorithm's calling order (Gauss-Seidel, Jacobi or another :class:`~cosim.engine.schemes.Scheme`) with a
+:mod:`~cosim.engine.stepping`: fixed steps on the grid
 ``t = t0 + k*h`` with every component at the base step or each at its own rate, or error-controlled
 steps with rollback. After each macro step the outputs are sampled: ``results.csv``, the
 non-finite guard, the options' observers, the progress bar.
@@ -31,14 +31,13 @@ from ..observe.progress import Progress
 from ..observe.protocol import Observer
 from ..observe.recorder import ResultsRecorder
 from ..system.model import System
-from .algorithms import Algorithm, algorithm_for
 from .grid import Grid
 from .loops import LoopSolver
 from .options import RunOptions
 from .plan import Plan
-from .schedule import Entry, Scheme
-from .schemes import scheme_of
+from .schemes import Entry, Scheme, scheme_of
 from .signals import Signals
+from .stepping import Stepping, stepping_for
 from .summary import RunSummary
 from .watchdog import Watchdog
 from .wiring import Wiring, initialise
@@ -81,7 +80,7 @@ class Run:
         self.outcome: Outcome = COMPLETED
         self.state = LoopState()
         self.plan: Plan | None = None
-        self.algorithm: Algorithm | None = None
+        self.stepping: Stepping | None = None
         self.recorder: ResultsRecorder | None = None
         self.observers: list[tuple[str, Observer]] = []  # the options' observers, by the name of their section
         self.loops: list[LoopSolver] = []  # the algebraic loops solved at each communication point
@@ -132,7 +131,7 @@ class Run:
                 sample(g.start)
                 for comp in self.comps.values():  # a controlled run sets states back: the FMUs must keep them
                     comp.no_set_prior = g.control is None
-                self.algorithm = algorithm_for(g, self.scheme, self._entries(plan), list(self.comps.values()), plan)
+                self.stepping = stepping_for(g, self.scheme, self._entries(plan), list(self.comps.values()), plan)
 
                 state, start, step = self.state, g.start, g.step
 
@@ -144,7 +143,7 @@ class Run:
                         signals.check(t)
 
                 self.state.started = time.perf_counter()
-                self.algorithm.run(accept)
+                self.stepping.run(accept)
                 self.state.ended = time.perf_counter()
             except (RunEnded, FmiError) as exc:
                 if not self.abandoned:
@@ -205,7 +204,7 @@ class Run:
 
     def summary(self) -> RunSummary:
         """What the run reports, whichever way it ended (without the session's warnings, notes and wall time)."""
-        g, o, alg, state = self.grid, self.outcome, self.algorithm, self.state
+        g, o, alg, state = self.grid, self.outcome, self.stepping, self.state
         report = dict(alg.report()) if alg is not None else {}  # step_control, or sections of its own
         wall = None
         if state.started is not None:

@@ -25,11 +25,11 @@ from ..fmi import FmuComponent, LogRouter, open_fmu
 from ..fmi.structural import resolve, structural_values
 from ..system.checks import parameter_problems, structure_problems
 from ..system.model import System
-from .algorithms import refusals
 from .grid import grid_of
 from .options import RunOptions
 from .run import Run
 from .schemes import scheme_of
+from .stepping import refusals
 from .wiring import Wiring
 
 __all__ = ["POLICIES", "Session", "simulate"]

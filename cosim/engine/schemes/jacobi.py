@@ -7,7 +7,7 @@ them. Each connection carries a delay of one step, which breaks an algebraic loo
 
 from __future__ import annotations
 
-from .schedule import Entry, MacroStep, Scheme, SingleStep
+from .base import Entry, MacroStep, Scheme, SingleStep
 
 __all__ = ["Jacobi"]
 

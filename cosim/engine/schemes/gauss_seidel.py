@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from .schedule import Entry, MacroStep, Scheme, SingleStep
+from .base import Entry, MacroStep, Scheme, SingleStep
 
 __all__ = ["GaussSeidel"]
 
