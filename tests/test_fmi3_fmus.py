@@ -14,12 +14,12 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from cosim import RunOptions, Session, read_csv, read_ssp, simulate, write_ssp
+from cosim.analysis.fmu_linear import linearize_fmu
 from cosim.errors import FmiError
 from cosim.fmi import inspect_fmu, open_fmu
 from cosim.fmi.kinds import kind
 from cosim.hosts import check_fmu, run_c_host, run_fmusim
 from cosim.quadrotor import MISSION, default_system
-from cosim.quadrotor.fmu_linear import linearize_fmu
 from cosim.system import Component, System
 from fmus.fmi3_slave import TIME_VR
 

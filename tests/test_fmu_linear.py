@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from cosim import RunOptions, read_csv, simulate
+from cosim.analysis.fmu_linear import identify_fmu, linearize_fmu
 from cosim.quadrotor import default_system, linear
-from cosim.quadrotor.fmu_linear import identify_fmu, linearize_fmu
 from fmus.core.params import PlantParams
 
 from .test_plant import _closed_form

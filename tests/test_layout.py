@@ -18,7 +18,7 @@ MAX_TOP_MODULES = 8
 
 # cosim's rooms from the bottom up: a module may import from its own room and the rooms below it
 COSIM_ROOMS = ("errors", "_lazy", "_filelock", "_children", "fmi", "system", "observe", "engine", "wine", "hosts",
-               "quadrotor", "batch", "sweeps", "cli", "__main__")
+               "analysis", "quadrotor", "batch", "sweeps", "cli", "__main__")
 
 
 def _modules() -> dict[str, Path]:

@@ -72,9 +72,9 @@ def _of_fmu(path: Path) -> tuple[Any, Any, str]:
     """The linearisation of an FMU through its interface, at its start values."""
     import numpy as np
 
+    from ..analysis.fmu_linear import identify_fmu, interface_states, linearize_fmu
     from ..fmi import open_fmu
     from ..quadrotor import linear
-    from ..quadrotor.fmu_linear import identify_fmu, interface_states, linearize_fmu
 
     try:
         comp = open_fmu("fmu", path)

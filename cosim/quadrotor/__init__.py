@@ -6,8 +6,8 @@ its plots and its linearisation. The engine never imports this room.
 * :mod:`~cosim.quadrotor.mission`: the mission's metrics and guards, an observer of any run;
 * :mod:`~cosim.quadrotor.reference`: the monolithic continuous-time reference run;
 * :mod:`~cosim.quadrotor.plots`: the plots of a run;
-* :mod:`~cosim.quadrotor.linear` and :mod:`~cosim.quadrotor.fmu_linear`: python-control models, trim,
-  linearisation, margins; and linearisation of an FMU through its interface.
+* :mod:`~cosim.quadrotor.linear`: python-control models, trim, linearisation, margins (an FMU's
+  linearisation through its interface is :mod:`cosim.analysis.fmu_linear`).
 """
 
 from .._lazy import exports

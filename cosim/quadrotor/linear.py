@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -26,6 +26,7 @@ from fmus.core.layout import CONTROLLER_OUTPUTS, CONTROLLER_STATE, PLANT_INPUTS,
 from fmus.core.mixer import speeds_sq_from_controls
 from fmus.core.params import ControllerParams, PlantParams
 
+from ..analysis.jacobians import jacobians
 from .system import COMPONENTS, default_system
 
 NX = len(PLANT_STATE)  # plant states; the closed loop's state is the plant's, then the controller's
@@ -155,30 +156,6 @@ def trim_closed_loop(pp: PlantParams | None = None, cp: ControllerParams | None 
     states = np.asarray(op.states)
     residual = float(np.max(np.abs(model.dynamics(0.0, states, ref))))
     return OperatingPoint(states, ref, residual)
-
-
-def jacobians(f: Callable[[np.ndarray, np.ndarray], np.ndarray], g: Callable[[np.ndarray, np.ndarray], np.ndarray],
-              x0: Sequence[float], u0: Sequence[float], rel: float = 1e-6,
-              floor: float = 1e-6) -> tuple[np.ndarray, ...]:
-    """``A, B, C, D`` of ``dx = f(x, u)``, ``y = g(x, u)`` by central differences.
-
-    The step of each variable is ``max(floor, rel * |value|)``.
-    """
-    x0, u0 = np.asarray(x0, dtype=float), np.asarray(u0, dtype=float)
-
-    def columns(fun, which):
-        base = x0 if which == "x" else u0
-        cols = []
-        for j in range(base.size):
-            h = max(floor, rel * abs(base[j]))
-            plus, minus = base.copy(), base.copy()
-            plus[j] += h
-            minus[j] -= h
-            args = ((plus, u0), (minus, u0)) if which == "x" else ((x0, plus), (x0, minus))
-            cols.append((np.asarray(fun(*args[0])) - np.asarray(fun(*args[1]))) / (2.0 * h))
-        return np.column_stack(cols) if cols else np.zeros((np.asarray(fun(x0, u0)).size, 0))
-
-    return columns(f, "x"), columns(f, "u"), columns(g, "x"), columns(g, "u")
 
 
 def linearize(model: ct.NonlinearIOSystem, point: OperatingPoint, name: str | None = None) -> ct.StateSpace:

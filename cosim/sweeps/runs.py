@@ -115,7 +115,7 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
 
     ``engine`` is ``fmu`` (every run a co-simulation of the system's FMUs in a worker process, on the processes
     ``pool`` already started where given: :func:`~cosim.sweeps.pool.started_workers`) or
-    ``batch`` (the default system's equations compiled, many vehicles at once: :mod:`cosim.sweeps.batch`);
+    ``batch`` (the default system's equations compiled, many vehicles at once: :mod:`cosim.sweeps.batch_runs`);
     both write the same table.
 
     With ``resume``, the runs already in ``out_dir/runs.csv`` are kept and not run again; the
@@ -141,7 +141,7 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
         _resume_check(state, spec)
     batch = None
     if engine == "batch":  # what it cannot fly is refused before anything is written
-        from .batch import check_batch
+        from .batch_runs import check_batch
 
         batch = check_batch(ssp, names, algorithm, stop, step, observers)
     workers = workers or os.cpu_count() or 1
@@ -172,7 +172,7 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
 
         try:
             if batch is not None:
-                from .batch import run_batch
+                from .batch_runs import run_batch
 
                 chunks = run_batch(batch, jobs, on_row, workers=workers, scheduler=scheduler, dask_local=dask_local,
                                    notify=bar.note)
