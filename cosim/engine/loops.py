@@ -154,7 +154,8 @@ class LoopSolver:
     order : sequence of str
         The members in the order they step.
     links : callable
-        ``links(connection)``: each value it carries, ``(input view, place, output view, place, f, o)``.
+        ``links(connection)``: each value it carries, a :class:`~cosim.engine.plan.Link` (``dst, i, src, j, factor,
+        offset``, unpacked in that order on the solver's path).
     sends, gets : dict of callable
         By member: set its inputs, read its Real outputs (what the loop's connections carry).
     settings : LoopSettings
@@ -193,7 +194,7 @@ class LoopSolver:
             Not converged (status ``failed``).
         """
         try:
-            _, k, residual = solve(self._g, [dst[i] for dst, i, *_ in self._torn], self.settings)
+            _, k, residual = solve(self._g, [link.dst[link.i] for link in self._torn], self.settings)
         except LoopNotConverged as exc:
             raise RunEnded(failure(self.loop, t, exc, self.settings)) from None
         for read in self._after:

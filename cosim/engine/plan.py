@@ -8,7 +8,7 @@ all of them.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 from ..fmi.kinds import element_names, transfer_type, unrecordable
 from ..fmi.kinds import kind as value_kind
@@ -18,9 +18,42 @@ from ..system.model import Connection, System
 from ..system.units import Scale
 from .selection import recorded_columns
 
-__all__ = ["Plan"]
+__all__ = ["Link", "Plan", "Transfer"]
 
 _PORT_KINDS = ("Real", "Integer", "Boolean")
+
+
+class Transfer(NamedTuple):
+    """One value a connection moves into a component's input port: from ``place`` of the port of ``src``'s outputs to
+    ``into`` of the input port, as ``factor * value + offset``."""
+
+    into: int
+    src: str
+    place: int
+    factor: float
+    offset: float
+
+    @property
+    def plain(self) -> bool:
+        """Whether the value moves as it is (a slice copy), not scaled."""
+        return self.factor == 1.0 and self.offset == 0.0
+
+
+class Link(NamedTuple):
+    """One value a Real connection carries, as :meth:`Plan.puller` moves it: ``dst[i] = factor * src[j] + offset``.
+    Its fields unpack in this order on the step's path (a tuple's unpacking, not attribute reads)."""
+
+    dst: memoryview
+    i: int
+    src: memoryview
+    j: int
+    factor: float
+    offset: float
+
+    @property
+    def plain(self) -> bool:
+        """Whether the value moves as it is."""
+        return self.factor == 1.0 and self.offset == 0.0
 
 
 class Plan:
@@ -73,8 +106,8 @@ class Plan:
             by_type.setdefault(transfer_type(comps[c.src].variables[c.src_var]), []).append(c)
         self.out: dict[str, dict[str, Port]] = {n: {} for n in comps}
         self.inp: dict[str, dict[str, Port]] = {n: {} for n in comps}
-        transfers: dict[str, dict[str, list]] = {n: {} for n in comps}
-        self._links: dict[Connection, list[tuple]] = {}
+        transfers: dict[str, dict[str, list[Transfer]]] = {n: {} for n in comps}
+        self._links: dict[Connection, list[Link]] = {}
         for kind in _PORT_KINDS:
             conns = by_type.get(kind, [])
             outputs = {n: list(watched[n]) if kind == "Real" else [] for n in comps}
@@ -94,25 +127,26 @@ class Plan:
                 scale = scales.get(c)
                 f, o = (scale.factor, scale.offset) if scale is not None else (1.0, 0.0)
                 (i, size), (j, _) = self.inp[c.dst][kind].offsets[c.dst_var], self.out[c.src][kind].offsets[c.src_var]
-                transfers[c.dst].setdefault(kind, []).extend((i + e, c.src, j + e, f, o) for e in range(size))
+                transfers[c.dst].setdefault(kind, []).extend(Transfer(i + e, c.src, j + e, f, o) for e in range(size))
                 if kind == "Real":
-                    self._links[c] = [(self.inp[c.dst][kind].view, i + e, self.out[c.src][kind].view, j + e, f, o)
+                    self._links[c] = [Link(self.inp[c.dst][kind].view, i + e, self.out[c.src][kind].view, j + e, f, o)
                                       for e in range(size)]
         # what is recorded but not a Real: read exactly, whatever its type and width, for the results only
         self.reads = {n: comps[n].values_port(recorded_vars[n]["other"]) for n in comps if recorded_vars[n]["other"]}
         self.strings = {n: [(c.dst_var, comps[c.src], c.src_var) for c in by_type.get("String", []) if c.dst == n]
                         for n in comps}
-        self.copies = {n: self._runs(n, "Real", sorted(t for t in transfers[n].get("Real", []) if t[3:] == (1.0, 0.0)))
+        self.copies = {n: self._runs(n, "Real", sorted(t for t in transfers[n].get("Real", []) if t.plain))
                        for n in comps}
         self.scaled = {n: [link for c in by_type.get("Real", []) if c.dst == n for link in self._links[c]
-                           if link[4:] != (1.0, 0.0)] for n in comps}
+                           if not link.plain] for n in comps}
         self.discrete = {n: [(self.inp[n][k], self._runs(n, k, sorted(transfers[n][k]))) for k in ("Integer", "Boolean")
                              if k in transfers[n]] for n in comps}
-        self._connected = sorted({(src, j) for n in comps for _, src, j, _, _ in transfers[n].get("Real", [])})
+        self._connected = sorted({(t.src, t.place) for n in comps for t in transfers[n].get("Real", [])})
         self._connected_views = [(self.out[src]["Real"].view, j) for src, j in self._connected]
         heads = {n: sum(self.out[n]["Real"].offsets[v][1] for v in watched[n]) for n in comps}
         self.columns = [f"{n}.{e}" for n in comps for v in watched[n] for e in element_names(v, comps[n].variables[v])]
-        self.drivers = {f"{c.dst}.{c.dst_var}": (f"{c.src}.{c.src_var}", *self._links[c][0][4:])
+        self.drivers = {f"{c.dst}.{c.dst_var}": (f"{c.src}.{c.src_var}", self._links[c][0].factor,
+                                                  self._links[c][0].offset)
                         for c in by_type.get("Real", []) if len(self._links[c]) == 1}
         """Each connected Real scalar input ``comp.var``: the watched column that drives it, and the connection's
         ``(factor, offset)``: the input's value is ``factor * column + offset`` (an observer's ``drivers``)."""
@@ -123,20 +157,21 @@ class Plan:
         self.recorded_kinds = [c.kind for c in self.recorded]
         self.pick = self._picker()
 
-    def _runs(self, name: str, kind: str, transfers: list[tuple]) -> list[tuple[memoryview, memoryview]]:
-        """Group ``name``'s transfers into runs of consecutive inputs fed by consecutive outputs.
+    def _runs(self, name: str, kind: str, transfers: list[Transfer]) -> list[tuple[memoryview, memoryview]]:
+        """Group ``name``'s transfers (sorted) into runs of consecutive inputs fed by consecutive outputs.
 
         Each run is a pair of memoryviews (destination, source): one slice assignment copies it.
         """
-        runs: list[list] = []
-        for i, src, j, *_ in transfers:
-            last = runs[-1] if runs else None
-            if last is not None and last[1] == src and last[0] + last[3] == i and last[2] + last[3] == j:
-                last[3] += 1
-            else:
-                runs.append([i, src, j, 1])
+        runs: list[tuple[Transfer, int]] = []  # the run's first transfer and its length
+        for t in transfers:
+            if runs:
+                first, n = runs[-1]
+                if first.src == t.src and first.into + n == t.into and first.place + n == t.place:
+                    runs[-1] = (first, n + 1)
+                    continue
+            runs.append((t, 1))
         dst = self.inp[name][kind].view
-        return [(dst[i:i + n], self.out[src][kind].view[j:j + n]) for i, src, j, n in runs]
+        return [(dst[t.into:t.into + n], self.out[t.src][kind].view[t.place:t.place + n]) for t, n in runs]
 
     def _other_sources(self) -> tuple[list[tuple[Any, int]], list[str]]:
         """Where each recorded value that is not Real is read: ``(values port, index)``."""
@@ -160,8 +195,8 @@ class Plan:
             return lambda row, others: get(row)
         return lambda row, others: get(list(row) + list(others))
 
-    def links(self, connection: Connection) -> list[tuple]:
-        """Each value the Real ``connection`` carries: ``(input view, place, output view, place, f, o)``."""
+    def links(self, connection: Connection) -> list[Link]:
+        """Each value the Real ``connection`` carries (:class:`Link`)."""
         return self._links[connection]
 
     def others(self) -> list[Any]:

@@ -38,7 +38,7 @@ class GaussSeidel(Scheme):
                         settle(t + h)
 
             return step_with_loops
-        plain = [e[:3] for e in entries]
+        plain = [(e.pull, e.advance, e.get) for e in entries]
 
         def step(t: float, h: float) -> None:
             for pull, advance, get in plain:

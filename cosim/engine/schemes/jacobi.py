@@ -19,7 +19,7 @@ class Jacobi(Scheme):
     solves_loops = False
 
     def single_rate(self, entries: list[Entry]) -> SingleStep:
-        pulls, advances, gets = ([e[i] for e in entries] for i in range(3))
+        pulls, advances, gets = [e.pull for e in entries], [e.advance for e in entries], [e.get for e in entries]
 
         def step(t: float, h: float) -> None:
             for pull in pulls:
@@ -32,17 +32,16 @@ class Jacobi(Scheme):
         return step
 
     def multi_rate(self, entries: list[Entry], h: float, start: float) -> MacroStep:
-        rated = [(e.pull, e.advance, e.get, e.every) for e in entries]
-        gets = [(get, m) for _, _, get, m in rated]
+        gets = [(e.get, e.every) for e in entries]
 
         def step(k: int, t: float) -> None:
-            due = [e for e in rated if k % e[3] == 0]
+            due = [e for e in entries if k % e.every == 0]
             for e in due:
-                e[0]()
+                e.pull()
             for e in due:
-                e[1](t, (start + (k + e[3]) * h) - t)
-            for get, m in gets:  # every output at the end of its component's step
-                if (k + 1) % m == 0:
+                e.advance(t, (start + (k + e.every) * h) - t)
+            for get, every in gets:  # every output at the end of its component's step
+                if (k + 1) % every == 0:
                     get()
 
         return step
