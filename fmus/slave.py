@@ -72,7 +72,9 @@ class ComponentSlave(Fmi2Slave):
         self._dirty = False  # outputs must be recomputed from the current inputs before a get
         self.bound: Callable[[list[float]], Any] | None = None  # the core's bind(params), set by _configure
         self._held: Any = None  # what bound made of the current inputs; None after any set
-        self._real_read: tuple = (None, None, 0, True, False)  # plans of the last get_real and set_real
+        # the plans of the last get_real, (references, lo, hi, lazy, timed), and set_real, (references, phase, lo,
+        # hi): plain tuples, unpacked by name at every call; a named tuple's unpacking took 82 ns against 13 ns
+        self._real_read: tuple = (None, None, 0, True, False)
         self._real_write: tuple = (None, "", None, 0)
         self._config_key: tuple | None = None
         self._substeps: dict[float, int] = {}  # communication step -> number of RK4 sub-steps
@@ -211,10 +213,10 @@ class ComponentSlave(Fmi2Slave):
 
     def get_real(self, vrs):
         # the hot path: a master reads the same references every step; they are checked once
-        plan = self._real_read
-        if vrs != plan[0]:
-            plan = self._real_read = self._read_plan(vrs)
-        _, lo, hi, lazy, timed = plan
+        refs, lo, hi, lazy, timed = self._real_read
+        if vrs != refs:
+            self._real_read = self._read_plan(vrs)
+            refs, lo, hi, lazy, timed = self._real_read
         if timed:
             return self._with_time(vrs)
         if self._phase != "initialized":
@@ -250,10 +252,10 @@ class ComponentSlave(Fmi2Slave):
         return self._get("String", vrs)
 
     def set_real(self, vrs, values):
-        plan = self._real_write
-        if vrs != plan[0] or self._phase != plan[1]:
-            plan = self._real_write = self._write_plan(vrs)
-        lo, hi = plan[2], plan[3]
+        refs, phase, lo, hi = self._real_write
+        if vrs != refs or self._phase != phase:
+            self._real_write = self._write_plan(vrs)
+            refs, phase, lo, hi = self._real_write
         if lo is None or len(values) != hi - lo:
             self._set("Real", vrs, values, float)
             return

@@ -170,8 +170,9 @@ class LoopSolver:
         self.loop, self.settings, self._after = loop, settings, list(after)
         torn, forward = tear(order, loop.connections)
         self.torn = [str(c) for c in torn]
-        self._torn = [link for c in torn for link in links(c)]
-        self._members = [([link for c in forward[n] for link in links(c)], sends[n], gets[n]) for n in order]
+        # plain tuples, unpacked at every iteration: a named tuple's unpacking costs six times a tuple's (plan.py)
+        self._torn = [tuple(link) for c in torn for link in links(c)]
+        self._members = [([tuple(link) for c in forward[n] for link in links(c)], sends[n], gets[n]) for n in order]
         self.solves = self.iterations = self.most = 0
         self.residual = 0.0  # the largest residual accepted
 
@@ -194,7 +195,7 @@ class LoopSolver:
             Not converged (status ``failed``).
         """
         try:
-            _, k, residual = solve(self._g, [link.dst[link.i] for link in self._torn], self.settings)
+            _, k, residual = solve(self._g, [dst[i] for dst, i, *_ in self._torn], self.settings)
         except LoopNotConverged as exc:
             raise RunEnded(failure(self.loop, t, exc, self.settings)) from None
         for read in self._after:

@@ -32,14 +32,15 @@ class Jacobi(Scheme):
         return step
 
     def multi_rate(self, entries: list[Entry], h: float, start: float) -> MacroStep:
+        rated = [(e.pull, e.advance, e.every) for e in entries]  # plain tuples: unpacked every step (plan.py)
         gets = [(e.get, e.every) for e in entries]
 
         def step(k: int, t: float) -> None:
-            due = [e for e in entries if k % e.every == 0]
-            for e in due:
-                e.pull()
-            for e in due:
-                e.advance(t, (start + (k + e.every) * h) - t)
+            due = [(pull, advance, every) for pull, advance, every in rated if k % every == 0]
+            for pull, _, _ in due:
+                pull()
+            for _, advance, every in due:
+                advance(t, (start + (k + every) * h) - t)
             for get, every in gets:  # every output at the end of its component's step
                 if (k + 1) % every == 0:
                     get()
