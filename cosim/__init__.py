@@ -21,7 +21,7 @@ The rooms, from the bottom up (each imports only from the rooms below it):
 from ._lazy import exports
 
 _EXPORTS = {
-    "Session": "engine.session", "simulate": "engine.session", "POLICIES": "engine.session",
+    "Session": "engine.session", "simulate": "engine.session", "POLICIES": "engine.session", "Run": "engine.result",
     "RunOptions": "engine.options", "ALGORITHMS": "engine.options", "GENERIC_FIELDS": "engine.options",
     "System": "system.model", "Component": "system.model", "Connection": "system.model",
     "read_ssp": "system.ssp", "write_ssp": "system.ssp", "check_system": "system.checks",

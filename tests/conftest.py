@@ -23,7 +23,7 @@ files first let them end together; by the number of tests, the site's three came
 FAST = ("test_layout.py", "test_controller.py", "test_slaves.py", "test_engine.py", "test_trajectory.py",
         "test_params.py", "test_plant.py", "test_spline_stdlib.py", "test_platforms.py", "test_integrators.py",
         "test_rotation_mixer.py", "test_summary.py", "test_properties.py", "test_algorithms.py", "test_lint.py",
-        "test_checks.py", "test_bundle.py")
+        "test_checks.py", "test_bundle.py", "test_result.py")
 """The fast tier, ``pytest -m "not slow"``: the files that build no FMU in bulk, fly no mission and start no
 wine, compiler, numba, Sphinx or browser (the core, the slaves in-process, the engine on its fakes, the checks,
 the layout). Every other file is marked ``slow``, a new one too until it is listed here. Measured 2026-12-25:

@@ -23,7 +23,7 @@ from cosim import RunOptions, read_csv
 from cosim.engine.grid import grid_of
 from cosim.engine.loops import LoopSettings
 from cosim.engine.plan import Plan
-from cosim.engine.run import Run
+from cosim.engine.run import Execution
 from cosim.engine.wiring import Wiring
 from cosim.errors import FmiError, Outcome, RunEnded, SystemCheckError
 from cosim.system import Component, Connection, System, check_system
@@ -59,7 +59,7 @@ def execute(comps: dict, connections: list[Connection], out, stop: float, step: 
     mds = {n: c.md for n, c in comps.items()}
     assert [p for p in check_system(system, mds) if p.level == "error"] == []
     opts = RunOptions(**options).check()
-    summary = Run(system, comps, opts, out, grid_of(system, opts), Wiring.of(system, mds)).execute().as_dict()
+    summary = Execution(system, comps, opts, out, grid_of(system, opts), Wiring.of(system, mds)).execute().as_dict()
     header, data = read_csv(out / "results.csv")
     return summary, header, data
 

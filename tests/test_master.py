@@ -242,3 +242,22 @@ def test_the_rotor_metrics_are_the_squared_speeds_the_plant_gets(built_fmus, c_f
             assert m["rotor_speed_sq_min_rpm2"] == pytest.approx(mixer.min(), rel=1e-10)
         else:  # the motor lags: the plant gets other speeds than the controller asks
             assert m["rotor_speed_sq_max_rpm2"] != pytest.approx(mixer.max(), rel=1e-6), (m, mixer.max())
+
+
+def test_simulate_returns_a_run_with_the_columns_sections_and_figures_of_the_command_line(built_fmus, tmp_path):
+    from cosim import Run
+
+    run = simulate(default_system(built_fmus), tmp_path / "api", RunOptions(stop=1.0, observers=(MISSION,)))
+    assert isinstance(run, Run) and run["status"] == "completed"
+    assert json.loads((tmp_path / "api" / "summary.json").read_text()) == json.loads(json.dumps(run))  # keys as ever
+    names, data = read_csv(run.results)
+    np.testing.assert_array_equal(run.column("plant.z"), data[:, names.index("plant.z")])
+    assert run.time[-1] == pytest.approx(1.0) and run.mission.max_tilt_deg == run["mission"]["max_tilt_deg"]
+    drawn = run.plot()
+    cli = subprocess.run([sys.executable, "-m", "cosim", "simulate", "--stop", "1", "--quiet", "--fmu-dir",
+                          str(built_fmus["plant"].parent), "--out", str(tmp_path / "cli")],
+                         capture_output=True, text=True, timeout=600)
+    assert cli.returncode == 0, cli.stderr[-2000:]
+    assert sorted(p.name for p in drawn) == sorted(p.name for p in (tmp_path / "cli").glob("*.png")) != []
+    assert all(p.parent == run.folder and p.stat().st_size > 10_000 for p in drawn)
+    assert [p.name for p in plot_run(run.folder)] == [p.name for p in drawn]  # a run's folder, as its results

@@ -42,7 +42,7 @@ from .summary import RunSummary
 from .watchdog import Watchdog
 from .wiring import Wiring, initialise
 
-__all__ = ["LoopState", "Run"]
+__all__ = ["Execution", "LoopState"]
 
 
 @dataclass
@@ -54,8 +54,9 @@ class LoopState:
     ended: float | None = None
 
 
-class Run:
-    """One run: its components, plan, observers and algorithm, and the summary it reports whichever way it ends.
+class Execution:
+    """One run as it executes: its components, plan, observers and stepping, and the summary it reports whichever
+    way it ends (what a caller gets back is :class:`cosim.engine.result.Run`).
 
     Parameters
     ----------

@@ -27,7 +27,8 @@ from ..system.checks import parameter_problems, structure_problems
 from ..system.model import System
 from .grid import grid_of
 from .options import RunOptions
-from .run import Run
+from .result import Run
+from .run import Execution
 from .schemes import scheme_of
 from .stepping import refusals
 from .wiring import Wiring
@@ -106,7 +107,7 @@ class Session:
         """
         return self.system.with_parameters(settings)
 
-    def run(self, out_dir: Path, options: RunOptions | None = None, settings: Mapping[str, Any] | None = None) -> dict:
+    def run(self, out_dir: Path, options: RunOptions | None = None, settings: Mapping[str, Any] | None = None) -> Run:
         """One run, with ``settings`` (``{"comp.param": value}``) over the system's parameters.
 
         Writes ``results.csv`` and ``summary.json`` into ``out_dir`` and returns the summary.
@@ -150,7 +151,7 @@ class Session:
         router = LogRouter()
         try:
             self._renew(router)
-            run = Run(system, self.comps, options, out_dir, grid, self._wiring)
+            run = Execution(system, self.comps, options, out_dir, grid, self._wiring)
             summary = run.execute()
             self.runs += 1
             self._usable = not run.abandoned and all(c.reusable for c in self.comps.values())
@@ -163,7 +164,7 @@ class Session:
         summary.warnings, summary.notes = warnings, notes
         summary.wall_time_s = time.perf_counter() - started
         summary.write(out_dir / "summary.json")
-        return summary.as_dict()
+        return Run(summary.as_dict(), out_dir, options.observers)
 
     def _renew(self, router: LogRouter) -> None:
         """Every instance as just instantiated: reset the last run's, or instantiate."""
@@ -192,8 +193,9 @@ class Session:
         self.close()
 
 
-def simulate(system: System, out_dir: Path, options: RunOptions | None = None) -> dict:
-    """Run ``system`` once and write ``results.csv`` and ``summary.json`` into ``out_dir``.
+def simulate(system: System, out_dir: Path, options: RunOptions | None = None) -> Run:
+    """Run ``system`` once and write ``results.csv`` and ``summary.json`` into ``out_dir``; the run's
+    :class:`~cosim.engine.result.Run`: its summary (``run["status"]``), its folder, its columns and plots.
 
     The run always returns its summary: with ``step_timeout`` set, the steps run in a thread of
     their own, and a step that overruns ends the run with status ``timeout`` while the caller gets

@@ -60,6 +60,8 @@ class ObserverSpec(Protocol):
 
     name: str  # the key of the observer's section in summary.json
     # optionally, metrics: Sequence[Metric], the values of the section that a sweep tabulates (metrics_of)
+    # optionally, plots(results: Path, out_dir: Path) -> list[Path]: the figures of a run's results.csv, which
+    # cosim.engine.result.Run.plot draws
 
     def attach(self, columns: Sequence[str], drivers: Mapping[str, tuple[str, float, float]]) -> Observer | None:
         """The observer of a run whose samples carry ``columns`` (``comp.var``), or ``None``.

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import ClassVar
 
 from ..observe.protocol import Metric
@@ -217,6 +218,12 @@ class MissionGuards:
         if not any(c in _SIGNALS for c in columns):
             return None
         return MissionObserver(columns, self.max_tilt_deg, self.box, drivers)
+
+    def plots(self, results: Path, out_dir: Path) -> list[Path]:
+        """The figures ``quadfmu simulate`` draws of a run's ``results`` into ``out_dir`` (:meth:`cosim.Run.plot`)."""
+        from .plots import plot_run  # matplotlib, imported where a figure is asked for
+
+        return plot_run(results, out_dir)
 
 
 MISSION = MissionGuards()  # the default guards (mission_kernel.MAX_TILT_DEG, BOX)

@@ -69,14 +69,20 @@ def _rotor_sources(summary: Path) -> dict | None:
     return mission.get("rotor_speed_inputs")
 
 
-def plot_run(results: Path, out_dir: Path) -> list[Path]:
-    """Draw the plots of a results file into ``out_dir``; returns the files written.
+def plot_run(results: Path, out_dir: Path | None = None) -> list[Path]:
+    """Draw the plots of a results file, or of a run's folder (its ``results.csv``), into ``out_dir`` (default the
+    folder of the results); returns the files written.
 
     The squared rotor speeds are those the plant gets, from the outputs that drive its rotor inputs as
     the run's ``summary.json`` beside ``results`` names them.
     """
+    results = Path(results)
+    if results.is_dir():
+        results = results / "results.csv"
+    if not results.is_file():
+        raise FileNotFoundError(f"{results}: no results file (give a run's results.csv or its folder)")
     c = read_float_columns(results)
-    out_dir = Path(out_dir)
+    out_dir = Path(out_dir) if out_dir is not None else results.parent
     written: list[Path] = []
     deg = 180.0 / np.pi
     if _has(c, "plant.x", "plant.y", "plant.z", "trajectory.x_d", "trajectory.y_d", "trajectory.z_d"):

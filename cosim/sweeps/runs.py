@@ -26,11 +26,14 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from .._children import stop_signals
 from ..engine.schemes import DEFAULT_ALGORITHM
 from ..errors import MissingExtra, SweepError
 from ..observe.progress import RunProgress
 from ..observe.protocol import ObserverSpec, metrics_of
+from ..observe.recorder import read_columns
 from .table import RunsTable, write_atomic
 from .workers import Job, WorkerProcess
 
@@ -58,11 +61,16 @@ def result_values(summary: dict, observers: Sequence[ObserverSpec] = ()) -> list
 
 @dataclass
 class SweepResult:
-    """What a sweep wrote, for the command line's report."""
+    """What a sweep wrote: ``runs.csv``, the sweep's summary and its plots."""
 
     runs: Path
     summary: dict
     plots: list[Path]
+
+    def table(self) -> dict[str, np.ndarray]:
+        """The columns of ``runs.csv`` by name: numbers as numbers (an integer column as integers), text as
+        text (``status``, ``message``); one entry per run, in the runs' order."""
+        return read_columns(self.runs)
 
 
 @contextlib.contextmanager
