@@ -90,9 +90,14 @@ class Problem:
     variable: str
     message: str
 
-    def __str__(self) -> str:
+    @property
+    def text(self) -> str:
+        """What and where, without the level: for a message that says "error" already."""
         where = f"{self.component}.{self.variable}" if self.variable else self.component
-        return f"{self.level}: {where}: {self.message}"
+        return f"{where}: {self.message}"
+
+    def __str__(self) -> str:
+        return f"{self.level}: {self.text}"
 
 
 class CosimError(Exception):

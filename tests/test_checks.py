@@ -61,7 +61,8 @@ def test_unconnected_input_is_a_warning(built_fmus, mds):
 
 
 @pytest.mark.parametrize(("comp", "name", "value", "expect"), [
-    ("plant", "mass", "1", "error: plant.mass: no such parameter"),
+    ("plant", "mass", "1", "error: plant.mass: no such parameter; did you mean plant.m"),  # m: "vehicle mass"
+    ("controller", "gama1", "1", "error: controller.gama1: no such parameter; did you mean controller.Gamma1"),
     ("plant", "m", "heavy", "error: plant.m: value 'heavy' is not a number"),
     ("plant", "m", "-0.8", "error: plant.m: value -0.8 kg is invalid: expected >= 0 kg"),
     ("plant", "m", "nan", "error: plant.m: value nan kg is invalid: expected a finite number"),

@@ -57,7 +57,7 @@ def test_export_then_simulate_the_archive(fmu_dir, tmp_path):
 
 
 @pytest.mark.parametrize(("args", "expect"), [
-    (["--set", "plant.mass=1"], "quadfmu simulate: error: plant.mass: no such parameter"),
+    (["--set", "plant.mass=1"], "quadfmu simulate: error: plant.mass: no such parameter; did you mean plant.m"),
     (["--set", "plant.m=abc"], "quadfmu simulate: error: plant.m: value 'abc' is not a number"),
     (["--set", "plant.m=-1"], "quadfmu simulate: error: plant.m: value -1.0 kg is invalid: expected >= 0 kg"),
     (["--set", "rotor.m=1"], "unknown component 'rotor'; known: trajectory, wind, plant, controller"),

@@ -105,7 +105,7 @@ def test_a_hung_run_is_bounded_by_the_timeout(built_fmus, c_fmus, tmp_path):
 
 @pytest.mark.parametrize(("args", "expect"), [
     ([], "nothing to sweep: give --param or --sample"),
-    (["--param", "plant.mass=1,2"], "plant.mass: no such parameter"),
+    (["--param", "plant.mass=1,2"], "quadfmu sweep: error: plant.mass: no such parameter; did you mean plant.m"),
     (["--param", "rotor.m=1,2"], "rotor.m: unknown component 'rotor'"),
     (["--sample", "plant.m=beta:1:2"], "DIST one of uniform, normal, loguniform"),
 ])
@@ -185,3 +185,12 @@ def test_a_dask_cluster_started_by_hand_keeps_the_system_loaded_between_sweeps(b
             if p is not None:
                 p.terminate()
                 p.wait(timeout=60)
+
+
+def test_sweep_in_python_refuses_an_unknown_parameter_before_any_run(built_fmus, tmp_path):
+    from cosim.sweeps import sweep
+
+    ssp = write_ssp(default_system(built_fmus), tmp_path / "system.ssp")
+    with pytest.raises(SweepError, match=r"^plant\.mass: no such parameter; did you mean plant\.m\b"):
+        sweep(ssp, [{"plant.mass": "1"}, {"plant.mass": "2"}], tmp_path / "out", stop=0.01, step=1e-3)
+    assert not (tmp_path / "out").exists()  # refused before anything was written

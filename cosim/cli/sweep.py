@@ -128,7 +128,7 @@ def _run(args: argparse.Namespace, settings: list[dict[str, str]], sampled: list
             names = sorted({n for s in settings for n in s})
             errors = [p for p in setting_problems(system, mds, names) + check_system(system, mds) if p.level == "error"]
             if errors:
-                raise UsageError("; ".join(str(p) for p in errors))
+                raise UsageError("; ".join(p.text for p in errors))  # the prefix says "error" once
             Path(args.out).mkdir(parents=True, exist_ok=True)
             ssp = write_ssp(system, Path(args.out) / "system.ssp")
             result = sweep(ssp, settings, args.out, stop=stop, step=step, algorithm=args.algorithm,

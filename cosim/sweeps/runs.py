@@ -73,6 +73,26 @@ class SweepResult:
         return read_columns(self.runs)
 
 
+def _refuse_unknown_names(ssp: Path, names: Sequence[str]) -> None:
+    """Raise :class:`SweepError` for a swept name the system has no settable variable of (``quadfmu sweep``'s check
+    of the names, which each run's own checks would otherwise turn into refused rows)."""
+    import shutil
+
+    from ..fmi.loader import inspect_fmu
+    from ..system.checks import setting_problems
+    from ..system.ssp import read_ssp
+
+    system, extracted = read_ssp(ssp)
+    try:
+        mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
+        errors = [p for p in setting_problems(system, mds, names) if p.level == "error"]
+    finally:
+        if extracted is not None:
+            shutil.rmtree(extracted, ignore_errors=True)
+    if errors:
+        raise SweepError("; ".join(p.text for p in errors))
+
+
 @contextlib.contextmanager
 def _sigterm_interrupts():
     """SIGTERM (and on Windows Ctrl-Break) ends the sweep as Ctrl-C does (the workers are stopped, the table kept)."""
@@ -133,13 +153,15 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
     Raises
     ------
     SweepError
-        A sweep that cannot resume, Dask missing, an unknown engine, or a system the batch engine cannot fly.
+        A parameter the system does not have (with the nearest names), a sweep that cannot resume, Dask missing,
+        an unknown engine, or a system the batch engine cannot fly; before any run, as ``quadfmu sweep`` exits 2.
     """
     if engine not in ENGINES:
         raise SweepError(f"engine {engine!r} is unknown; use {' or '.join(ENGINES)}")
+    names = sorted({n for s in settings for n in s})
+    _refuse_unknown_names(Path(ssp), names)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    names = sorted({n for s in settings for n in s})
     data = Path(ssp).read_bytes()
     digest = hashlib.sha256(data).hexdigest()
     spec = {"system_digest": digest, "stop": stop, "step": step, "algorithm": algorithm, "parameters": names,

@@ -7,6 +7,8 @@ unconnected inputs, the algebraic loops (:mod:`cosim.system.graph`) and the para
 
 from __future__ import annotations
 
+import difflib
+import re
 from collections.abc import Iterable
 from typing import Any
 
@@ -170,11 +172,24 @@ def loop_problems(system: System, mds: dict[str, Any]) -> list[Problem]:
     return problems
 
 
+def _nearest(name: str, variables: dict[str, Any]) -> list[str]:
+    """The settable variables a misspelt ``name`` may mean: the nearest spellings, then those whose description
+    has ``name`` as a word (``mass``: the plant's ``m``, "vehicle mass"); three at most."""
+    near = difflib.get_close_matches(name, list(variables), n=3)
+    word = name.lower()
+    described = [n for n, var in variables.items()
+                 if word in re.findall(r"[a-z0-9]+", (getattr(var, "description", None) or "").lower())]
+    return list(dict.fromkeys(near + described))[:3]
+
+
 def _settable(variables: dict[str, Any], comp: str, pname: str) -> tuple[Any, Problem | None]:
     """The variable ``pname`` of ``comp`` if a value may be set on it, else the problem."""
     v = variables.get(pname)
     if v is None:
-        return None, Problem("error", comp, pname, "no such parameter")
+        near = _nearest(pname, {n: var for n, var in variables.items()
+                                 if var.causality in ("parameter", STRUCTURAL, "input")})
+        hint = f"; did you mean {' or '.join(f'{comp}.{n}' for n in near)}?" if near else ""
+        return None, Problem("error", comp, pname, f"no such parameter{hint}")
     if v.causality not in ("parameter", STRUCTURAL, "input"):
         return None, Problem("error", comp, pname, f"cannot be set: its causality is {v.causality}")
     return v, None
