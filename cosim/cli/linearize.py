@@ -21,7 +21,7 @@ def add(sub: argparse._SubParsersAction) -> None:
         "linearize", help="trim and linearise the plant, the controller or the closed loop (python-control)",
         description="Trims the model at an operating point, linearises it by central differences, prints "
                     "the poles with their natural frequency and damping (and, for the closed loop, the "
-                    "margins of each loop) and writes A, B, C, D with the signal names as JSON and .npz.")
+                    "margins of each loop) and, with --out, writes A, B, C, D with the signal names as JSON and .npz.")
     lin.add_argument("--what", default="closed-loop", choices=("plant", "controller", "closed-loop"))
     lin.add_argument("--at", default="hover", metavar="hover|forward:SPEED[:HEADING]",
                      help="operating point: hover, or (plant only) straight level flight [m/s, rad]")
