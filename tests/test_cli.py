@@ -48,6 +48,7 @@ def test_settings_reach_the_models(tmp_path):
         (["--set", "plant.Cf=nan"], "PlantParams.Cf = nan N/rpm2 is invalid: expected a finite number"),
         (["--set", "rotor.m=1"], "unknown component 'rotor'; known: plant, controller, trajectory"),
         (["--set", "plant.mass=1"], "PlantParams has no parameter 'mass'"),
+        (["--set", "wind.mean_x=5"], "--set wind.mean_x: the reference run flies the loop in still air"),
         (["--set", "plant.m"], "expected component.parameter=value"),
         (["--set", "controller.c1=fast"], "ControllerParams.c1: 'fast' is not a number (unit 1/s)"),
         (["--waypoints", "no/such/file.txt"], "--waypoints no/such/file.txt: no such file"),

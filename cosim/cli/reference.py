@@ -41,10 +41,15 @@ def build_loop(settings: Sequence[str], waypoints: Path | None) -> ClosedLoop:
     Raises
     ------
     UsageError
-        An unknown component or parameter, a value out of range, a table that cannot be read.
+        An unknown component or parameter, a wind parameter (the reference has no wind), a value out of range, a
+        table that cannot be read.
     """
     try:
         groups = group_settings(settings, COMPONENT_PARAMETERS)
+        ignored = [f"wind.{name}" for name in groups.get("wind", {})]
+        if ignored:  # the continuous-time loop has no wind in it: a setting of it would change nothing
+            raise UsageError(f"--set {ignored[0]}: the reference run flies the loop in still air and has no wind to "
+                             "set; fly the wind with quadfmu simulate")
         plant = with_changes(PlantParams(), groups["plant"])
         ctrl = with_changes(ControllerParams(), groups["controller"])
         if waypoints is None:
