@@ -39,6 +39,8 @@ def test_settings_reach_the_models(tmp_path):
     assert abs(data[:, names.index("plant.beta")]).max() == 0.0
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["parameters"]["plant"]["A1c"] == 0.0
+    assert summary["parameters"]["trajectory"]["climb_height"] == 2.0  # every parameter the run used
+    assert summary["parameters"]["trajectory"]["circle_radius"] == 5.0
 
 
 @pytest.mark.parametrize(
@@ -71,6 +73,7 @@ def test_waypoint_run(tmp_path):
     s = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert s["status"] == "completed" and s["t_end"] == 8.0
     assert s["mission"]["max_abs_error"]["z"] < 0.05
+    assert s["parameters"]["trajectory"] == {"waypoints": "0,0,0,0,0;4,1,0,2,0;8,1,1,2,0"}  # as the FMU takes it
 
 
 def test_slow_command_filters_diverge_and_keep_results(tmp_path):

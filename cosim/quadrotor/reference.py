@@ -23,6 +23,7 @@ from fmus.core.integrators import IVP_METHODS, rk4_kernel
 from fmus.core.layout import PLANT_INPUTS
 
 from ..engine.grid import time_grid
+from ..engine.result import Run
 from ..errors import COMPLETED, OptionsError, Outcome, RunEnded
 from ..observe.progress import Progress
 from ..observe.recorder import CsvRecorder
@@ -84,8 +85,9 @@ def run_reference(
     max_tilt_deg: float = MAX_TILT_DEG,
     progress: bool = False,
     x0: Sequence[float] | None = None,
-) -> dict:
-    """Integrate the closed loop and write ``results.csv`` and ``summary.json`` into ``out_dir``.
+) -> Run:
+    """Integrate the closed loop and write ``results.csv`` and ``summary.json`` into ``out_dir``; the run's
+    :class:`~cosim.engine.result.Run` (its summary, with its folder and columns at hand).
 
     Parameters
     ----------
@@ -167,9 +169,20 @@ def run_reference(
         "parameters": {
             "plant": asdict(loop.plant_params),
             "controller": asdict(loop.controller_params),
+            "trajectory": _trajectory_parameters(loop.trajectory),
         },
     }
     if method != "rk4":
         summary.update(rtol=rtol, atol=atol, nfev=counters["nfev"])
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-    return summary
+    return Run(summary, out_dir)
+
+
+def _trajectory_parameters(trajectory: object) -> dict:
+    """What the reference flew: the mission's dimensions (``MissionParams``), or a waypoint table as the trajectory
+    FMU takes it (``waypoints``)."""
+    params = getattr(trajectory, "params", None)
+    if params is not None:
+        return asdict(params)
+    table = getattr(trajectory, "table", None)
+    return {"waypoints": table()} if callable(table) else {}
