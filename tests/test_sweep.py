@@ -69,15 +69,15 @@ def test_the_same_sweep_serially_on_the_pool_and_on_a_local_dask_cluster(built_f
 
 
 def test_failed_runs_are_recorded_and_do_not_stop_the_sweep(built_fmus, tmp_path):
-    proc = quadfmu("sweep", "--param", "plant.m=0.8,0,abc", "--stop", "1", "--workers", "2", "--quiet",
+    proc = quadfmu("sweep", "--param", "plant.m=0.8,0,-1", "--stop", "1", "--workers", "2", "--quiet",
                    "--fmu-dir", str(built_fmus["plant"].parent), "--out", str(tmp_path))
     assert proc.returncode == 0, proc.stderr
     rows = table(tmp_path / "runs.csv")
     assert [r["status"] for r in rows] == ["completed", "refused", "refused"]  # 0 kg: the class's m > 0, first
     assert "plant.m: PlantParams.m = 0.0 kg is invalid: expected > 0 kg" in rows[1]["message"]
-    assert "plant.m: value 'abc' is not a number" in rows[2]["message"]
+    assert "plant.m: value -1.0 kg is invalid: expected >= 0 kg" in rows[2]["message"]  # the model description's
     # with --strict the same sweep writes the same table and exits 1, naming what failed
-    strict = quadfmu("sweep", "--param", "plant.m=0.8,0,abc", "--stop", "1", "--workers", "2", "--quiet", "--strict",
+    strict = quadfmu("sweep", "--param", "plant.m=0.8,0,-1", "--stop", "1", "--workers", "2", "--quiet", "--strict",
                      "--fmu-dir", str(built_fmus["plant"].parent), "--out", str(tmp_path / "strict"))
     assert strict.returncode == 1 and "2 of 3 runs failed (refused 2); --strict exits 1" in strict.stderr, strict.stderr
     assert table(tmp_path / "strict" / "runs.csv") == rows
@@ -107,6 +107,7 @@ def test_a_hung_run_is_bounded_by_the_timeout(built_fmus, c_fmus, tmp_path):
     ([], "nothing to sweep: give --param or --sample"),
     (["--param", "plant.mass=1,2"], "quadfmu sweep: error: plant.mass: no such parameter; did you mean plant.m"),
     (["--param", "rotor.m=1,2"], "rotor.m: unknown component 'rotor'"),
+    (["--param", "plant.m=0.7..1.0"], "quadfmu sweep: error: plant.m: value '0.7..1.0' is not a number"),
     (["--sample", "plant.m=beta:1:2"], "DIST one of uniform, normal, loguniform"),
 ])
 def test_bad_sweeps_are_refused_before_any_run(built_fmus, tmp_path, args, expect):
@@ -194,3 +195,6 @@ def test_sweep_in_python_refuses_an_unknown_parameter_before_any_run(built_fmus,
     with pytest.raises(SweepError, match=r"^plant\.mass: no such parameter; did you mean plant\.m\b"):
         sweep(ssp, [{"plant.mass": "1"}, {"plant.mass": "2"}], tmp_path / "out", stop=0.01, step=1e-3)
     assert not (tmp_path / "out").exists()  # refused before anything was written
+    with pytest.raises(SweepError, match=r"^wind\.seed: value '1\.5' is not an integer$"):
+        sweep(ssp, [{"wind.seed": "1"}, {"wind.seed": "1.5"}], tmp_path / "out", stop=0.01, step=1e-3)
+    assert not (tmp_path / "out").exists()

@@ -73,24 +73,36 @@ class SweepResult:
         return read_columns(self.runs)
 
 
-def _refuse_unknown_names(ssp: Path, names: Sequence[str]) -> None:
-    """Raise :class:`SweepError` for a swept name the system has no settable variable of (``quadfmu sweep``'s check
-    of the names, which each run's own checks would otherwise turn into refused rows)."""
+def _refuse_what_no_run_takes(ssp: Path, settings: Sequence[dict[str, str]]) -> None:
+    """Raise :class:`SweepError` for a swept name the system has no settable variable of, and for a value that is
+    not of its variable's type (``plant.m=0.7..1.0``): ``quadfmu sweep``'s checks, which each run's own would
+    otherwise turn into refused rows. A value of the right type outside a range is each run's to refuse."""
     import shutil
 
     from ..fmi.loader import inspect_fmu
-    from ..system.checks import setting_problems
+    from ..system.checks import parse_value, setting_problems
     from ..system.ssp import read_ssp
 
     system, extracted = read_ssp(ssp)
     try:
         mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
-        errors = [p for p in setting_problems(system, mds, names) if p.level == "error"]
+        names = sorted({n for s in settings for n in s})
+        problems = [p.text for p in setting_problems(system, mds, names) if p.level == "error"]
+        if not problems:
+            variables = {n: {v.name: v for v in md.modelVariables} for n, md in mds.items()}
+            for name in names:
+                comp, _, par = name.partition(".")
+                for value in dict.fromkeys(s[name] for s in settings if name in s):
+                    try:
+                        parse_value(variables[comp][par], value)
+                    except ValueError as exc:
+                        problems.append(f"{name}: {exc}")
+                        break
     finally:
         if extracted is not None:
             shutil.rmtree(extracted, ignore_errors=True)
-    if errors:
-        raise SweepError("; ".join(p.text for p in errors))
+    if problems:
+        raise SweepError("; ".join(problems))
 
 
 @contextlib.contextmanager
@@ -153,13 +165,14 @@ def sweep(ssp: Path, settings: list[dict[str, str]], out_dir: Path, *, stop: flo
     Raises
     ------
     SweepError
-        A parameter the system does not have (with the nearest names), a sweep that cannot resume, Dask missing,
+        A parameter the system does not have (with the nearest names) or a value not of its type, a sweep that
+        cannot resume, Dask missing,
         an unknown engine, or a system the batch engine cannot fly; before any run, as ``quadfmu sweep`` exits 2.
     """
     if engine not in ENGINES:
         raise SweepError(f"engine {engine!r} is unknown; use {' or '.join(ENGINES)}")
     names = sorted({n for s in settings for n in s})
-    _refuse_unknown_names(Path(ssp), names)
+    _refuse_what_no_run_takes(Path(ssp), settings)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     data = Path(ssp).read_bytes()

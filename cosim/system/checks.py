@@ -22,8 +22,8 @@ from .graph import init_loops, loops
 from .model import Connection, System
 from .units import Scale, connection_scale, connector_unit
 
-__all__ = ["check_system", "coerce_value", "loop_problems", "parameter_problems", "real_scale", "setting_problems",
-           "structure_problems"]
+__all__ = ["check_system", "coerce_value", "loop_problems", "parameter_problems", "parse_value", "real_scale",
+           "setting_problems", "structure_problems"]
 
 
 def coerce_value(var, value: Any) -> Any:
@@ -50,7 +50,17 @@ def coerce_value(var, value: Any) -> Any:
     return [_coerce_one(var, v) for v in values]
 
 
-def _coerce_one(var, value: Any) -> Any:
+def parse_value(var, value: Any) -> Any:
+    """A parameter value (possibly text) in the type of the FMU variable ``var``, each element of an array, without
+    the range check of :func:`coerce_value`; ``ValueError`` where it is not of that type (``'0.7..1.0'`` for a
+    Real)."""
+    if not shape(var):
+        return _parse_one(var, value)
+    values = value.replace(",", " ").split() if isinstance(value, str) else list(value)
+    return [_parse_one(var, v) for v in values]
+
+
+def _parse_one(var, value: Any) -> Any:
     kind = value_kind(var)
     if kind == "String":
         return str(value)
@@ -60,9 +70,15 @@ def _coerce_one(var, value: Any) -> Any:
         except ValueError as exc:
             raise ValueError(f"value {exc}") from None
     try:
-        number = float(value) if kind == "Real" else int(str(value).strip())
+        return float(value) if kind == "Real" else int(str(value).strip())
     except (TypeError, ValueError):
         raise ValueError(f"value {value!r} is not {'a number' if kind == 'Real' else 'an integer'}") from None
+
+
+def _coerce_one(var, value: Any) -> Any:
+    number = _parse_one(var, value)
+    if value_kind(var) in ("String", "Boolean"):
+        return number
     unit = getattr(var, "unit", None) or ""
     check_range(f"value {number!r} {unit}".rstrip(), number, unit, ge=None if var.min is None else float(var.min),
                 le=None if var.max is None else float(var.max))
