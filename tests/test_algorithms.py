@@ -16,8 +16,8 @@ import pytest
 
 from cosim import RunOptions
 from cosim.engine.grid import grid_of
-from cosim.engine.schemes import ALGORITHMS, DEFAULT_ALGORITHM, GaussSeidel, Jacobi, scheme_of
-from cosim.engine.stepping import StepDoubling, refusals
+from cosim.engine.schemes import ALGORITHMS, DEFAULT_ALGORITHM, GaussSeidel, Jacobi, Scheme, scheme_of
+from cosim.engine.stepping import StepDoubling, Stepping, refusals
 from cosim.errors import OptionsError
 from cosim.system import Component, System
 
@@ -68,3 +68,13 @@ def test_what_an_algorithm_needs_of_the_fmus_is_checked_before_the_run(tmp_path)
     why = refusals(GaussSeidel(), controlled, comps)
     assert why == StepDoubling.refusals(comps) and len(why) == 1
     assert "cannot save their state: sink" in why[0] and "src" not in why[0]
+
+
+@pytest.mark.parametrize(("old", "name", "new"), [
+    ("cosim.engine.schedule", "Scheme", Scheme), ("cosim.engine.algorithms", "StepDoubling", StepDoubling),
+    ("cosim.engine.algorithms", "Algorithm", Stepping)])
+def test_the_modules_that_moved_still_give_their_names_and_say_where_they_are_now(old, name, new):
+    import importlib
+
+    with pytest.warns(DeprecationWarning, match=f"{old}.{name} is deprecated: use cosim.engine"):
+        assert getattr(importlib.import_module(old), name) is new

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from builders.bundle import LEFT_OUT_EXTENSIONS, LEFT_OUT_MODULES, PYTHON_FOLDER, windows_python
+from builders.bundle import LEFT_OUT_EXTENSIONS, LEFT_OUT_MODULES, PYTHON_FOLDER, embeddable, windows_python
 from builders.platforms import WINDOWS
 from cosim.hosts import clean_environment, run_c_host
 from cosim.wine import Wine
@@ -248,7 +248,7 @@ print(json.dumps({"z": float(r["z"][-1]), "python": sys.version.split()[0],
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_fmpy_in_a_windows_python_of_another_minor_runs_a_bundled_fmu_on_its_own_interpreter(bundled, wine, fmi,
                                                                                             tmp_path_factory):
-    host = with_fmpy(windows_python_of(HOST_PYTHON), tmp_path_factory.mktemp("fmpy312"))
+    host = with_fmpy(embeddable(HOST_PYTHON), tmp_path_factory.mktemp("fmpy312"))
     script = tmp_path_factory.mktemp("script") / "fly.py"
     script.write_text(IN_FMPY, encoding="utf-8")
     proc = wine.run([str(host / "python.exe"), Wine.path(script), Wine.path(bundled[fmi]["plant"]), str(fmi)],
@@ -258,9 +258,3 @@ def test_fmpy_in_a_windows_python_of_another_minor_runs_a_bundled_fmu_on_its_own
     assert out["python"].startswith("3.12.") and not out["python313"], out  # the host's interpreter, not the FMU's
     assert out["z"] == pytest.approx(-G / 2, abs=1e-9)
     assert out["msvcp140"] == (fmi == 2), out  # the FMU's C++ runtime, which the FMI 2.0 binary imports
-
-
-def windows_python_of(release: str) -> Path:
-    from builders.bundle import embeddable
-
-    return embeddable(release)

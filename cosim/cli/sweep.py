@@ -106,7 +106,7 @@ def _run(args: argparse.Namespace, settings: list[dict[str, str]], sampled: list
     from ..quadrotor.checks import PARAMETER_BOUNDS
     from ..quadrotor.mission import MISSION
     from ..sweeps.runs import sweep
-    from ..system.checks import check_system, setting_problems
+    from ..system.checks import check_system
     from ..system.ssp import write_ssp
 
     try:
@@ -122,11 +122,10 @@ def _run(args: argparse.Namespace, settings: list[dict[str, str]], sampled: list
             step = args.step if args.step is not None else system.step
             if stop is None or step is None:
                 raise UsageError("the system gives no stop time or step; pass --stop and --step")
-            # every name and the system itself must pass before hundreds of runs start; the values
-            # are each run's own, checked by its session
+            # the system must pass before hundreds of runs start; the swept names and the values' types are
+            # sweep()'s to check, and each value's range is each run's own, checked by its session
             mds = {n: inspect_fmu(n, c.source) for n, c in system.components.items()}
-            names = sorted({n for s in settings for n in s})
-            errors = [p for p in setting_problems(system, mds, names) + check_system(system, mds) if p.level == "error"]
+            errors = [p for p in check_system(system, mds) if p.level == "error"]
             if errors:
                 raise UsageError("; ".join(p.text for p in errors))  # the prefix says "error" once
             Path(args.out).mkdir(parents=True, exist_ok=True)

@@ -3,16 +3,7 @@ engine's algorithms and their names; importing from here warns and gives the sam
 
 from __future__ import annotations
 
-import warnings
+from .._lazy import moved
 
-from . import schemes as _schemes
-
-_MOVED = ("Entry", "MacroStep", "Scheme", "SingleStep", "span")
-
-
-def __getattr__(name: str) -> object:
-    if name in _MOVED:
-        warnings.warn(f"cosim.engine.schedule.{name} is deprecated: import it from cosim.engine.schemes",
-                      DeprecationWarning, stacklevel=2)
-        return getattr(_schemes, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = moved(__name__, {n: f"cosim.engine.schemes.{n}" for n in ("Entry", "MacroStep", "Scheme", "SingleStep",
+                                                                       "span")})
